@@ -1,0 +1,107 @@
+// The whole on-robot executor as one deterministic object: the simulator's lockstep runner and
+// `swath-exec run` drive the same class. Time is always passed in (simulated or monotonic);
+// nothing inside reads a clock, sleeps, or does I/O other than through the interfaces given
+// at construction. step() allocates nothing and throws nothing after construction.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <span>
+#include <string_view>
+
+#include "formats/geo/geometry.hpp"
+#include "formats/route/route.hpp"
+
+namespace swath::fw {
+class Transport;
+}
+
+namespace swath::exec {
+
+// One LiDAR return in the body frame of the reference point (x forward, y left, z up), metres.
+// A beam without a return is given at the sensor's maximum range with hit = false, so the
+// costmap can clear along it.
+struct LidarPoint {
+  float x_m = 0.f;
+  float y_m = 0.f;
+  float z_m = 0.f;
+  bool hit = true;
+};
+
+struct LidarScan {
+  double t_s = 0.0;
+  std::span<const LidarPoint> points;
+};
+
+// 8-bit grey image from the rear camera, row-major, no padding.
+struct GrayImage {
+  double t_s = 0.0;
+  int width = 0;
+  int height = 0;
+  std::span<const std::uint8_t> pixels;
+};
+
+enum class MissionState : std::uint8_t {
+  idle, undocking, to_route_start, covering, recovering, returning_to_dock, docking, charging,
+  finished, failed, safety_stop
+};
+const char* to_string(MissionState s);
+
+struct ExecutorStatus {
+  MissionState state = MissionState::idle;
+  Pose2 pose_estimate;
+  double pose_sigma_m = 0.0;
+  double yaw_sigma_rad = 0.0;
+  bool localization_degraded = false;
+  std::uint32_t goals_total = 0;
+  std::uint32_t goals_reached = 0;
+  std::uint32_t goals_deferred = 0;   // postponements so far
+  std::uint32_t goals_dropped = 0;
+  std::uint32_t next_goal_index = 0;  // index into Route::waypoints
+  std::uint32_t recoveries = 0;
+  std::uint32_t dockings = 0;
+  double battery_soc = 1.0;
+  bool camera_wanted = false;  // the docking stage wants rear-camera frames
+  bool tool_on = false;
+  double cmd_v_mps = 0.0;
+  double cmd_w_radps = 0.0;
+  double last_cycle_us = 0.0;  // CPU time of the last step(), for benchmarks
+};
+
+// Where the executor's log records go (the simulator and swath-exec write them to MCAP).
+// `json` is one message; the sink copies it before returning. Topics are stable names such
+// as "/estimate/pose", "/mission/state", "/goals", "/cmd_vel".
+class MissionLogSink {
+ public:
+  virtual ~MissionLogSink() = default;
+  virtual void write(std::string_view topic, double t_s, std::string_view json) = 0;
+};
+
+struct RobotConfig;  // executor/app/robot_config.hpp: every module's parameters (robot.toml)
+
+class Executor {
+ public:
+  // `state_dir` holds the mission checkpoint; an existing checkpoint of the same route
+  // (same plan hash) is resumed, one of another route is refused and left alone.
+  Executor(const Route& route, PlanHash plan_hash, const RobotConfig& config,
+           fw::Transport& base, std::filesystem::path state_dir, MissionLogSink* log);
+  ~Executor();
+  Executor(const Executor&) = delete;
+  Executor& operator=(const Executor&) = delete;
+
+  // Raw receiver bytes (NMEA + #UNIHEADINGA) as they arrive, any split.
+  void on_gnss_bytes(double t_s, std::span<const std::uint8_t> bytes);
+  void on_lidar(const LidarScan& scan);
+  void on_camera(const GrayImage& image);
+  // The 20 Hz cycle: drain base frames, localize, run the behaviour tree, plan, control,
+  // send the wheel and tool commands.
+  void step(double t_s);
+  const ExecutorStatus& status() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace swath::exec

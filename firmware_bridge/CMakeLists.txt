@@ -1,0 +1,1 @@
+# firmware_bridge/: the CAN protocol, transports and the base-firmware emulator.

@@ -1,0 +1,76 @@
+// Shared geometric vocabulary of the office and the robot. Plain value types, no behaviour
+// beyond what every module needs, so nothing heavy leaks across module boundaries.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+namespace swath {
+
+// A point in a site's local east-north-up plane, metres: x east, y north.
+struct Point2 {
+  double x = 0.0;
+  double y = 0.0;
+  friend bool operator==(const Point2&, const Point2&) = default;
+};
+
+inline Point2 operator+(Point2 a, Point2 b) { return {a.x + b.x, a.y + b.y}; }
+inline Point2 operator-(Point2 a, Point2 b) { return {a.x - b.x, a.y - b.y}; }
+inline Point2 operator*(double s, Point2 a) { return {s * a.x, s * a.y}; }
+inline double dot(Point2 a, Point2 b) { return a.x * b.x + a.y * b.y; }
+inline double cross(Point2 a, Point2 b) { return a.x * b.y - a.y * b.x; }
+inline double norm(Point2 a) { return std::hypot(a.x, a.y); }
+inline double distance(Point2 a, Point2 b) { return norm(a - b); }
+
+// A simple polygon ring; the closing vertex is implicit (first != last).
+// Outer rings are counter-clockwise, holes clockwise.
+using Ring = std::vector<Point2>;
+
+struct PolygonWithHoles {
+  Ring outer;
+  std::vector<Ring> holes;
+};
+
+// Planar pose of the robot's reference point (drive-axle midpoint).
+// yaw_rad is ENU: counter-clockwise from east, in (-pi, pi].
+struct Pose2 {
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double yaw_rad = 0.0;
+  Point2 position() const { return {x_m, y_m}; }
+};
+
+// WGS84 geodetic coordinates; alt_m is ellipsoidal height.
+struct GeoPoint {
+  double lat_deg = 0.0;
+  double lon_deg = 0.0;
+  double alt_m = 0.0;
+};
+
+// Shoelace area, positive for counter-clockwise rings.
+inline double signed_area_m2(const Ring& ring) {
+  double twice = 0.0;
+  const std::size_t n = ring.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    twice += cross(ring[i], ring[(i + 1) % n]);
+  }
+  return 0.5 * twice;
+}
+
+inline double wrap_angle_rad(double a) {
+  a = std::remainder(a, 2.0 * M_PI);
+  return a <= -M_PI ? a + 2.0 * M_PI : a;
+}
+
+// Compass heading (deg, clockwise from true north) <-> ENU yaw (rad, counter-clockwise from east).
+inline double yaw_from_heading_deg(double heading_deg) {
+  return wrap_angle_rad((90.0 - heading_deg) * M_PI / 180.0);
+}
+inline double heading_deg_from_yaw(double yaw_rad) {
+  double h = 90.0 - yaw_rad * 180.0 / M_PI;
+  h = std::fmod(h, 360.0);
+  return h < 0.0 ? h + 360.0 : h;
+}
+
+}  // namespace swath

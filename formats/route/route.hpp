@@ -1,0 +1,55 @@
+// The route: what the office hands the robot. This header is the in-memory form shared by
+// the planner (which fills it), the route codec (route_codec.hpp, which turns it into the
+// compact `.swr` bytes and back) and the executor (which drives it).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "formats/geo/geometry.hpp"
+
+namespace swath {
+
+enum class SegmentKind : std::uint8_t { swath = 0, link = 1, headland = 2, transit = 3 };
+
+const char* to_string(SegmentKind kind);
+
+struct Waypoint {
+  Point2 p;                 // local ENU, metres (stored as integer millimetres)
+  double yaw_rad = 0.0;     // heading the robot should have here (stored in 1/10000 rad)
+  SegmentKind kind = SegmentKind::swath;
+  bool tool_on = false;
+  // The straight link into this waypoint would cross a grown obstacle: the executor's planner
+  // must route it through the admissible region instead of following the line.
+  bool needs_routing = false;
+  std::uint32_t swath_id = 0;  // 0 = not on a swath
+};
+
+// What the route was planned for (site.toml [robot]).
+struct RobotParams {
+  double working_width_m = 1.0;
+  double swath_spacing_m = 0.9;
+  double footprint_radius_m = 0.60;
+  double safety_margin_m = 0.65;
+  double nominal_speed_mps = 0.4;
+};
+
+struct Route {
+  std::string site_name;
+  GeoPoint origin;  // the local ENU frame's origin (WGS84)
+  RobotParams robot;
+  Ring boundary;                              // B, counter-clockwise
+  std::vector<Ring> obstacles;                // known obstacles as mapped (not buffered)
+  std::vector<PolygonWithHoles> admissible;   // A (may have several components)
+  Pose2 dock;     // contact plate centre; yaw = the direction the dock faces
+  Pose2 staging;  // where docking starts; yaw = the robot's heading there (rear to the dock)
+  std::vector<Waypoint> waypoints;
+};
+
+// Identifies a route's content (the codec defines how it is computed, formats/README.md);
+// checkpoints and logs carry it so a resume point is never applied to another route.
+using PlanHash = std::uint64_t;
+
+}  // namespace swath

@@ -1,0 +1,1 @@
+# sim/: world, vehicle, sensor and fault models, runners, scenarios.
