@@ -1,0 +1,12 @@
+// `swath-exec`, the on-robot program: one file per subcommand.
+// A command reports failure by throwing; main prints one line and exits 1.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace swath::exec::cli {
+
+void add_install(CLI::App& app);  // install.cpp: verify a route, activate it atomically
+void add_run(CLI::App& app);      // run.cpp: the executor on real I/O
+
+}  // namespace swath::exec::cli
