@@ -33,8 +33,11 @@ if(SWATH_FUZZ)
   add_link_options(-fsanitize=address,undefined)
   set(SWATH_BUILD_OFFICE OFF)
   set(SWATH_BUILD_BENCH OFF)
-  set(SWATH_UNIT_ONLY ON)
+  set(SWATH_BUILD_TESTS OFF)
 endif()
+# Aggregate targets so the sanitizer and fuzz configurations build only what they run.
+add_custom_target(unit_all)
+add_custom_target(fuzz_all)
 
 include(cmake/Swath.cmake)
 include(cmake/Dependencies.cmake)
