@@ -1,0 +1,129 @@
+#include "formats/mcap/mcap.hpp"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace swath::mcap {
+namespace {
+
+std::filesystem::path temp_path(const std::string& name) {
+  auto dir = std::filesystem::temp_directory_path() / ("swath_mcap_test_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  return dir / name;
+}
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Writes `n` pose messages and `n / 10` state messages with small chunks, so several chunks
+// and message indexes are exercised.
+std::filesystem::path write_sample(const std::string& name, int n, std::size_t chunk_bytes) {
+  const auto path = temp_path(name);
+  Writer w;
+  EXPECT_TRUE(w.open(path, {.profile = "", .library = "swath-test", .chunk_size_bytes = chunk_bytes}));
+  for (int i = 0; i < n; ++i) {
+    const double t = 0.05 * i;
+    w.write_json("/truth/pose", t, R"({"x":)" + std::to_string(i) + R"(,"y":0.5,"yaw":0.1})");
+    if (i % 10 == 0) w.write_json("/mission/state", t, R"({"state":"covering"})");
+  }
+  EXPECT_TRUE(w.close());
+  EXPECT_EQ(w.message_count(), static_cast<std::uint64_t>(n + (n + 9) / 10));
+  return path;
+}
+
+TEST(Mcap, Crc32MatchesTheStandardCheckValue) {
+  EXPECT_EQ(crc32("123456789"), 0xCBF43926u);
+  EXPECT_EQ(crc32(""), 0u);
+  // Incremental use equals one pass.
+  EXPECT_EQ(crc32("56789", crc32("1234")), 0xCBF43926u);
+}
+
+TEST(Mcap, RoundTripsMessagesAcrossChunksInOrder) {
+  const auto path = write_sample("roundtrip.mcap", 500, 2048);
+  auto file = read_file(path);
+  ASSERT_TRUE(file) << file.error();
+  EXPECT_TRUE(file->has_summary);
+  EXPECT_GT(file->chunks, 5u);
+  ASSERT_EQ(file->messages.size(), 550u);
+  EXPECT_EQ(file->library, "swath-test");
+  int poses = 0;
+  for (const auto& m : file->messages) {
+    if (m.topic == "/truth/pose") {
+      EXPECT_EQ(m.data, R"({"x":)" + std::to_string(poses) + R"(,"y":0.5,"yaw":0.1})");
+      EXPECT_NEAR(m.t_s(), 0.05 * poses, 1e-9);
+      EXPECT_EQ(m.sequence, static_cast<std::uint32_t>(poses));
+      ++poses;
+    }
+  }
+  EXPECT_EQ(poses, 500);
+  auto only_state = read_file(path, {"/mission/state"});
+  ASSERT_TRUE(only_state);
+  EXPECT_EQ(only_state->messages.size(), 50u);
+}
+
+TEST(Mcap, DetectsCorruptionAndTruncation) {
+  const auto path = write_sample("corrupt.mcap", 200, 1024);
+  std::string bytes = slurp(path);
+  ASSERT_TRUE(parse(bytes));
+  // Flip one payload byte inside the first chunk: its CRC must catch it.
+  std::string flipped = bytes;
+  const auto at = flipped.find(R"("x":3)");
+  ASSERT_NE(at, std::string::npos);
+  flipped[at + 4] = '4';
+  auto r = parse(flipped);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().find("CRC"), std::string::npos) << r.error();
+  // Every truncation fails cleanly (never crashes).
+  for (std::size_t n : {0ul, 7ul, 20ul, bytes.size() / 2, bytes.size() - 1}) {
+    EXPECT_FALSE(parse(std::string_view(bytes).substr(0, n))) << n;
+  }
+  EXPECT_FALSE(parse(std::string(100, '\x89')));
+}
+
+// An independent reader: the @mcap/core npm package. Installed into the build tree on first
+// use; skipped (with the reason) when npm or the registry is unavailable.
+TEST(Mcap, IndependentReaderAcceptsOurFile) {
+  const auto path = write_sample("foreign.mcap", 300, 4096);
+  const std::string prefix = std::string(SWATH_BIN_DIR) + "/../npm";
+  const std::string module = prefix + "/node_modules/@mcap/core/package.json";
+  if (!std::filesystem::exists(module)) {
+    const std::string install = "npm install --silent --no-audit --no-fund --prefix '" + prefix +
+                                "' @mcap/core >/dev/null 2>&1";
+    if (std::system(install.c_str()) != 0 || !std::filesystem::exists(module)) {
+      GTEST_SKIP() << "npm install @mcap/core failed (no npm or no registry): independent "
+                      "reader check skipped";
+    }
+  }
+  const std::string script = std::string(SWATH_SOURCE_DIR) + "/formats/mcap/mcap_read.js";
+  const std::string cmd = "NODE_PATH='" + prefix + "/node_modules' node '" + script + "' '" +
+                          path.string() + "' 2>&1";
+  std::FILE* pipe = popen(cmd.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string out;
+  std::array<char, 4096> buf{};
+  for (std::size_t n; (n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0;) out.append(buf.data(), n);
+  ASSERT_EQ(pclose(pipe), 0) << out;
+  const auto j = nlohmann::json::parse(out);
+  EXPECT_EQ(j["streamed"], 330);
+  EXPECT_EQ(j["indexed"], 330);
+  EXPECT_EQ(j["statistics_messages"], 330);
+  EXPECT_TRUE(j["ordered"].get<bool>());
+  EXPECT_EQ(j["counts"]["/truth/pose"], 300);
+  EXPECT_EQ(j["counts"]["/mission/state"], 30);
+  EXPECT_EQ(j["firstData"], R"({"x":0,"y":0.5,"yaw":0.1})");
+  EXPECT_GT(j["chunks"].get<int>(), 1);
+}
+
+}  // namespace
+}  // namespace swath::mcap
