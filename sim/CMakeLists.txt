@@ -1,3 +1,3 @@
 # sim/: world, vehicle, sensor and fault models, runners, scenarios; camera/ renders the dock
 # marker for the real detector.
-swath_add_stage_folders(camera world vehicle sensors faults scenario runner cli)
+swath_add_stage_folders(scenario camera world vehicle sensors faults runner cli)

@@ -1,0 +1,112 @@
+// A simulation scenario: what the world adds to a route's site (unknown obstacles, pedestrians),
+// the faults injected with their time windows, the vehicle's true-vs-configured errors, and
+// what a test expects of the run. Read from a small TOML file (format in sim/README.md).
+// Positions are local ENU metres, or a fraction of the route (`at_route = 0.4` = the waypoint
+// 40 % along the route by length), so one scenario fits every site.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <limits>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "formats/geo/geometry.hpp"
+#include "formats/geo/result.hpp"
+
+namespace swath::sim {
+
+enum class FaultKind : std::uint8_t {
+  gnss_outage,     // receiver sends nothing
+  gnss_float,      // RTK float (10-30 cm noise, quality 5)
+  gnss_multipath,  // position jumps by `value` metres while still reporting fixed
+  heading_loss,    // #UNIHEADINGA reports INSUFFICIENT_OBS
+  can_frame_loss,  // each CAN frame (both directions) lost with probability `value`
+  can_silence,     // no CAN frames at all (the base watchdog must stop the wheels)
+  lidar_dropout,   // no LiDAR scans
+  low_battery,     // state of charge set to `value` at `start_s`
+  executor_reboot, // the executor is destroyed at `start_s` and rebuilt from its checkpoint
+};
+const char* to_string(FaultKind kind);
+std::optional<FaultKind> fault_kind_from_string(std::string_view name);
+
+struct Fault {
+  FaultKind kind = FaultKind::gnss_outage;
+  double start_s = 0.0;
+  double end_s = 0.0;
+  double value = 0.0;
+  bool active(double t_s) const { return t_s >= start_s && t_s < end_s; }
+};
+
+// Where something is: a fixed point, or a fraction of the route's length.
+struct Place {
+  std::optional<Point2> p;
+  std::optional<double> route_fraction;
+  Point2 offset;  // added to the route point (so a box can sit beside the path)
+};
+
+// An unknown obstacle: an upright box, present in [appear_s, disappear_s).
+struct Box {
+  Place at;
+  double length_m = 1.0;
+  double width_m = 1.0;
+  double yaw_rad = 0.0;
+  double height_m = 1.0;
+  double appear_s = 0.0;
+  double disappear_s = std::numeric_limits<double>::infinity();
+};
+
+// A pedestrian walking a polyline at constant speed from start_s, back and forth if `loop`.
+struct Pedestrian {
+  std::vector<Place> path;
+  double speed_mps = 1.0;
+  double radius_m = 0.3;
+  double start_s = 0.0;
+  bool loop = true;
+};
+
+struct VehicleErrors {
+  double wheel_radius_error = 0.005;  // true radius = configured * (1 + error)
+  double track_error = 0.01;          // true track = configured * (1 + error)
+  double slip = 0.01;                 // fraction of wheel travel lost on the ground
+};
+
+struct GnssModel {
+  double fixed_sigma_m = 0.015;      // stationary sigma of the correlated noise when fixed
+  double float_sigma_m = 0.20;
+  double noise_time_constant_s = 30.0;
+  double mean_fixed_s = 1800.0;      // mean sojourn in fixed before dropping to float
+  double mean_float_s = 15.0;
+  double multipath_rate_per_h = 2.0; // spontaneous jumps (still "fixed")
+  double multipath_jump_m = 0.5;
+  double heading_sigma_deg = 0.3;
+};
+
+struct Expectation {
+  bool complete = true;         // false: the mission may instead stop safely
+  double min_eta_c = 0.95;      // where it completes
+};
+
+struct Scenario {
+  std::string name = "nominal";
+  std::uint64_t seed = 1;
+  double time_limit_s = 0.0;    // 0 = derived from the route length
+  double initial_soc = 1.0;
+  double battery_capacity_wh = 0.0;  // 0 = the robot's default
+  VehicleErrors vehicle;
+  GnssModel gnss;
+  std::vector<Box> boxes;
+  std::vector<Pedestrian> pedestrians;
+  std::vector<Fault> faults;
+  Expectation expect;
+
+  const Fault* active(FaultKind kind, double t_s) const;
+};
+
+// Errors name the origin, the key and the wrong value.
+Result<Scenario> parse_scenario(std::string_view toml_text, const std::string& origin);
+Result<Scenario> load_scenario(const std::filesystem::path& path);
+
+}  // namespace swath::sim
