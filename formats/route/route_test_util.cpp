@@ -1,0 +1,78 @@
+#include "formats/route/route_test_util.hpp"
+
+#include <cmath>
+
+namespace swath::testing {
+
+Route sample_route() {
+  Route r;
+  r.site_name = "seq05 \xc3\xa9";  // non-ASCII on purpose
+  r.origin = {47.3977419, 8.5455938, 488.123};
+  r.robot = {1.0, 0.9, 0.6, 0.65, 0.4};
+  r.boundary = {{0, 0}, {40.0, 0}, {40.0, 30.0}, {-2.5, 30.25}};
+  r.obstacles = {{{5, 5}, {6, 5}, {6, 6}}, {{20.123, 10.456}, {22.0, 10.5}, {21.0, 12.75}, {20, 12}}};
+  PolygonWithHoles a;
+  a.outer = {{0.65, 0.65}, {39.35, 0.65}, {39.35, 29.35}, {-1.5, 29.5}};
+  a.holes = {{{4.35, 4.35}, {4.35, 6.65}, {6.65, 6.65}, {6.65, 4.35}}};
+  r.admissible = {a, PolygonWithHoles{{{50, 50}, {51, 50}, {51, 51}}, {}}};
+  r.dock = {-1.25, 2.5, M_PI / 2};
+  r.staging = {-1.25, 3.2, -M_PI / 2};
+  const SegmentKind kinds[] = {SegmentKind::transit, SegmentKind::swath, SegmentKind::headland,
+                               SegmentKind::link};
+  for (int i = 0; i < 60; ++i) {
+    Waypoint w;
+    w.p = {1.0 + 0.5 * i, 1.0 + (i / 20) * 0.9};
+    w.yaw_rad = (i % 17 == 5) ? -2.9 : 0.0;
+    w.kind = kinds[(i / 10) % 4];
+    w.tool_on = w.kind == SegmentKind::swath;
+    w.needs_routing = i == 41;
+    w.swath_id = w.kind == SegmentKind::swath ? static_cast<std::uint32_t>(1 + i / 20) : 0;
+    r.waypoints.push_back(w);
+  }
+  r.waypoints.back().yaw_rad = M_PI;  // the top of the heading range
+  return r;
+}
+
+Route boustrophedon_route(double length_m, double step_m, double swath_m, double spacing_m) {
+  Route r;
+  r.site_name = "synthetic boustrophedon";
+  r.origin = {47.0, 8.0, 400.0};
+  r.boundary = {{-1, -1}, {swath_m + 1, -1}, {swath_m + 1, 1000}, {-1, 1000}};
+  double travelled_m = 0.0;
+  std::uint32_t swath = 1;
+  double y = 0.0;
+  bool east = true;
+  while (travelled_m < length_m) {
+    const int n = static_cast<int>(std::floor(swath_m / step_m));
+    for (int i = 0; i <= n && travelled_m < length_m; ++i) {
+      Waypoint w;
+      w.p = {east ? i * step_m : swath_m - i * step_m, y};
+      w.yaw_rad = east ? 0.0 : M_PI;
+      w.kind = SegmentKind::swath;
+      w.tool_on = true;
+      w.swath_id = swath;
+      r.waypoints.push_back(w);
+      if (i > 0) travelled_m += step_m;
+    }
+    // Half-circle turn to the next swath.
+    const double radius_m = spacing_m / 2;
+    const int turn_steps = std::max(2, static_cast<int>(std::ceil(M_PI * radius_m / step_m)));
+    const double cx = east ? swath_m : 0.0;
+    for (int k = 1; k < turn_steps && travelled_m < length_m; ++k) {
+      const double a = M_PI * k / turn_steps;
+      Waypoint w;
+      w.p = {cx + (east ? 1 : -1) * radius_m * std::sin(a), y + radius_m - radius_m * std::cos(a)};
+      w.yaw_rad = east ? a : M_PI + a;
+      w.yaw_rad = std::remainder(w.yaw_rad, 2 * M_PI);
+      w.kind = SegmentKind::headland;
+      r.waypoints.push_back(w);
+      travelled_m += M_PI * radius_m / turn_steps;
+    }
+    y += spacing_m;
+    east = !east;
+    ++swath;
+  }
+  return r;
+}
+
+}  // namespace swath::testing
