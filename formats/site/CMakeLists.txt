@@ -1,0 +1,6 @@
+swath_library(swath_site LAYER formats SOURCES site.cpp LINKS swath_geo tomlplusplus::tomlplusplus)
+swath_test(site_test SOURCES site_test.cpp LINKS swath_site LABELS unit TIMEOUT 60)
+swath_fuzz(site_fuzz SOURCES site_fuzz.cpp LINKS swath_site)
+if(TARGET site_fuzz)
+  target_compile_definitions(site_fuzz PRIVATE SWATH_FUZZ_SITE_DIR="${PROJECT_SOURCE_DIR}/sites/seq05")
+endif()

@@ -1,0 +1,283 @@
+#include "formats/site/site.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <toml++/toml.h>
+
+namespace swath {
+namespace {
+
+// Collects the first error; every message is "FILE: key 'TABLE.KEY': problem".
+class Checker {
+ public:
+  Checker(std::string origin, std::filesystem::path dir)
+      : origin_(std::move(origin)), dir_(std::move(dir)) {}
+  bool ok() const { return error_.empty(); }
+  const std::string& error() const { return error_; }
+
+  void fail(const std::string& key, const std::string& problem) {
+    if (error_.empty()) error_ = origin_ + ": key '" + key + "': " + problem;
+  }
+  void fail_file(const std::string& problem) {
+    if (error_.empty()) error_ = origin_ + ": " + problem;
+  }
+
+  // Refuses keys the table may not have, so a typo never silently falls back to a default.
+  void only_keys(const toml::table& t, const std::string& prefix,
+                 std::initializer_list<std::string_view> allowed) {
+    for (auto&& [k, v] : t) {
+      bool known = false;
+      for (auto a : allowed) known = known || k.str() == a;
+      if (!known) fail(prefix + std::string(k.str()), "unknown key");
+    }
+  }
+
+  const toml::table* table(const toml::table& root, std::string_view name, bool required) {
+    const toml::node* n = root.get(name);
+    if (n == nullptr) {
+      if (required) fail(std::string(name), "missing table [" + std::string(name) + "]");
+      return nullptr;
+    }
+    if (!n->is_table()) {
+      fail(std::string(name), std::string("expected a table, got ") + type_name(*n));
+      return nullptr;
+    }
+    return n->as_table();
+  }
+
+  std::optional<std::string> string(const toml::table& t, const std::string& prefix,
+                                    std::string_view key) {
+    const toml::node* n = t.get(key);
+    if (n == nullptr) return std::nullopt;
+    if (!n->is_string()) {
+      fail(prefix + std::string(key), std::string("expected a string, got ") + type_name(*n));
+      return std::nullopt;
+    }
+    return n->as_string()->get();
+  }
+
+  // A number within [lo, hi] (integers accepted), or nullopt when absent.
+  std::optional<double> number(const toml::table& t, const std::string& prefix,
+                               std::string_view key, double lo, double hi) {
+    const toml::node* n = t.get(key);
+    if (n == nullptr) return std::nullopt;
+    double v = 0.0;
+    if (n->is_floating_point()) {
+      v = n->as_floating_point()->get();
+    } else if (n->is_integer()) {
+      v = static_cast<double>(n->as_integer()->get());
+    } else {
+      fail(prefix + std::string(key), std::string("expected a number, got ") + type_name(*n));
+      return std::nullopt;
+    }
+    if (!std::isfinite(v) || v < lo || v > hi) {
+      std::ostringstream s;
+      s << v << " is out of range [" << lo << ", " << hi << "]";
+      fail(prefix + std::string(key), s.str());
+      return std::nullopt;
+    }
+    return v;
+  }
+
+  // A survey file named relative to the site folder; it must exist.
+  std::optional<std::filesystem::path> file(const toml::table& t, const std::string& prefix,
+                                            std::string_view key) {
+    auto s = string(t, prefix, key);
+    if (!s) return std::nullopt;
+    if (s->empty()) {
+      fail(prefix + std::string(key), "empty file name");
+      return std::nullopt;
+    }
+    const std::filesystem::path p = std::filesystem::absolute(dir_ / *s).lexically_normal();
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(p, ec)) {
+      fail(prefix + std::string(key), "file '" + p.string() + "' does not exist");
+      return std::nullopt;
+    }
+    return p;
+  }
+
+  std::optional<SiteCrs> crs(const toml::table& t, const std::string& prefix) {
+    auto s = string(t, prefix, "crs");
+    if (!s) return std::nullopt;
+    if (*s == "wgs84") return SiteCrs::wgs84;
+    if (*s == "local") return SiteCrs::local;
+    fail(prefix + "crs", "'" + *s + "' is not one of \"wgs84\", \"local\"");
+    return std::nullopt;
+  }
+
+ private:
+  static const char* type_name(const toml::node& n) {
+    switch (n.type()) {
+      case toml::node_type::table: return "a table";
+      case toml::node_type::array: return "an array";
+      case toml::node_type::string: return "a string";
+      case toml::node_type::integer: return "an integer";
+      case toml::node_type::floating_point: return "a float";
+      case toml::node_type::boolean: return "a boolean";
+      default: return "a date/time";
+    }
+  }
+
+  std::string origin_;
+  std::filesystem::path dir_;
+  std::string error_;
+};
+
+void read_robot(Checker& c, const toml::table& t, SiteConfig& s) {
+  const std::string p = "robot.";
+  c.only_keys(t, p,
+              {"working_width_m", "swath_spacing_m", "footprint_radius_m", "safety_margin_m",
+               "nominal_speed_mps", "gnss_master_x_m", "gnss_slave_x_m", "gnss_height_m"});
+  RobotParams& r = s.robot;
+  if (auto v = c.number(t, p, "working_width_m", 0.01, 20.0)) r.working_width_m = *v;
+  if (auto v = c.number(t, p, "swath_spacing_m", 0.01, 20.0)) r.swath_spacing_m = *v;
+  if (auto v = c.number(t, p, "footprint_radius_m", 0.01, 10.0)) r.footprint_radius_m = *v;
+  if (auto v = c.number(t, p, "safety_margin_m", 0.0, 20.0)) r.safety_margin_m = *v;
+  if (auto v = c.number(t, p, "nominal_speed_mps", 0.01, 5.0)) r.nominal_speed_mps = *v;
+  if (auto v = c.number(t, p, "gnss_master_x_m", -5.0, 5.0)) s.gnss_master_x_m = *v;
+  if (auto v = c.number(t, p, "gnss_slave_x_m", -5.0, 5.0)) s.gnss_slave_x_m = *v;
+  if (auto v = c.number(t, p, "gnss_height_m", 0.0, 5.0)) s.gnss_height_m = *v;
+  if (!c.ok()) return;
+  // Relations between keys, checked on the effective values (defaults included).
+  if (r.swath_spacing_m > r.working_width_m) {
+    std::ostringstream m;
+    m << r.swath_spacing_m << " exceeds working_width_m " << r.working_width_m
+      << " (strips would leave gaps)";
+    c.fail(p + "swath_spacing_m", m.str());
+  }
+  if (r.safety_margin_m < r.footprint_radius_m) {
+    std::ostringstream m;
+    m << r.safety_margin_m << " is below footprint_radius_m " << r.footprint_radius_m
+      << " (the robot would touch obstacles)";
+    c.fail(p + "safety_margin_m", m.str());
+  }
+}
+
+void read_perimeter(Checker& c, const toml::table& t, SiteConfig& s) {
+  const std::string p = "perimeter.";
+  c.only_keys(t, p, {"nmea", "waypoints", "geojson", "gml", "crs"});
+  s.perimeter_nmea = c.file(t, p, "nmea");
+  s.perimeter_waypoints = c.file(t, p, "waypoints");
+  s.perimeter_geojson = c.file(t, p, "geojson");
+  s.perimeter_gml = c.file(t, p, "gml");
+  if (auto crs = c.crs(t, p)) s.perimeter_crs = *crs;
+  if (!c.ok()) return;
+  const int sources = (s.perimeter_nmea ? 1 : 0) + (s.perimeter_waypoints ? 1 : 0) +
+                      (s.perimeter_geojson ? 1 : 0) + (s.perimeter_gml ? 1 : 0);
+  if (sources != 1) {
+    c.fail("perimeter", "needs exactly one of nmea, waypoints, geojson, gml (found " +
+                            std::to_string(sources) + ")");
+  } else if (s.perimeter_nmea && s.perimeter_crs == SiteCrs::local) {
+    c.fail(p + "crs", "\"local\" is not possible for nmea (NMEA positions are always WGS84)");
+  }
+}
+
+void read_origin(Checker& c, const toml::table& t, SiteConfig& s) {
+  const std::string p = "origin.";
+  c.only_keys(t, p, {"lat", "lon", "alt_m"});
+  auto lat = c.number(t, p, "lat", -90.0, 90.0);
+  auto lon = c.number(t, p, "lon", -180.0, 180.0);
+  auto alt = c.number(t, p, "alt_m", -1000.0, 10000.0);
+  if (!c.ok()) return;
+  if (!lat) c.fail(p + "lat", "missing");
+  if (!lon) c.fail(p + "lon", "missing");
+  if (c.ok()) s.origin = GeoPoint{*lat, *lon, alt.value_or(0.0)};
+}
+
+void read_obstacles(Checker& c, const toml::table& t, SiteConfig& s) {
+  const std::string p = "obstacles.";
+  c.only_keys(t, p, {"map_image", "control_points", "geojson", "crs"});
+  s.obstacle_map_image = c.file(t, p, "map_image");
+  s.obstacle_control_points = c.file(t, p, "control_points");
+  s.obstacle_geojson = c.file(t, p, "geojson");
+  const auto crs = c.crs(t, p);
+  if (!c.ok()) return;
+  if (s.obstacle_geojson && (s.obstacle_map_image || s.obstacle_control_points)) {
+    c.fail("obstacles", "give either geojson or map_image + control_points, not both");
+  } else if (s.obstacle_map_image.has_value() != s.obstacle_control_points.has_value()) {
+    c.fail(s.obstacle_map_image ? p + "control_points" : p + "map_image",
+           "missing (map_image and control_points go together)");
+  } else if (!s.obstacle_geojson && !s.obstacle_map_image) {
+    c.fail("obstacles", "needs geojson or map_image + control_points");
+  } else if (crs && !s.obstacle_geojson) {
+    c.fail(p + "crs", "applies to geojson only (control points are always WGS84)");
+  } else if (crs) {
+    s.obstacles_crs = *crs;
+  }
+}
+
+void read_dock(Checker& c, const toml::table& t, SiteConfig& s) {
+  const std::string p = "dock.";
+  c.only_keys(t, p, {"csv", "lat", "lon", "heading_deg"});
+  s.dock_csv = c.file(t, p, "csv");
+  auto lat = c.number(t, p, "lat", -90.0, 90.0);
+  auto lon = c.number(t, p, "lon", -180.0, 180.0);
+  auto heading = c.number(t, p, "heading_deg", 0.0, 360.0);
+  if (!c.ok()) return;
+  const bool any_inline = lat || lon || heading;
+  if (s.dock_csv && any_inline) {
+    c.fail("dock", "give either csv or lat/lon/heading_deg, not both");
+  } else if (!s.dock_csv && !any_inline) {
+    c.fail("dock", "needs csv or lat, lon, heading_deg");
+  } else if (any_inline) {
+    if (!lat) c.fail(p + "lat", "missing");
+    if (!lon) c.fail(p + "lon", "missing");
+    if (!heading) c.fail(p + "heading_deg", "missing");
+    if (c.ok()) s.dock_fix = DockFix{*lat, *lon, *heading};
+  }
+}
+
+}  // namespace
+
+const char* to_string(SiteCrs crs) { return crs == SiteCrs::local ? "local" : "wgs84"; }
+
+Result<SiteConfig> parse_site(std::string_view toml_text, const std::filesystem::path& dir,
+                              const std::string& origin) {
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, origin);
+  } catch (const toml::parse_error& e) {
+    return make_error(origin + ":" + std::to_string(e.source().begin.line) + ":" +
+                      std::to_string(e.source().begin.column) + ": " +
+                      std::string(e.description()));
+  }
+  Checker c(origin, dir);
+  SiteConfig s;
+  s.dir = std::filesystem::absolute(dir).lexically_normal();
+  c.only_keys(root, "",
+              {"name", "description", "robot", "perimeter", "origin", "obstacles", "dock"});
+  if (auto v = c.string(root, "", "name")) s.name = *v;
+  else if (c.ok()) c.fail("name", "missing");
+  if (c.ok() && s.name.empty()) c.fail("name", "empty");
+  if (auto v = c.string(root, "", "description")) s.description = *v;
+  if (const auto* t = c.table(root, "robot", false); t && c.ok()) read_robot(c, *t, s);
+  if (const auto* t = c.table(root, "perimeter", true); t && c.ok()) read_perimeter(c, *t, s);
+  if (const auto* t = c.table(root, "origin", false); t && c.ok()) read_origin(c, *t, s);
+  if (const auto* t = c.table(root, "obstacles", false); t && c.ok()) read_obstacles(c, *t, s);
+  if (const auto* t = c.table(root, "dock", true); t && c.ok()) read_dock(c, *t, s);
+  if (c.ok() && !s.origin) {
+    if (s.perimeter_crs == SiteCrs::local) {
+      c.fail("origin", "missing: [perimeter] crs = \"local\" needs [origin] lat, lon");
+    } else if (s.obstacle_geojson && s.obstacles_crs == SiteCrs::local) {
+      c.fail("origin", "missing: [obstacles] crs = \"local\" needs [origin] lat, lon");
+    }
+  }
+  if (!c.ok()) return make_error(c.error());
+  return s;
+}
+
+Result<SiteConfig> load_site(const std::filesystem::path& dir_or_file) {
+  std::error_code ec;
+  const bool is_dir = std::filesystem::is_directory(dir_or_file, ec);
+  const std::filesystem::path file = is_dir ? dir_or_file / "site.toml" : dir_or_file;
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return make_error(file.string() + ": cannot open (no site.toml there?)");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_site(text.str(), file.parent_path().empty() ? "." : file.parent_path(),
+                    file.string());
+}
+
+}  // namespace swath

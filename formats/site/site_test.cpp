@@ -1,0 +1,227 @@
+#include "formats/site/site.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <fstream>
+
+namespace swath {
+namespace {
+
+namespace fs = std::filesystem;
+
+class SiteTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("site_test_" + std::to_string(getpid()));
+    fs::create_directories(dir_);
+    for (const char* f : {"perimeter.nmea", "perimeter_waypoints.csv", "perimeter.geojson",
+                          "parcel.gml", "obstacle_map.png", "map_points.csv", "obstacles.geojson",
+                          "dock.csv"}) {
+      std::ofstream(dir_ / f) << "x\n";
+    }
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  Result<SiteConfig> parse(const std::string& text) {
+    return parse_site(text, dir_, (dir_ / "site.toml").string());
+  }
+  // Parses text that must fail; the message must name the file, the key and the problem.
+  void expect_error(const std::string& text, const std::string& key, const std::string& problem) {
+    auto s = parse(text);
+    ASSERT_FALSE(s.ok()) << text;
+    EXPECT_EQ(s.error().rfind((dir_ / "site.toml").string(), 0), 0U) << s.error();
+    EXPECT_NE(s.error().find("'" + key + "'"), std::string::npos) << s.error();
+    EXPECT_NE(s.error().find(problem), std::string::npos) << s.error();
+  }
+
+  fs::path dir_;
+};
+
+const std::string kMinimal = R"(name = "t"
+[perimeter]
+nmea = "perimeter.nmea"
+[dock]
+csv = "dock.csv"
+)";
+
+TEST_F(SiteTest, MinimalSiteGetsThePaperDefaults) {
+  auto s = parse(kMinimal);
+  ASSERT_TRUE(s.ok()) << s.error();
+  EXPECT_EQ(s->name, "t");
+  EXPECT_DOUBLE_EQ(s->robot.working_width_m, 1.0);
+  EXPECT_DOUBLE_EQ(s->robot.swath_spacing_m, 0.9);
+  EXPECT_DOUBLE_EQ(s->gnss_master_x_m, -0.30);
+  EXPECT_DOUBLE_EQ(s->gnss_slave_x_m, 0.30);
+  EXPECT_DOUBLE_EQ(s->gnss_height_m, 0.45);
+  ASSERT_TRUE(s->perimeter_nmea);
+  EXPECT_EQ(*s->perimeter_nmea, fs::absolute(dir_ / "perimeter.nmea").lexically_normal());
+  EXPECT_EQ(s->perimeter_crs, SiteCrs::wgs84);
+  EXPECT_FALSE(s->origin);
+  EXPECT_FALSE(s->obstacle_map_image);
+  ASSERT_TRUE(s->dock_csv);
+}
+
+TEST_F(SiteTest, EveryKeyIsRead) {
+  auto s = parse(R"(name = "full"
+description = "all keys"
+[robot]
+working_width_m = 1.2
+swath_spacing_m = 1
+footprint_radius_m = 0.5
+safety_margin_m = 0.7
+nominal_speed_mps = 0.8
+gnss_master_x_m = -0.4
+gnss_slave_x_m = 0.5
+gnss_height_m = 0.6
+[perimeter]
+geojson = "perimeter.geojson"
+crs = "local"
+[origin]
+lat = 47.5
+lon = 8.25
+alt_m = 410.5
+[obstacles]
+geojson = "obstacles.geojson"
+crs = "local"
+[dock]
+lat = 47.50001
+lon = 8.25002
+heading_deg = 270
+)");
+  ASSERT_TRUE(s.ok()) << s.error();
+  EXPECT_EQ(s->description, "all keys");
+  EXPECT_DOUBLE_EQ(s->robot.working_width_m, 1.2);
+  EXPECT_DOUBLE_EQ(s->robot.swath_spacing_m, 1.0);
+  EXPECT_DOUBLE_EQ(s->robot.footprint_radius_m, 0.5);
+  EXPECT_DOUBLE_EQ(s->robot.safety_margin_m, 0.7);
+  EXPECT_DOUBLE_EQ(s->robot.nominal_speed_mps, 0.8);
+  EXPECT_DOUBLE_EQ(s->gnss_master_x_m, -0.4);
+  EXPECT_DOUBLE_EQ(s->gnss_slave_x_m, 0.5);
+  EXPECT_DOUBLE_EQ(s->gnss_height_m, 0.6);
+  EXPECT_TRUE(s->perimeter_geojson);
+  EXPECT_EQ(s->perimeter_crs, SiteCrs::local);
+  ASSERT_TRUE(s->origin);
+  EXPECT_DOUBLE_EQ(s->origin->lat_deg, 47.5);
+  EXPECT_DOUBLE_EQ(s->origin->lon_deg, 8.25);
+  EXPECT_DOUBLE_EQ(s->origin->alt_m, 410.5);
+  EXPECT_TRUE(s->obstacle_geojson);
+  EXPECT_EQ(s->obstacles_crs, SiteCrs::local);
+  EXPECT_FALSE(s->dock_csv);
+  ASSERT_TRUE(s->dock_fix);
+  EXPECT_DOUBLE_EQ(s->dock_fix->heading_deg, 270.0);
+  EXPECT_DOUBLE_EQ(s->dock_fix->lon_deg, 8.25002);
+}
+
+TEST_F(SiteTest, TomlSyntaxErrorNamesFileAndLine) {
+  auto s = parse("name = \"t\"\n[robot\n");
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().find((dir_ / "site.toml").string() + ":2:"), std::string::npos) << s.error();
+}
+
+TEST_F(SiteTest, UnknownKeys) {
+  expect_error("colour = 3\n" + kMinimal, "colour", "unknown key");
+  expect_error("name = \"t\"\n[robot]\nwheel_base_m = 0.5\n" + kMinimal.substr(11),
+               "robot.wheel_base_m", "unknown key");
+  expect_error(kMinimal + "format = 2\n", "dock.format", "unknown key");
+}
+
+TEST_F(SiteTest, WrongTypes) {
+  expect_error("name = 5\n" + kMinimal.substr(11), "name", "expected a string, got an integer");
+  expect_error("name = \"t\"\n[robot]\nworking_width_m = \"wide\"\n" + kMinimal.substr(11),
+               "robot.working_width_m", "expected a number, got a string");
+  expect_error("name = \"t\"\nrobot = 3\n" + kMinimal.substr(11), "robot", "expected a table");
+  expect_error("name = \"t\"\n[perimeter]\nnmea = 3\n[dock]\ncsv = \"dock.csv\"\n",
+               "perimeter.nmea", "expected a string");
+}
+
+TEST_F(SiteTest, MissingThings) {
+  expect_error("[perimeter]\nnmea = \"perimeter.nmea\"\n[dock]\ncsv = \"dock.csv\"\n", "name",
+               "missing");
+  expect_error("name = \"t\"\n[dock]\ncsv = \"dock.csv\"\n", "perimeter", "missing table");
+  expect_error("name = \"t\"\n[perimeter]\nnmea = \"perimeter.nmea\"\n", "dock", "missing table");
+  expect_error("name = \"t\"\n[perimeter]\nnmea = \"gone.nmea\"\n[dock]\ncsv = \"dock.csv\"\n",
+               "perimeter.nmea", "gone.nmea' does not exist");
+  expect_error(kMinimal + "[obstacles]\nmap_image = \"obstacle_map.png\"\n",
+               "obstacles.control_points", "missing");
+}
+
+TEST_F(SiteTest, NumbersOutOfRange) {
+  const std::string tail = kMinimal.substr(11);
+  expect_error("name = \"t\"\n[robot]\nworking_width_m = -1\n" + tail, "robot.working_width_m",
+               "out of range");
+  expect_error("name = \"t\"\n[robot]\nnominal_speed_mps = 50\n" + tail,
+               "robot.nominal_speed_mps", "out of range");
+  expect_error("name = \"t\"\n[robot]\nswath_spacing_m = 1.2\n" + tail, "robot.swath_spacing_m",
+               "exceeds working_width_m 1");
+  expect_error("name = \"t\"\n[robot]\nsafety_margin_m = 0.5\n" + tail, "robot.safety_margin_m",
+               "below footprint_radius_m 0.6");
+  expect_error("name = \"t\"\n[robot]\ngnss_height_m = -0.1\n" + tail, "robot.gnss_height_m",
+               "out of range");
+  expect_error(kMinimal + "[origin]\nlat = 91\nlon = 8\n", "origin.lat", "out of range");
+  expect_error("name = \"t\"\n[perimeter]\nnmea = \"perimeter.nmea\"\n[dock]\nlat = 47\nlon = "
+               "8\nheading_deg = 361\n",
+               "dock.heading_deg", "out of range");
+}
+
+TEST_F(SiteTest, SourcesMustBeUnambiguous) {
+  expect_error("name = \"t\"\n[perimeter]\nnmea = \"perimeter.nmea\"\ngml = \"parcel.gml\"\n"
+               "[dock]\ncsv = \"dock.csv\"\n",
+               "perimeter", "exactly one of nmea, waypoints, geojson, gml (found 2)");
+  expect_error("name = \"t\"\n[perimeter]\n[dock]\ncsv = \"dock.csv\"\n", "perimeter", "found 0");
+  expect_error(kMinimal + "[obstacles]\ngeojson = \"obstacles.geojson\"\nmap_image = "
+                          "\"obstacle_map.png\"\ncontrol_points = \"map_points.csv\"\n",
+               "obstacles", "not both");
+  expect_error("name = \"t\"\n[perimeter]\nnmea = \"perimeter.nmea\"\n[dock]\ncsv = "
+               "\"dock.csv\"\nlat = 47\n",
+               "dock", "not both");
+  expect_error("name = \"t\"\n[perimeter]\nnmea = \"perimeter.nmea\"\n[dock]\nlat = 47\nlon = 8\n",
+               "dock.heading_deg", "missing");
+}
+
+TEST_F(SiteTest, CoordinateSystems) {
+  expect_error("name = \"t\"\n[perimeter]\nwaypoints = \"perimeter_waypoints.csv\"\ncrs = "
+               "\"utm\"\n[dock]\ncsv = \"dock.csv\"\n",
+               "perimeter.crs", "not one of");
+  expect_error("name = \"t\"\n[perimeter]\nnmea = \"perimeter.nmea\"\ncrs = \"local\"\n[dock]\n"
+               "csv = \"dock.csv\"\n",
+               "perimeter.crs", "not possible for nmea");
+  expect_error("name = \"t\"\n[perimeter]\ngml = \"parcel.gml\"\ncrs = \"local\"\n[dock]\n"
+               "csv = \"dock.csv\"\n",
+               "origin", "needs [origin]");
+  expect_error(kMinimal + "[obstacles]\ngeojson = \"obstacles.geojson\"\ncrs = \"local\"\n",
+               "origin", "needs [origin]");
+  expect_error(kMinimal + "[obstacles]\nmap_image = \"obstacle_map.png\"\ncontrol_points = "
+                          "\"map_points.csv\"\ncrs = \"local\"\n",
+               "obstacles.crs", "geojson only");
+  expect_error(kMinimal + "[origin]\nlat = 47\n", "origin.lon", "missing");
+  auto s = parse("name = \"t\"\n[perimeter]\ngml = \"parcel.gml\"\ncrs = \"local\"\n[origin]\n"
+                 "lat = 47\nlon = 8\n[dock]\ncsv = \"dock.csv\"\n");
+  ASSERT_TRUE(s.ok()) << s.error();
+  EXPECT_DOUBLE_EQ(s->origin->alt_m, 0.0);
+}
+
+TEST(SiteFiles, AllSixSitesLoad) {
+  const fs::path sites = fs::path(SWATH_SOURCE_DIR) / "sites";
+  for (const char* name : {"seq01", "seq02", "seq03", "seq04", "seq05", "pv15"}) {
+    auto s = load_site(sites / name);
+    ASSERT_TRUE(s.ok()) << s.error();
+    EXPECT_EQ(s->name, name);
+    EXPECT_FALSE(s->description.empty());
+    EXPECT_DOUBLE_EQ(s->robot.working_width_m, 1.0);
+    EXPECT_DOUBLE_EQ(s->robot.safety_margin_m, 0.65);
+    EXPECT_TRUE(s->perimeter_nmea || s->perimeter_waypoints) << name;
+    EXPECT_TRUE(s->dock_csv && fs::exists(*s->dock_csv)) << name;
+    const bool has_obstacles = std::string(name) != "seq01" && std::string(name) != "seq02";
+    EXPECT_EQ(s->obstacle_map_image.has_value(), has_obstacles) << name;
+  }
+  auto direct = load_site(sites / "seq05" / "site.toml");
+  ASSERT_TRUE(direct.ok()) << direct.error();
+  EXPECT_TRUE(direct->perimeter_nmea);
+  auto missing = load_site(sites / "nowhere");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().find("nowhere"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace swath
