@@ -1,0 +1,66 @@
+// The dual-antenna RTK receiver, simulated down to its bytes: a fixed / float / single / none
+// Markov chain, correlated (Gauss-Markov) position noise per state, multipath jumps that still
+// claim "fixed", outages, and the antenna lever arms, emitted as the NMEA GGA + RMC (10 Hz),
+// GST (1 Hz) and Unicore #UNIHEADINGA (5 Hz) sentences the executor's parser reads.
+#pragma once
+
+#include <cstdint>
+#include <random>
+#include <string>
+
+#include "formats/geo/local_frame.hpp"
+#include "sim/scenario/scenario.hpp"
+
+namespace swath::sim {
+
+enum class GnssFix : std::uint8_t { fixed, float_, single, none };
+const char* to_string(GnssFix fix);
+
+struct Antennas {
+  double master_x_m = -0.30;  // GGA/RMC position: the master antenna, behind the reference point
+  double slave_x_m = 0.30;    // heading baseline master -> slave points forward
+  double height_m = 0.45;
+};
+
+struct GnssTruthError {
+  Point2 master_error;          // reported minus true master position (m)
+  bool multipath = false;
+  GnssFix fix = GnssFix::fixed;
+};
+
+class GnssEmitter {
+ public:
+  static constexpr double kPeriod_s = 0.1;
+
+  GnssEmitter(const LocalFrame& frame, const GnssModel& model, const Antennas& antennas,
+              std::uint64_t seed);
+
+  // One 10 Hz epoch at t_s (call every kPeriod_s): appends the epoch's sentences to `out`
+  // (nothing during an outage). `truth` is the reference point's true pose.
+  void emit(double t_s, const Pose2& truth, double speed_mps, const Scenario& scenario,
+            std::string& out);
+  const GnssTruthError& last() const { return last_; }
+  // Time spent per state so far (s), for sim stats.
+  double time_in(GnssFix fix) const { return time_in_[static_cast<int>(fix)]; }
+
+ private:
+  void advance_chain(double dt_s);
+  LocalFrame frame_;
+  GnssModel model_;
+  Antennas antennas_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
+  GnssFix chain_ = GnssFix::fixed;
+  double float_sigma_m_;
+  Point2 unit_noise_;              // unit-variance Gauss-Markov state per axis
+  double heading_noise_deg_ = 0.0;
+  double multipath_until_s_ = -1.0;
+  Point2 multipath_offset_;
+  double last_t_s_ = -1.0;
+  int epoch_ = 0;
+  GnssTruthError last_;
+  double time_in_[4] = {0, 0, 0, 0};
+};
+
+}  // namespace swath::sim
