@@ -10,6 +10,7 @@
 #include <span>
 #include <string_view>
 
+#include "executor/costmap/lidar.hpp"
 #include "formats/geo/geometry.hpp"
 #include "formats/route/route.hpp"
 
@@ -18,21 +19,6 @@ class Transport;
 }
 
 namespace swath::exec {
-
-// One LiDAR return in the body frame of the reference point (x forward, y left, z up), metres.
-// A beam without a return is given at the sensor's maximum range with hit = false, so the
-// costmap can clear along it.
-struct LidarPoint {
-  float x_m = 0.f;
-  float y_m = 0.f;
-  float z_m = 0.f;
-  bool hit = true;
-};
-
-struct LidarScan {
-  double t_s = 0.0;
-  std::span<const LidarPoint> points;
-};
 
 // 8-bit grey image from the rear camera, row-major, no padding.
 struct GrayImage {

@@ -1,0 +1,101 @@
+// Regulated Pure Pursuit (Macenski et al. 2023) for a differential-drive robot, with the
+// fixes for the failure modes Nav2 users hit (FACTS.md):
+// - the carrot is searched forward from the nearest path point by arc length and, near the
+//   path end, extended along the last segment, so it never jumps behind the robot (#4266) and
+//   the curvature does not blow up at the goal (#3081);
+// - rotate-to-heading has hysteresis (start > 0.785 rad, stop < 0.35 rad) so it does not
+//   alternate with driving (#5166);
+// - the collision check runs along the commanded arc only up to the carrot (not 1 s into a
+//   turn the path does not take), and the robot brakes to the first blocked path point with
+//   v ≤ √(2·a·s) instead of creeping at a minimum speed into it (#2766, #3115, #5595).
+// compute() is allocation-free and never throws.
+#pragma once
+
+#include <cstdint>
+#include <span>
+
+#include "executor/costmap/costmap.hpp"
+#include "formats/geo/geometry.hpp"
+
+namespace swath::nav {
+
+// Defaults: Nav2's where our robot does not differ; speeds for the nominal 0.4 m/s.
+// Mapped 1:1 to robot.toml [controller] keys of the same names.
+struct RppParams {
+  double desired_linear_vel_mps = 0.4;
+  double lookahead_time_s = 1.5;       // velocity-scaled lookahead = |v|·t, clamped:
+  double min_lookahead_m = 0.3;
+  double max_lookahead_m = 0.9;
+  double rotate_to_heading_min_angle_rad = 0.785;
+  double rotate_to_heading_stop_angle_rad = 0.35;  // hysteresis: stop turning in place below
+  double rotate_to_heading_angular_vel_radps = 1.8;
+  double max_angular_accel_radps2 = 3.2;
+  double max_angular_vel_radps = 1.8;
+  double max_linear_accel_mps2 = 0.5;
+  double max_linear_decel_mps2 = 1.0;
+  double regulated_linear_scaling_min_radius_m = 0.9;
+  double regulated_linear_scaling_min_speed_mps = 0.15;  // Nav2 0.25 with 0.5 m/s desired
+  // Proximity regulation: below this distance to an obstacle (from the robot cell's cost)
+  // v ← v · gain · d / dist. Nav2's 0.6 m is our footprint radius, so it starts a bit wider.
+  double cost_scaling_dist_m = 0.75;
+  double cost_scaling_gain = 1.0;
+  double approach_velocity_scaling_dist_m = 0.6;
+  double min_approach_linear_velocity_mps = 0.05;
+  double max_allowed_time_to_collision_s = 1.0;
+  // Braking to the first blocked point along the path: stop this far (arc length) before it.
+  double obstacle_stop_margin_m = 0.25;
+  double obstacle_decel_mps2 = 0.5;
+};
+
+enum class ControlStatus : std::uint8_t {
+  following,         // driving along the path
+  rotating,          // turning in place towards the carrot or the goal heading
+  obstacle_stop,     // stopped: the path ahead is blocked within the stop margin
+  collision_ahead,   // the commanded arc or the robot's own cell is in collision: stopped
+  invalid_path,      // fewer than 2 points
+};
+const char* to_string(ControlStatus s);
+
+struct ControlCommand {
+  double v_mps = 0.0;
+  double w_radps = 0.0;
+  ControlStatus status = ControlStatus::invalid_path;
+  double lookahead_m = 0.0;
+  double curvature_1pm = 0.0;
+  Point2 carrot;  // world
+  double free_distance_m = 0.0;  // arc length to the first blocked path point (or path end)
+};
+
+struct PathToFollow {
+  std::span<const Point2> points;  // world, starting near the robot
+  bool ends_at_final_goal = false;  // enables approach scaling
+};
+
+class RegulatedPurePursuit {
+ public:
+  RegulatedPurePursuit(const RppParams& params, const InflationParams& costmap_inflation);
+  // The costmap is the one the path was planned on (combined local + global).
+  ControlCommand compute(double t_s, const Pose2& pose, double v_now_mps, const PathToFollow& path,
+                         const Costmap2D& costmap);
+  // Turn in place towards yaw_target_rad (goal heading at the final goal).
+  ControlCommand rotate_to(double t_s, const Pose2& pose, double yaw_target_rad);
+  // Forget the last command (after a stop commanded by someone else, e.g. a recovery).
+  void reset();
+  const RppParams& params() const { return params_; }
+
+ private:
+  double dt(double t_s) const;
+  ControlCommand rotate(double t_s, double angle_error_rad, ControlStatus status);
+  ControlCommand finish(double t_s, double v, double w, ControlCommand cmd);
+  bool arc_collides(const Pose2& pose, double v, double w, double max_dist_m,
+                    const Costmap2D& costmap) const;
+
+  RppParams params_;
+  InflationParams inflation_;
+  double last_t_s_ = -1.0;
+  double last_v_ = 0.0;
+  double last_w_ = 0.0;
+  bool rotating_ = false;
+};
+
+}  // namespace swath::nav

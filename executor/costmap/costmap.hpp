@@ -1,0 +1,178 @@
+// 2D cost grids with Nav2's cost convention, so thresholds such as the goal manager's
+// c_max = 10 mean what they mean there:
+//   255 unknown (only outside a map), 254 lethal, 253 inscribed (the robot centre here means
+//   the body touches an obstacle), 252·exp(−k(d − r_inscribed)) beyond, 0 free.
+// The global costmap (static, from the route) and the rolling local costmap (from LiDAR) both
+// build on Costmap2D; nothing here allocates after construction.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "executor/costmap/lidar.hpp"
+#include "formats/geo/geometry.hpp"
+#include "formats/route/route.hpp"
+
+namespace swath::nav {
+
+inline constexpr std::uint8_t kCostFree = 0;
+inline constexpr std::uint8_t kCostMaxNonObstacle = 252;
+inline constexpr std::uint8_t kCostInscribed = 253;
+inline constexpr std::uint8_t kCostLethal = 254;
+inline constexpr std::uint8_t kCostUnknown = 255;
+
+// The robot centre must not be on a cell with this cost or more.
+inline bool impassable(std::uint8_t cost) { return cost >= kCostInscribed; }
+
+struct InflationParams {
+  // The route's footprint radius: the robot is treated as a circle of this radius.
+  double inscribed_radius_m = 0.60;
+  // Cells farther than this from an obstacle keep cost 0.
+  double inflation_radius_m = 0.80;
+  // Steep on purpose: cost 10 (c_max) is reached 3.227/k = 0.04 m beyond the footprint, so a
+  // goal the office placed at the safety margin δ = 0.65 m from a known obstacle is not
+  // deferred, while a goal the body cannot occupy is.
+  double cost_scaling_k = 80.0;
+};
+
+// Nav2's inflation cost of a cell at distance d_m from the nearest lethal cell.
+std::uint8_t inflation_cost(double d_m, const InflationParams& p);
+// Inverse of inflation_cost for 1..252: the distance to the nearest obstacle (RPP's proximity
+// regulation); 0 → +inf, ≥ 253 → r_inscribed or less.
+double distance_from_cost(std::uint8_t cost, const InflationParams& p);
+
+struct Cell {
+  int x = 0;
+  int y = 0;
+  friend bool operator==(const Cell&, const Cell&) = default;
+};
+
+class Costmap2D {
+ public:
+  Costmap2D() = default;
+  // origin = world position of the corner of cell (0, 0).
+  Costmap2D(int width, int height, double resolution_m, Point2 origin, std::uint8_t fill);
+
+  int width() const { return width_; }
+  int height() const { return height_; }
+  double resolution_m() const { return resolution_m_; }
+  Point2 origin() const { return origin_; }
+
+  bool in_bounds(Cell c) const { return c.x >= 0 && c.y >= 0 && c.x < width_ && c.y < height_; }
+  // Floor division, so a point just outside maps to an out-of-bounds cell.
+  Cell world_to_cell(Point2 p) const;
+  Point2 cell_centre(Cell c) const;
+  int index(Cell c) const { return c.y * width_ + c.x; }
+
+  std::uint8_t cost(Cell c) const { return in_bounds(c) ? cells_[index(c)] : kCostUnknown; }
+  // Unknown (255) outside the grid.
+  std::uint8_t cost_at(Point2 p) const { return cost(world_to_cell(p)); }
+  void set_cost(Cell c, std::uint8_t v) {
+    if (in_bounds(c)) cells_[index(c)] = v;
+  }
+
+  std::span<std::uint8_t> data() { return cells_; }
+  std::span<const std::uint8_t> data() const { return cells_; }
+  void set_origin(Point2 origin) { origin_ = origin; }
+
+ private:
+  int width_ = 0;
+  int height_ = 0;
+  double resolution_m_ = 0.05;
+  Point2 origin_;
+  std::vector<std::uint8_t> cells_;
+};
+
+// Precomputed inflation stamp: every offset within the inflation radius with its cost.
+class Inflator {
+ public:
+  Inflator() = default;
+  Inflator(double resolution_m, const InflationParams& params);
+  const InflationParams& params() const { return params_; }
+  // out[i] = max over lethal cells of `obstacles` of the stamp; lethal cells stay 254.
+  // obstacles and out have the same size; only lethal cells on an obstacle's edge stamp
+  // (the nearest lethal cell to a free cell is always an edge cell).
+  void inflate(const Costmap2D& obstacles, Costmap2D& out) const;
+
+ private:
+  struct Offset {
+    int dx;
+    int dy;
+    std::uint8_t cost;
+  };
+  InflationParams params_;
+  std::vector<Offset> stamp_;
+};
+
+struct GlobalCostmapParams {
+  double resolution_m = 0.05;
+  double margin_m = 2.0;  // grid extends this far beyond the boundary's bounding box
+  InflationParams inflation;
+  // The boundary is a geofence for the reference point: outside is lethal but not inflated,
+  // so headland passes near the edge stay plannable. Known obstacles are inflated.
+  bool inflate_boundary = false;
+};
+
+// Static map: outside the route boundary lethal, known obstacles lethal and inflated.
+class GlobalCostmap {
+ public:
+  GlobalCostmap(const Route& route, const GlobalCostmapParams& params = {});
+  const Costmap2D& costmap() const { return master_; }
+  // Recovery "clear global costmap": restores the static map (drops nothing learnt, because the
+  // global map learns nothing; kept so the behaviour tree's recovery has the same shape as Nav2's).
+  void clear();
+
+ private:
+  GlobalCostmapParams params_;
+  Costmap2D static_;
+  Costmap2D master_;
+};
+
+struct LocalCostmapParams {
+  double size_m = 10.0;
+  double resolution_m = 0.05;
+  InflationParams inflation;
+  // LiDAR point heights (z of LidarPoint, metres above the ground under the robot) that mark.
+  double min_obstacle_z_m = 0.10;
+  double max_obstacle_z_m = 2.00;
+  double obstacle_max_range_m = 4.5;  // mark hits up to this range from the sensor
+  double raytrace_max_range_m = 5.0;  // clear along beams up to this range
+  Point2 sensor_offset_m;             // sensor position in the body frame (x fwd, y left)
+};
+
+// Rolling window around the robot: marking and Bresenham ray-trace clearing from LiDAR,
+// then inflation. Unknown cells count as free (Nav2's track_unknown_space = false).
+class LocalCostmap {
+ public:
+  explicit LocalCostmap(const LocalCostmapParams& params = {});
+  // Re-centres on the robot (whole cells, overlap kept), clears along every beam, marks hits
+  // in the height band, re-inflates. Allocation-free.
+  void update(double t_s, const Pose2& robot, std::span<const exec::LidarPoint> points);
+  // Re-centres without a scan (e.g. when no scan arrived this cycle) and re-inflates.
+  void move_to(const Pose2& robot);
+  const Costmap2D& costmap() const { return master_; }
+  // Obstacle layer (254 marked, 0 seen free, 255 never seen), for tests and logging.
+  const Costmap2D& obstacles() const { return obstacles_; }
+  // Recovery "clear local costmap": forget every obstacle.
+  void clear();
+  double last_update_s() const { return last_update_s_; }
+  const LocalCostmapParams& params() const { return params_; }
+
+ private:
+  void recentre(Point2 robot);
+  void raytrace_clear(Cell from, Cell to, bool clear_end);
+
+  LocalCostmapParams params_;
+  Inflator inflator_;
+  Costmap2D obstacles_;
+  Costmap2D master_;
+  std::vector<std::uint8_t> scratch_;
+  double last_update_s_ = -1.0;
+};
+
+// Fills dst (any grid) with max(local, global) sampled at dst's cell centres; cells outside the
+// local window take the global cost, cells outside both are unknown (255).
+void combine(const Costmap2D& global, const Costmap2D& local, Costmap2D& dst);
+
+}  // namespace swath::nav

@@ -1,0 +1,85 @@
+// One plan-and-follow cycle, the behaviour tree's "navigate" action: goal management →
+// (re)plan at a bounded rate or when the path is blocked → truncate 5 m ahead → smooth → RPP.
+// The costmaps and the goal manager are owned by the caller (the executor updates the local
+// costmap from each scan and checkpoints the goal manager); the navigator owns the planner,
+// smoother and controller and every buffer they use. step() allocates nothing, throws nothing.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "executor/control/regulated_pure_pursuit.hpp"
+#include "executor/costmap/costmap.hpp"
+#include "executor/mission/goals/goal_manager.hpp"
+#include "executor/planning/grid_planner.hpp"
+#include "executor/planning/path_smoother.hpp"
+
+namespace swath::nav {
+
+struct NavigatorParams {
+  double replan_period_s = 0.2;      // ≤ 5 Hz
+  double truncate_ahead_m = 5.0;     // controller path
+  double resample_spacing_m = 0.1;   // smoother input spacing
+  // Goals farther than this from the robot (outside the local window) are approached through
+  // an intermediate target on the straight line, this far out.
+  double max_goal_distance_m = 4.5;
+  GridPlannerParams planner;
+  PathSmootherParams smoother;
+  RppParams controller;
+};
+
+enum class NavStatus : std::uint8_t {
+  running,
+  route_complete,   // every goal reached or dropped; command is zero
+  blocked,          // no path to any horizon goal
+  no_progress,      // progress checker failed
+  collision_ahead,  // controller refused to move
+};
+const char* to_string(NavStatus s);
+
+struct NavOutput {
+  double v_mps = 0.0;
+  double w_radps = 0.0;
+  NavStatus status = NavStatus::running;
+  ControlStatus control = ControlStatus::invalid_path;
+  PlanStatus plan = PlanStatus::ok;
+  bool replanned = false;
+};
+
+class Navigator {
+ public:
+  Navigator(const GlobalCostmap& global, const LocalCostmap& local, GoalManager& goals,
+            const NavigatorParams& params = {});
+  // One 20 Hz cycle. The local costmap must already be updated for this cycle.
+  NavOutput step(double t_s, const Pose2& robot, double v_now_mps);
+  // After a recovery: plan anew next cycle, restart the progress window and the controller.
+  void reset(double t_s, const Pose2& robot);
+
+  // What the last cycle used, for logs and tests.
+  const std::vector<Point2>& plan() const { return plan_; }
+  const std::vector<Point2>& controller_path() const { return smoothed_; }
+  const Costmap2D& combined_costmap() const { return combined_; }
+
+ private:
+  bool path_blocked() const;
+  PlanStatus replan(const Pose2& robot);
+
+  const GlobalCostmap& global_;
+  const LocalCostmap& local_;
+  GoalManager& goals_;
+  NavigatorParams params_;
+  GridPlanner planner_;
+  PathSmoother smoother_;
+  RegulatedPurePursuit controller_;
+  Costmap2D combined_;
+  std::vector<Point2> goal_points_;
+  std::vector<Point2> plan_;
+  std::vector<Point2> truncated_;
+  std::vector<Point2> smoothed_;
+  double last_plan_t_s_ = -1e9;
+  PlanStatus last_plan_status_ = PlanStatus::ok;
+  std::uint32_t planned_front_ = UINT32_MAX;
+  bool final_in_plan_ = false;
+};
+
+}  // namespace swath::nav
