@@ -1,14 +1,80 @@
-// Placeholder until the install command lands; it says so instead of pretending to work.
+// `swath-exec install ROUTE --store DIR [--trusted-key KEY]`: verify a route and make it the
+// active one atomically (executor/io/route_store).
+//
+// Crash-test hooks (the power-cut test sets them; harmless otherwise):
+//   SWATH_INSTALL_PAUSE_AT=N       at install step N print "paused at step N" to stderr
+//                                  and wait to be killed
+//   SWATH_INSTALL_STEP_DELAY_US=U  sleep U microseconds after every step
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
+#include <string>
 
 #include "executor/cli/commands.hpp"
+#include "executor/io/route_store/route_store.hpp"
 
 namespace swath::exec::cli {
+namespace {
+
+struct InstallArgs {
+  std::string route;
+  std::string store;
+  std::string trusted_key;
+};
+
+long env_number(const char* name) {
+  const char* v = std::getenv(name);
+  return v ? std::strtol(v, nullptr, 10) : -1;
+}
+
+void run_install(const InstallArgs& args) {
+  std::optional<Ed25519PublicKey> key;
+  if (!args.trusted_key.empty()) {
+    auto k = load_public_key(args.trusted_key);
+    if (!k) throw std::runtime_error(k.error());
+    key = *k;
+  }
+  auto bytes = read_file_bytes(args.route);
+  if (!bytes) throw std::runtime_error(bytes.error());
+
+  const long pause_at = env_number("SWATH_INSTALL_PAUSE_AT");
+  const long delay_us = env_number("SWATH_INSTALL_STEP_DELAY_US");
+  RouteStore::StepHook hook;
+  if (pause_at > 0 || delay_us > 0) {
+    hook = [pause_at, delay_us](int step) {
+      if (step == pause_at) {
+        std::fprintf(stderr, "paused at step %d\n", step);
+        std::fflush(stderr);
+        for (;;) ::pause();
+      }
+      if (delay_us > 0) ::usleep(static_cast<useconds_t>(delay_us));
+    };
+  }
+  RouteStore store(args.store, key);
+  auto report = store.install(*bytes, hook);
+  if (!report) throw std::runtime_error(args.route + ": " + report.error());
+  std::printf("installed %s into %s slot %c: plan hash %s, signature %s", args.route.c_str(),
+              args.store.c_str(), report->slot, plan_hash_hex(report->plan_hash).c_str(),
+              to_string(report->signature));
+  if (report->replaced) {
+    std::printf(", replaced %s", plan_hash_hex(*report->replaced).c_str());
+  }
+  std::printf("\n");
+}
+
+}  // namespace
 
 void add_install(CLI::App& app) {
-  app.add_subcommand("install", "(install: not implemented yet)")->callback([] {
-    throw std::runtime_error("'install' is not implemented yet in this build");
-  });
+  auto args = std::make_shared<InstallArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "install", "Verify a route (CRC, version, signature) and activate it atomically");
+  sub->add_option("ROUTE", args->route, "the .swr route file")->required();
+  sub->add_option("--store", args->store, "the route store directory")->required();
+  sub->add_option("--trusted-key", args->trusted_key,
+                  "public key file (swath keygen): refuse unsigned or wrongly signed routes");
+  sub->callback([args] { run_install(*args); });
 }
 
 }  // namespace swath::exec::cli

@@ -828,23 +828,32 @@ Result<DecodedRoute> read_route_file(const std::filesystem::path& path,
 }
 
 std::optional<Error> write_route_file(const std::filesystem::path& path,
-                                      std::span<const std::uint8_t> bytes) {
+                                      std::span<const std::uint8_t> bytes,
+                                      const std::function<void(int step)>& on_step) {
+  const auto step = [&](int n) {
+    if (on_step) on_step(n);
+  };
   const std::filesystem::path tmp = path.string() + ".tmp";
   const auto sys_error = [&](const std::string& what, const std::filesystem::path& p) {
     return Error{p.string() + ": " + what + ": " + std::strerror(errno)};
   };
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) return sys_error("cannot create", tmp);
+  // Written in two halves so a crash test can stop between them (a torn temp file).
+  const std::size_t half = bytes.size() / 2;
   std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      auto err = sys_error("write failed", tmp);
-      ::close(fd);
-      return err;
+  for (const std::size_t until : {half, bytes.size()}) {
+    while (done < until) {
+      const ssize_t n = ::write(fd, bytes.data() + done, until - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        auto err = sys_error("write failed", tmp);
+        ::close(fd);
+        return err;
+      }
+      done += static_cast<std::size_t>(n);
     }
-    done += static_cast<std::size_t>(n);
+    step(until == half ? 1 : 2);
   }
   if (::fsync(fd) != 0) {
     auto err = sys_error("fsync failed", tmp);
@@ -852,7 +861,9 @@ std::optional<Error> write_route_file(const std::filesystem::path& path,
     return err;
   }
   if (::close(fd) != 0) return sys_error("close failed", tmp);
+  step(3);
   if (std::rename(tmp.c_str(), path.c_str()) != 0) return sys_error("rename failed", path);
+  step(4);
   std::filesystem::path dir = path.parent_path();
   if (dir.empty()) dir = ".";
   const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
@@ -860,6 +871,7 @@ std::optional<Error> write_route_file(const std::filesystem::path& path,
   const int rc = ::fsync(dfd);
   ::close(dfd);
   if (rc != 0) return sys_error("fsync failed", dir);
+  step(5);
   return std::nullopt;
 }
 

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <span>
 #include <string>
@@ -75,9 +76,11 @@ Result<std::vector<std::uint8_t>> read_file_bytes(const std::filesystem::path& p
 Result<DecodedRoute> read_route_file(const std::filesystem::path& path,
                                      const DecodeOptions& options = {});
 // Atomic: write PATH.tmp, fsync, rename over PATH, fsync the directory. Returns an error
-// message (empty optional on success).
+// message (empty optional on success). `on_step`, for crash tests, runs after each step:
+// 1 half the bytes written, 2 all written, 3 fsynced, 4 renamed, 5 directory fsynced.
 std::optional<Error> write_route_file(const std::filesystem::path& path,
-                                      std::span<const std::uint8_t> bytes);
+                                      std::span<const std::uint8_t> bytes,
+                                      const std::function<void(int step)>& on_step = {});
 
 // Key files are one line of text: "swath-ed25519-secret <128 hex>" / "swath-ed25519-public <64 hex>".
 struct Ed25519Keypair {

@@ -1,0 +1,69 @@
+// The robot's route store: two slots and an active pointer, so that a power cut at any
+// moment of an install leaves either the old or the new route active, never a mix.
+//
+//   DIR/slot_a.swr, DIR/slot_b.swr   route files
+//   DIR/active                       "slot=a plan_hash=<16 hex>\n"
+//
+// install() verifies the route first (CRCs, version, signature when a trusted key is set),
+// writes the slot the pointer does not name, reads it back, then replaces the pointer by
+// write-temp, fsync, rename, fsync(dir). The rename is the only moment the active route
+// changes.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "formats/geo/result.hpp"
+#include "formats/route/route_codec.hpp"
+
+namespace swath::exec {
+
+struct InstallReport {
+  char slot = 'a';                     // the slot now active
+  PlanHash plan_hash = 0;
+  std::optional<PlanHash> replaced;    // the route that was active before, if any
+  SignatureState signature = SignatureState::unsigned_route;
+};
+
+class RouteStore {
+ public:
+  // Numbered install steps, for crash tests (SWATH_INSTALL_PAUSE_AT in swath-exec):
+  // 1 verified; 2-6 slot file written (write_route_file steps 1-5); 7 slot read back;
+  // 8-12 pointer written (steps 1-5, the switch is step 11).
+  using StepHook = std::function<void(int step)>;
+
+  // `trusted_key` set: install and load_active refuse unsigned or wrongly signed routes.
+  explicit RouteStore(std::filesystem::path dir,
+                      std::optional<Ed25519PublicKey> trusted_key = std::nullopt);
+
+  Result<InstallReport> install(std::span<const std::uint8_t> route_bytes,
+                                const StepHook& on_step = {});
+  // The active route's bytes, verified like an install; an error if none is installed.
+  Result<std::vector<std::uint8_t>> load_active() const;
+  Result<DecodedRoute> load_active_route() const;
+  // Which slot the pointer names, if any (no verification).
+  std::optional<char> active_slot() const;
+
+  const std::filesystem::path& dir() const { return dir_; }
+
+ private:
+  struct Pointer {
+    char slot;
+    PlanHash plan_hash;
+  };
+  struct Loaded {
+    std::vector<std::uint8_t> bytes;
+    DecodedRoute route;
+  };
+  Result<Pointer> read_pointer() const;
+  Result<Loaded> load() const;
+  std::filesystem::path slot_path(char slot) const;
+
+  std::filesystem::path dir_;
+  std::optional<Ed25519PublicKey> trusted_key_;
+};
+
+}  // namespace swath::exec

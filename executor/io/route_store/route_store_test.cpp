@@ -1,0 +1,141 @@
+#include "executor/io/route_store/route_store.hpp"
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fstream>
+
+#include "formats/route/route_test_util.hpp"
+
+namespace swath::exec {
+namespace {
+
+namespace fs = std::filesystem;
+using Bytes = std::vector<std::uint8_t>;
+
+Bytes route_bytes(const std::string& name, const EncodeOptions& o = {}) {
+  Route r = swath::testing::sample_route();
+  r.site_name = name;
+  return encode_route(r, o).value();
+}
+
+class RouteStoreTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("route_store_test_" + std::to_string(getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST_F(RouteStoreTest, InstallsIntoAlternatingSlots) {
+  RouteStore store(dir_);
+  EXPECT_FALSE(store.active_slot());
+  auto none = store.load_active();
+  ASSERT_FALSE(none.ok());
+  EXPECT_NE(none.error().find("no route installed"), std::string::npos);
+
+  const Bytes first = route_bytes("first");
+  auto r1 = store.install(first);
+  ASSERT_TRUE(r1.ok()) << r1.error();
+  EXPECT_EQ(r1->slot, 'a');
+  EXPECT_FALSE(r1->replaced);
+  EXPECT_EQ(*store.load_active(), first);
+
+  const Bytes second = route_bytes("second");
+  auto r2 = store.install(second);
+  ASSERT_TRUE(r2.ok()) << r2.error();
+  EXPECT_EQ(r2->slot, 'b');
+  ASSERT_TRUE(r2->replaced);
+  EXPECT_EQ(*r2->replaced, r1->plan_hash);
+  EXPECT_EQ(*store.load_active(), second);
+  EXPECT_EQ(store.load_active_route()->route.site_name, "second");
+  // The old route stays intact in the other slot until the next install.
+  EXPECT_EQ(*read_file_bytes(dir_ / "slot_a.swr"), first);
+  auto r3 = store.install(first);
+  ASSERT_TRUE(r3.ok());
+  EXPECT_EQ(r3->slot, 'a');
+  EXPECT_FALSE(fs::exists(dir_ / "active.tmp"));
+}
+
+TEST_F(RouteStoreTest, RefusesDamagedRoutesAndKeepsTheActiveOne) {
+  RouteStore store(dir_);
+  const Bytes good = route_bytes("good");
+  ASSERT_TRUE(store.install(good).ok());
+  Bytes bad = route_bytes("bad");
+  bad[bad.size() / 2] ^= 0x10;
+  auto r = store.install(bad);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().find("route refused"), std::string::npos);
+  EXPECT_EQ(*store.load_active(), good);
+  EXPECT_FALSE(fs::exists(dir_ / "slot_b.swr"));  // nothing was written
+}
+
+TEST_F(RouteStoreTest, TrustedKeyRefusesUnsignedAndForeignRoutes) {
+  Ed25519Keypair ours = generate_keypair();
+  Ed25519Keypair theirs = generate_keypair();
+  RouteStore store(dir_, ours.public_key);
+  auto unsigned_route = store.install(route_bytes("plain"));
+  ASSERT_FALSE(unsigned_route.ok());
+  EXPECT_NE(unsigned_route.error().find("unsigned"), std::string::npos);
+  auto foreign = store.install(route_bytes("foreign", {theirs.secret_key}));
+  ASSERT_FALSE(foreign.ok());
+  EXPECT_NE(foreign.error().find("does not verify"), std::string::npos);
+  auto signed_route = store.install(route_bytes("signed", {ours.secret_key}));
+  ASSERT_TRUE(signed_route.ok()) << signed_route.error();
+  EXPECT_EQ(signed_route->signature, SignatureState::valid);
+  EXPECT_TRUE(store.load_active().ok());
+  // A slot swapped behind the store's back is refused at load time too.
+  const Bytes plain = route_bytes("swapped");
+  std::ofstream(dir_ / "slot_a.swr", std::ios::binary | std::ios::trunc)
+      .write(reinterpret_cast<const char*>(plain.data()), static_cast<std::streamsize>(plain.size()));
+  EXPECT_FALSE(store.load_active().ok());
+  EXPECT_FALSE(RouteStore(dir_).load_active().ok());  // plan hash differs from the pointer's
+}
+
+TEST_F(RouteStoreTest, DamagedPointerIsAnError) {
+  RouteStore store(dir_);
+  ASSERT_TRUE(store.install(route_bytes("x")).ok());
+  for (const char* text : {"", "slot=c plan_hash=0000000000000000\n", "slot=a\n",
+                           "slot=a plan_hash=12\n", "slot=a plan_hash=0000000000000000\nx"}) {
+    std::ofstream(dir_ / "active", std::ios::trunc) << text;
+    auto r = store.load_active();
+    ASSERT_FALSE(r.ok()) << text;
+  }
+}
+
+// In-process crash at every numbered step (fork, die at step N): the active route afterwards
+// is the old one before the pointer's rename, the new one after it.
+TEST_F(RouteStoreTest, CrashAtEveryStepLeavesOldOrNew) {
+  const Bytes old_route = route_bytes("old");
+  const Bytes new_route = route_bytes("new");
+  for (int step = 1; step <= 12; ++step) {
+    fs::remove_all(dir_);
+    ASSERT_TRUE(RouteStore(dir_).install(old_route).ok());
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      auto r = RouteStore(dir_).install(new_route, [step](int s) {
+        if (s == step) _exit(42);
+      });
+      _exit(r.ok() ? 0 : 1);
+    }
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 42) << "step " << step << " was never reached";
+    auto active = RouteStore(dir_).load_active();
+    ASSERT_TRUE(active.ok()) << "step " << step << ": " << active.error();
+    EXPECT_EQ(*active, step >= 11 ? new_route : old_route) << "step " << step;
+    // The next install after the crash works.
+    ASSERT_TRUE(RouteStore(dir_).install(new_route).ok());
+    EXPECT_EQ(*RouteStore(dir_).load_active(), new_route);
+  }
+}
+
+}  // namespace
+}  // namespace swath::exec
