@@ -1,0 +1,180 @@
+#include "executor/control/regulated_pure_pursuit.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+namespace swath::nav {
+namespace {
+
+const InflationParams kInfl;
+
+Costmap2D free_map() { return Costmap2D(400, 400, 0.05, {-10.0, -10.0}, 0); }
+
+std::vector<Point2> line(Point2 a, Point2 b, double step = 0.1) {
+  std::vector<Point2> p;
+  const double len = distance(a, b);
+  for (double s = 0.0; s < len; s += step) p.push_back(a + (s / len) * (b - a));
+  p.push_back(b);
+  return p;
+}
+
+// Drives the controller until it settles at its steady command (acceleration limits ramp).
+ControlCommand settle(RegulatedPurePursuit& rpp, const Pose2& pose, const PathToFollow& path,
+                      const Costmap2D& m, int cycles = 40) {
+  ControlCommand c;
+  double t = 0.0;
+  for (int i = 0; i < cycles; ++i, t += 0.05) c = rpp.compute(t, pose, c.v_mps, path, m);
+  return c;
+}
+
+TEST(Rpp, StraightPathFullSpeedZeroTurn) {
+  RegulatedPurePursuit rpp({}, kInfl);
+  const auto path = line({0, 0}, {5, 0});
+  const auto m = free_map();
+  const ControlCommand c = settle(rpp, {0, 0, 0}, {path, false}, m);
+  EXPECT_EQ(c.status, ControlStatus::following);
+  EXPECT_NEAR(c.v_mps, 0.4, 1e-9);
+  EXPECT_NEAR(c.w_radps, 0.0, 1e-9);
+  EXPECT_NEAR(c.lookahead_m, 0.6, 1e-9);  // 0.4 m/s · 1.5 s
+}
+
+TEST(Rpp, CurvatureOfTheCarrotAndWEqualsVKappa) {
+  RegulatedPurePursuit rpp({}, kInfl);
+  const auto m = free_map();
+  // Robot 0.1 m to the right of a straight path along x: the carrot lies on the path at arc
+  // length L from the nearest point, (L, 0.1) in the robot frame.
+  const auto path = line({0, 0}, {5, 0});
+  const ControlCommand c = settle(rpp, {0.0, -0.1, 0.0}, {path, false}, m);
+  const double L = c.lookahead_m;
+  EXPECT_NEAR(c.curvature_1pm, 2 * 0.1 / (L * L + 0.01), 1e-9);
+  EXPECT_NEAR(c.w_radps, c.v_mps * c.curvature_1pm, 1e-6);
+  EXPECT_GT(c.w_radps, 0.0);  // turns left, towards the path
+}
+
+TEST(Rpp, CurvatureRegulationBelowMinRadius) {
+  RppParams p;
+  RegulatedPurePursuit rpp(p, kInfl);
+  const auto m = free_map();
+  // A circle of radius 0.5 m: the robot on it heading along it.
+  std::vector<Point2> arc;
+  for (double a = -M_PI / 2; a < M_PI / 2; a += 0.02) arc.push_back({0.5 * std::cos(a), 0.5 + 0.5 * std::sin(a)});
+  const ControlCommand c = settle(rpp, {0.0, 0.0, 0.0}, {arc, false}, m);
+  ASSERT_EQ(c.status, ControlStatus::following);
+  const double R = 1.0 / std::abs(c.curvature_1pm);
+  EXPECT_NEAR(R, 0.5, 0.05);
+  EXPECT_NEAR(c.v_mps, std::max(0.4 * R / 0.9, p.regulated_linear_scaling_min_speed_mps), 0.01);
+  EXPECT_LT(c.v_mps, 0.3);
+}
+
+TEST(Rpp, ProximityRegulationSlowsNearObstacles) {
+  RegulatedPurePursuit rpp({}, kInfl);
+  auto m = free_map();
+  const auto path = line({0, 0}, {5, 0});
+  // The robot's cell carries the cost of an obstacle 0.64 m away.
+  const std::uint8_t c064 = inflation_cost(0.64, kInfl);
+  ASSERT_GT(c064, 0);
+  m.set_cost(m.world_to_cell({0.0, 0.0}), c064);
+  const ControlCommand c = settle(rpp, {0, 0, 0}, {path, false}, m);
+  const double d = distance_from_cost(c064, kInfl);
+  EXPECT_NEAR(c.v_mps, 0.4 * d / 0.75, 1e-6);
+}
+
+TEST(Rpp, ApproachScalingNearTheFinalGoalOnly) {
+  RegulatedPurePursuit a({}, kInfl), b({}, kInfl);
+  const auto m = free_map();
+  const auto path = line({0, 0}, {0.3, 0});
+  const ControlCommand final_goal = settle(a, {0, 0, 0}, {path, true}, m);
+  const ControlCommand not_final = settle(b, {0, 0, 0}, {path, false}, m);
+  EXPECT_NEAR(final_goal.v_mps, 0.4 * 0.3 / 0.6, 1e-6);
+  EXPECT_NEAR(not_final.v_mps, 0.4, 1e-6);
+  // The carrot is extended past the end, never behind or on top of the robot (#4266, #3081).
+  EXPECT_GT(final_goal.carrot.x, 0.3);
+  EXPECT_NEAR(final_goal.curvature_1pm, 0.0, 1e-9);
+}
+
+TEST(Rpp, RotatesInPlaceWithHysteresisAndNoOvershoot) {
+  RppParams p;
+  RegulatedPurePursuit rpp(p, kInfl);
+  const auto m = free_map();
+  const auto path = line({0, 0}, {0, 5});  // 90° to the left
+  Pose2 pose{0, 0, 0};
+  double t = 0.0, w = 0.0, max_w = 0.0;
+  bool drove = false;
+  for (int i = 0; i < 100 && !drove; ++i, t += 0.05) {
+    const ControlCommand c = rpp.compute(t, pose, 0.0, {path, false}, m);
+    if (c.status == ControlStatus::following) {
+      drove = true;
+      break;
+    }
+    ASSERT_EQ(c.status, ControlStatus::rotating);
+    EXPECT_EQ(c.v_mps, 0.0);
+    EXPECT_LE(std::abs(c.w_radps - w), p.max_angular_accel_radps2 * 0.05 + 1e-9);
+    w = c.w_radps;
+    max_w = std::max(max_w, w);
+    pose.yaw_rad += w * 0.05;
+  }
+  ASSERT_TRUE(drove);
+  EXPECT_LE(max_w, p.rotate_to_heading_angular_vel_radps + 1e-9);
+  // Stopped turning below the stop angle, without overshooting the path direction.
+  const double err = M_PI / 2 - pose.yaw_rad;
+  EXPECT_GT(err, -0.05);
+  EXPECT_LT(err, p.rotate_to_heading_stop_angle_rad + 0.05);
+}
+
+TEST(Rpp, AccelerationLimits) {
+  RppParams p;
+  RegulatedPurePursuit rpp(p, kInfl);
+  const auto m = free_map();
+  const auto path = line({0, 0}, {5, 0});
+  const ControlCommand c0 = rpp.compute(0.0, {0, 0, 0}, 0.0, {path, false}, m);
+  const ControlCommand c1 = rpp.compute(0.05, {0, 0, 0}, c0.v_mps, {path, false}, m);
+  EXPECT_NEAR(c0.v_mps, p.max_linear_accel_mps2 * 0.05, 1e-9);
+  EXPECT_NEAR(c1.v_mps, 2 * p.max_linear_accel_mps2 * 0.05, 1e-9);
+}
+
+TEST(Rpp, BrakesToAnObstacleOnThePathAndStopsBeforeIt) {
+  RppParams p;
+  RegulatedPurePursuit rpp(p, kInfl);
+  auto m = free_map();
+  for (int y = -3; y <= 3; ++y) m.set_cost(m.world_to_cell({2.0, y * 0.05}), kCostInscribed);
+  const auto path = line({0, 0}, {5, 0});
+  Pose2 pose{0, 0, 0};
+  double t = 0.0, v = 0.0;
+  ControlCommand c;
+  for (int i = 0; i < 400; ++i, t += 0.05) {
+    c = rpp.compute(t, pose, v, {path, false}, m);
+    v = c.v_mps;
+    pose.x_m += v * 0.05;
+    ASSERT_NE(c.status, ControlStatus::collision_ahead) << pose.x_m;
+  }
+  EXPECT_EQ(c.status, ControlStatus::obstacle_stop);
+  EXPECT_EQ(c.v_mps, 0.0);
+  // Stopped with the margin kept, and not creeping closer (#5595).
+  // The first blocked cell starts at x = 2.0; path sampling is one cell (0.05 m).
+  EXPECT_NEAR(pose.x_m, 2.0 - p.obstacle_stop_margin_m, 0.06);
+}
+
+TEST(Rpp, CollisionAheadOnTheCommandedArcOnly) {
+  RegulatedPurePursuit rpp({}, kInfl);
+  auto m = free_map();
+  // The path turns left early; an obstacle sits straight ahead beyond the carrot: no stall.
+  std::vector<Point2> path = line({0, 0}, {0.3, 0});
+  for (const Point2& q : line({0.3, 0}, {0.3, 3})) path.push_back(q);
+  m.set_cost(m.world_to_cell({1.0, 0.0}), kCostLethal);
+  const ControlCommand ok = rpp.compute(0.0, {0, 0, 0.6}, 0.3, {path, false}, m);
+  EXPECT_NE(ok.status, ControlStatus::collision_ahead);
+  // A blocked cell right on the arc towards the carrot: stop.
+  RegulatedPurePursuit rpp2({}, kInfl);
+  auto m2 = free_map();
+  const auto straight = line({0, 0}, {5, 0});
+  // A wall across the arc from y = 0.05 up; the path itself (y = 0) stays clear.
+  for (double y = 0.075; y < 0.5; y += 0.05) m2.set_cost(m2.world_to_cell({0.325, y}), kCostInscribed);
+  const ControlCommand stop = rpp2.compute(0.0, {0, 0.15, 0.0}, 0.4, {straight, false}, m2);
+  EXPECT_EQ(stop.status, ControlStatus::collision_ahead);
+  EXPECT_EQ(stop.v_mps, 0.0);
+}
+
+}  // namespace
+}  // namespace swath::nav

@@ -1,0 +1,195 @@
+#include "executor/planning/grid_planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace swath::nav {
+
+const char* to_string(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::ok: return "ok";
+    case PlanStatus::start_outside: return "start_outside";
+    case PlanStatus::goal_outside: return "goal_outside";
+    case PlanStatus::goal_impassable: return "goal_impassable";
+    case PlanStatus::no_path: return "no_path";
+    case PlanStatus::path_too_long: return "path_too_long";
+  }
+  return "?";
+}
+
+GridPlanner::GridPlanner(int max_cells, const GridPlannerParams& params)
+    : params_(params), max_cells_(max_cells) {
+  const auto n = static_cast<std::size_t>(max_cells);
+  g_.assign(n, 0.f);
+  parent_.assign(n, -1);
+  stamp_.assign(n, 0);
+  closed_.assign(n, 0);
+  // Lazy deletion: a cell is pushed at most once per improvement, at most 8 times.
+  heap_.reserve(8 * n + 1);
+  leg_cells_.reserve(n);
+}
+
+double GridPlanner::step_factor(std::uint8_t cost) const {
+  return 1.0 + params_.cost_penalty * static_cast<double>(cost) / kCostMaxNonObstacle;
+}
+
+namespace {
+constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
+constexpr int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+constexpr float kLen[8] = {1.f, 1.f, 1.f, 1.f, 1.41421356f, 1.41421356f, 1.41421356f, 1.41421356f};
+
+float octile(Cell a, Cell b) {
+  const int dx = std::abs(a.x - b.x), dy = std::abs(a.y - b.y);
+  return static_cast<float>(std::max(dx, dy) + (1.41421356 - 1.0) * std::min(dx, dy));
+}
+}  // namespace
+
+PlanStatus GridPlanner::plan_leg(const Costmap2D& grid, Cell start, Cell goal) {
+  const int w = grid.width();
+  const auto cells = grid.data();
+  ++generation_;
+  if (generation_ == 0) {  // wrapped: stamps from 2^32 searches ago would alias
+    std::fill(stamp_.begin(), stamp_.end(), 0u);
+    generation_ = 1;
+  }
+  heap_.clear();
+  auto cmp = [](const HeapEntry& a, const HeapEntry& b) { return a.f > b.f; };
+  const int s = grid.index(start), gi = grid.index(goal);
+  stamp_[s] = generation_;
+  g_[s] = 0.f;
+  parent_[s] = -1;
+  closed_[s] = 0;
+  heap_.push_back({octile(start, goal), s});
+  expansions_ = 0;
+  while (!heap_.empty()) {
+    std::pop_heap(heap_.begin(), heap_.end(), cmp);
+    const HeapEntry top = heap_.back();
+    heap_.pop_back();
+    const int i = top.index;
+    if (closed_[i]) continue;
+    closed_[i] = 1;
+    ++expansions_;
+    if (i == gi) {
+      last_leg_cost_ = g_[i];
+      leg_cells_.clear();
+      for (int c = i; c != -1; c = parent_[c]) leg_cells_.push_back(c);
+      return PlanStatus::ok;
+    }
+    const int x = i % w, y = i / w;
+    for (int k = 0; k < 8; ++k) {
+      const Cell n{x + kDx[k], y + kDy[k]};
+      if (!grid.in_bounds(n)) continue;
+      const int ni = grid.index(n);
+      const std::uint8_t c = cells[static_cast<std::size_t>(ni)];
+      if (impassable(c)) continue;
+      if (k >= 4) {
+        // No corner cutting between two impassable cells.
+        if (impassable(cells[static_cast<std::size_t>(y * w + n.x)]) &&
+            impassable(cells[static_cast<std::size_t>(n.y * w + x)])) continue;
+      }
+      const float ng = g_[i] + kLen[k] * static_cast<float>(step_factor(c));
+      if (stamp_[ni] != generation_) {
+        stamp_[ni] = generation_;
+        closed_[ni] = 0;
+      } else if (closed_[ni] || ng >= g_[ni]) {
+        continue;
+      }
+      g_[ni] = ng;
+      parent_[ni] = i;
+      heap_.push_back({ng + octile(n, goal), ni});
+      std::push_heap(heap_.begin(), heap_.end(), cmp);
+    }
+  }
+  return PlanStatus::no_path;
+}
+
+bool GridPlanner::line_passable(const Costmap2D& grid, Cell a, Cell b, double* cost) const {
+  // Every cell the centre-to-centre segment touches (Amanatides-Woo); at an exact corner
+  // both side cells count, so a shortcut never clips a blocked cell's corner.
+  const int dx = b.x - a.x, dy = b.y - a.y;
+  const int sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
+  const double inv_x = dx != 0 ? 1.0 / std::abs(dx) : 1e30, inv_y = dy != 0 ? 1.0 / std::abs(dy) : 1e30;
+  double t_max_x = 0.5 * inv_x, t_max_y = 0.5 * inv_y;  // segment parameter of the next crossing
+  int x = a.x, y = a.y;
+  double factor_sum = 0.0;
+  int n = 0;
+  auto visit = [&](int cx, int cy) {
+    const std::uint8_t c = grid.cost({cx, cy});
+    if (impassable(c)) return false;
+    factor_sum += step_factor(c);
+    ++n;
+    return true;
+  };
+  while (x != b.x || y != b.y) {
+    if (std::abs(t_max_x - t_max_y) < 1e-12) {
+      if (!visit(x + sx, y) || !visit(x, y + sy)) return false;
+      x += sx;
+      y += sy;
+      t_max_x += inv_x;
+      t_max_y += inv_y;
+    } else if (t_max_x < t_max_y) {
+      x += sx;
+      t_max_x += inv_x;
+    } else {
+      y += sy;
+      t_max_y += inv_y;
+    }
+    if (!visit(x, y)) return false;
+  }
+  const double len = std::hypot(dx, dy);
+  *cost = n > 0 ? len * factor_sum / n : 0.0;
+  return true;
+}
+
+PlanStatus GridPlanner::plan(const Costmap2D& grid, Point2 start, std::span<const Point2> goals,
+                             std::vector<Point2>& path, int* legs_planned) {
+  path.clear();
+  if (legs_planned) *legs_planned = 0;
+  if (grid.width() * grid.height() > max_cells_) return PlanStatus::path_too_long;
+  Cell from = grid.world_to_cell(start);
+  if (!grid.in_bounds(from)) return PlanStatus::start_outside;
+  const std::size_t cap = std::min(path.capacity(), static_cast<std::size_t>(params_.max_path_points));
+  path.push_back(start);
+  for (std::size_t gidx = 0; gidx < goals.size(); ++gidx) {
+    const Cell to = grid.world_to_cell(goals[gidx]);
+    if (!grid.in_bounds(to)) return PlanStatus::goal_outside;
+    if (impassable(grid.cost(to))) return PlanStatus::goal_impassable;
+    if (!(to == from)) {
+      const PlanStatus st = plan_leg(grid, from, to);
+      if (st != PlanStatus::ok) return st;
+      // leg_cells_ runs goal → start; walk it start → goal, shortcutting by line of sight.
+      const int m = static_cast<int>(leg_cells_.size());
+      auto cell_of = [&](int k) {
+        const int i = leg_cells_[static_cast<std::size_t>(m - 1 - k)];
+        return Cell{i % grid.width(), i / grid.width()};
+      };
+      int anchor = 0;
+      while (anchor < m - 1) {
+        int next = anchor + 1;
+        if (params_.line_of_sight_shortcut) {
+          const Cell a = cell_of(anchor);
+          const float ga = g_[static_cast<std::size_t>(leg_cells_[static_cast<std::size_t>(m - 1 - anchor)])];
+          for (int j = anchor + 2; j < m; ++j) {
+            const int ij = leg_cells_[static_cast<std::size_t>(m - 1 - j)];
+            double line_cost = 0.0;
+            if (!line_passable(grid, a, cell_of(j), &line_cost)) break;
+            if (line_cost > (g_[static_cast<std::size_t>(ij)] - ga) * (1.0 + 1e-6) + 1e-9) continue;
+            next = j;
+          }
+        }
+        if (next < m - 1) {
+          if (path.size() >= cap) return PlanStatus::path_too_long;
+          path.push_back(grid.cell_centre(cell_of(next)));
+        }
+        anchor = next;
+      }
+    }
+    if (path.size() >= cap) return PlanStatus::path_too_long;
+    path.push_back(goals[gidx]);
+    from = to;
+    if (legs_planned) *legs_planned = static_cast<int>(gidx) + 1;
+  }
+  return PlanStatus::ok;
+}
+
+}  // namespace swath::nav

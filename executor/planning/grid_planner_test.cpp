@@ -1,0 +1,149 @@
+#include "executor/planning/grid_planner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <queue>
+#include <random>
+#include <vector>
+
+namespace swath::nav {
+namespace {
+
+// Reference: plain Dijkstra with the same step cost, no heuristic, no tricks.
+double dijkstra(const Costmap2D& m, Cell s, Cell g, double penalty) {
+  const int w = m.width(), h = m.height();
+  std::vector<double> dist(static_cast<std::size_t>(w * h), 1e18);
+  using Q = std::pair<double, int>;
+  std::priority_queue<Q, std::vector<Q>, std::greater<>> q;
+  dist[static_cast<std::size_t>(m.index(s))] = 0.0;
+  q.push({0.0, m.index(s)});
+  while (!q.empty()) {
+    auto [d, i] = q.top();
+    q.pop();
+    if (d > dist[static_cast<std::size_t>(i)]) continue;
+    const int x = i % w, y = i / w;
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (!dx && !dy) continue;
+        const Cell n{x + dx, y + dy};
+        if (!m.in_bounds(n) || impassable(m.cost(n))) continue;
+        if (dx && dy && impassable(m.cost({n.x, y})) && impassable(m.cost({x, n.y}))) continue;
+        const double nd = d + std::hypot(dx, dy) * (1.0 + penalty * m.cost(n) / 252.0);
+        if (nd < dist[static_cast<std::size_t>(m.index(n))]) {
+          dist[static_cast<std::size_t>(m.index(n))] = nd;
+          q.push({nd, m.index(n)});
+        }
+      }
+    }
+  }
+  return dist[static_cast<std::size_t>(m.index(g))];
+}
+
+TEST(GridPlanner, OptimalOnRandomSmallGrids) {
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> cost(0, 252);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  GridPlannerParams p;
+  p.line_of_sight_shortcut = false;
+  GridPlanner planner(30 * 30, p);
+  int solved = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    Costmap2D m(30, 30, 0.1, {0.0, 0.0}, 0);
+    for (int y = 0; y < 30; ++y) {
+      for (int x = 0; x < 30; ++x) {
+        const double r = u(rng);
+        m.set_cost({x, y}, r < 0.2 ? kCostLethal : r < 0.25 ? kCostInscribed : r < 0.6 ? cost(rng) : 0);
+      }
+    }
+    m.set_cost({1, 1}, 0);
+    m.set_cost({28, 27}, 0);
+    std::vector<Point2> path;
+    path.reserve(2048);
+    const Point2 goal = m.cell_centre({28, 27});
+    const PlanStatus st = planner.plan(m, m.cell_centre({1, 1}), std::span(&goal, 1), path);
+    const double ref = dijkstra(m, {1, 1}, {28, 27}, p.cost_penalty);
+    if (ref > 1e17) {
+      EXPECT_EQ(st, PlanStatus::no_path);
+      continue;
+    }
+    ASSERT_EQ(st, PlanStatus::ok) << trial;
+    EXPECT_NEAR(planner.last_leg_cost(), ref, 1e-3 * ref) << trial;
+    for (const Point2& q : path) EXPECT_FALSE(impassable(m.cost_at(q)));
+    ++solved;
+  }
+  EXPECT_GT(solved, 50);
+}
+
+TEST(GridPlanner, StraightLineBetweenGoalsWhenFree) {
+  Costmap2D m(100, 100, 0.05, {0.0, 0.0}, 0);
+  GridPlanner planner(100 * 100);
+  std::vector<Point2> path;
+  path.reserve(1024);
+  const std::vector<Point2> goals = {{1.013, 1.5}, {2.0, 2.2}, {3.1, 2.9}};
+  ASSERT_EQ(planner.plan(m, {0.5, 0.5}, goals, path), PlanStatus::ok);
+  // Exactly start and goals: the shortcut removed every intermediate cell.
+  ASSERT_EQ(path.size(), 4u);
+  EXPECT_EQ(path[0], (Point2{0.5, 0.5}));
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(path[static_cast<std::size_t>(i) + 1], goals[static_cast<std::size_t>(i)]);
+}
+
+TEST(GridPlanner, GoesAroundAWallAndKeepsOutOfHighCost) {
+  Costmap2D m(100, 60, 0.05, {0.0, 0.0}, 0);
+  for (int y = 0; y < 45; ++y) m.set_cost({50, y}, kCostLethal);
+  // A band of high (passable) cost the shortcut must not cut through to save length.
+  for (int y = 0; y < 60; ++y)
+    for (int x = 20; x < 30; ++x) m.set_cost({x, y}, y < 50 ? 200 : 0);
+  GridPlanner planner(100 * 60);
+  std::vector<Point2> path;
+  path.reserve(1024);
+  const Point2 goal{4.5, 0.5};
+  ASSERT_EQ(planner.plan(m, {0.5, 0.5}, std::span(&goal, 1), path), PlanStatus::ok);
+  bool above_wall = false;
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    for (double t = 0.0; t <= 1.0; t += 0.01) {
+      const Point2 q = path[i] + t * (path[i + 1] - path[i]);
+      ASSERT_FALSE(impassable(m.cost_at(q)));
+      if (q.y > 45 * 0.05) above_wall = true;
+    }
+  }
+  EXPECT_TRUE(above_wall);
+  // The line-of-sight result costs no more than the plain A* optimum.
+  GridPlannerParams plain;
+  plain.line_of_sight_shortcut = false;
+  GridPlanner astar(100 * 60, plain);
+  std::vector<Point2> p2;
+  p2.reserve(1024);
+  ASSERT_EQ(astar.plan(m, {0.5, 0.5}, std::span(&goal, 1), p2), PlanStatus::ok);
+  EXPECT_LT(path.size(), p2.size());
+}
+
+TEST(GridPlanner, RefusesImpassableGoalAndReportsLegsPlanned) {
+  Costmap2D m(40, 40, 0.05, {0.0, 0.0}, 0);
+  m.set_cost({30, 30}, kCostInscribed);
+  GridPlanner planner(40 * 40);
+  std::vector<Point2> path;
+  path.reserve(256);
+  const std::vector<Point2> goals = {{0.6, 0.6}, m.cell_centre({30, 30}), {1.8, 0.2}};
+  int legs = -1;
+  EXPECT_EQ(planner.plan(m, {0.1, 0.1}, goals, path, &legs), PlanStatus::goal_impassable);
+  EXPECT_EQ(legs, 1);
+  EXPECT_EQ(path.back(), goals[0]);
+  const Point2 outside{5.0, 5.0};
+  EXPECT_EQ(planner.plan(m, {0.1, 0.1}, std::span(&outside, 1), path), PlanStatus::goal_outside);
+}
+
+TEST(GridPlanner, StartMayBeInHighCostButNotDeeper) {
+  Costmap2D m(40, 40, 0.05, {0.0, 0.0}, 0);
+  for (int y = 0; y < 40; ++y)
+    for (int x = 0; x < 5; ++x) m.set_cost({x, y}, kCostInscribed);
+  GridPlanner planner(40 * 40);
+  std::vector<Point2> path;
+  path.reserve(256);
+  const Point2 goal{1.5, 1.0};
+  EXPECT_EQ(planner.plan(m, m.cell_centre({4, 20}), std::span(&goal, 1), path), PlanStatus::ok);
+  EXPECT_EQ(planner.plan(m, m.cell_centre({1, 20}), std::span(&goal, 1), path), PlanStatus::no_path);
+}
+
+}  // namespace
+}  // namespace swath::nav
