@@ -1,0 +1,5 @@
+swath_library(swath_localization LAYER executor
+  SOURCES ekf.cpp course_heading.cpp localizer.cpp
+  LINKS swath_gnss swath_geo Eigen3::Eigen)
+swath_test(localization_ekf_test SOURCES ekf_test.cpp course_heading_test.cpp
+  LINKS swath_localization LABELS unit TIMEOUT 60)

@@ -1,0 +1,281 @@
+#include "executor/localization/localizer.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace swath::loc {
+namespace {
+
+constexpr double kInUseWindow_s = 1.0;
+
+StateCov initial_covariance(const LocalizerConfig& c) {
+  StateVec d;
+  d << 1e4, 1e4, 1.0,                                        // position unknown
+      0.01, 0.01, c.initial_yaw_sigma_rad * c.initial_yaw_sigma_rad,
+      0.01, 0.01, 0.01,                                      // standing at start-up
+      0.01, 0.01, 0.01;
+  return d.asDiagonal();
+}
+
+Eigen::Vector2d rotate(double yaw_rad, const Eigen::Vector2d& v) {
+  const double s = std::sin(yaw_rad), c = std::cos(yaw_rad);
+  return {c * v.x() - s * v.y(), s * v.x() + c * v.y()};
+}
+
+}  // namespace
+
+Localizer::Localizer(const LocalizerConfig& config, const LocalFrame& frame)
+    : config_(config), frame_(frame), ekf_(config.ekf), course_(config.course) {
+  ekf_.set_state(StateVec::Zero(), initial_covariance(config_));
+}
+
+void Localizer::predict_to(double t_s) {
+  if (!have_time_) {
+    t_s_ = t_s;
+    have_time_ = true;
+    return;
+  }
+  if (t_s > t_s_) {
+    ekf_.predict(t_s - t_s_);
+    t_s_ = t_s;
+  }
+}
+
+void Localizer::on_gnss_bytes(double t_s, std::span<const std::uint8_t> bytes) {
+  predict_to(t_s);
+  parser_.feed(bytes, *this);
+}
+
+void Localizer::on_gst(const gnss::Gst& g) {
+  gst_sigma_east_m_ = g.sigma_lon_m;
+  gst_sigma_north_m_ = g.sigma_lat_m;
+  gst_t_s_ = t_s_;
+}
+
+Eigen::Vector2d Localizer::position_sigma_m(const gnss::Gga& g) const {
+  double def = 0.0, floor = 0.0;
+  switch (g.quality) {
+    case gnss::FixQuality::rtk_fixed: def = config_.sigma_fixed_m; floor = config_.floor_fixed_m; break;
+    case gnss::FixQuality::rtk_float: def = config_.sigma_float_m; floor = config_.floor_float_m; break;
+    case gnss::FixQuality::dgps:
+    case gnss::FixQuality::pps: def = config_.sigma_dgps_m; floor = config_.floor_dgps_m; break;
+    case gnss::FixQuality::single: def = config_.sigma_single_m; floor = config_.floor_single_m; break;
+    default: return {0.0, 0.0};  // no fix, dead reckoning, manual, simulation
+  }
+  if (t_s_ - gst_t_s_ <= config_.gst_max_age_s) {
+    return {std::max(gst_sigma_east_m_, floor), std::max(gst_sigma_north_m_, floor)};
+  }
+  return {def, def};
+}
+
+void Localizer::on_gga(const gnss::Gga& g) {
+  const Eigen::Vector2d sigma = position_sigma_m(g);
+  if (!(sigma.x() > 0.0)) {
+    ++health_.gnss_position.invalid;
+    return;
+  }
+  const Point2 local = frame_.to_local(g.lat_deg, g.lon_deg);
+  const Eigen::Vector2d z(local.x, local.y);
+  const Eigen::Vector2d lever(config_.master_antenna_x_m, config_.master_antenna_y_m);
+  Eigen::Matrix2d r = sigma.cwiseProduct(sigma).asDiagonal();
+
+  if (!have_position_) {
+    // First fix: place the reference point directly; with the heading still unknown the
+    // lever arm is part of the uncertainty.
+    StateVec x = ekf_.state();
+    StateCov p = ekf_.covariance();
+    const Eigen::Vector2d ref = have_yaw_ ? Eigen::Vector2d(z - rotate(x[kYaw], lever)) : z;
+    x.segment<2>(kX) = ref;
+    p.row(kX).setZero();
+    p.row(kY).setZero();
+    p.col(kX).setZero();
+    p.col(kY).setZero();
+    p.block<2, 2>(kX, kX) = r + Eigen::Matrix2d::Identity() * (have_yaw_ ? 0.0 : lever.squaredNorm());
+    ekf_.set_state(x, p);
+    have_position_ = true;
+    ++health_.gnss_position.accepted;
+    last_position_t_s_ = t_s_;
+    return;
+  }
+
+  // Until a heading is known, H's yaw column would be meaningless: treat the lever arm as noise.
+  Eigen::Vector2d lever_used = lever;
+  if (!have_yaw_) {
+    lever_used.setZero();
+    r += Eigen::Matrix2d::Identity() * lever.squaredNorm();
+  }
+  double gate = config_.gate_gnss;
+  const Eigen::Matrix2d* gate_cov = nullptr;
+  bool forced = false;
+  if (streak_) {
+    if (t_s_ - streak_start_t_s_ > config_.gnss_reject_reset_s) {
+      gate = std::numeric_limits<double>::infinity();
+      forced = true;
+    } else {
+      gate_cov = &streak_gate_cov_;
+    }
+  }
+  const Eigen::Matrix2d s_now = ekf_.position_innovation_cov(r, lever_used);
+  const UpdateResult res = ekf_.update_position(z, r, lever_used, gate, gate_cov);
+  health_.last_position_d2 = res.d2;
+  if (!res.accepted) {
+    ++health_.gnss_position.rejected;
+    if (!streak_) {
+      streak_ = true;
+      streak_start_t_s_ = t_s_;
+      streak_gate_cov_ = s_now;
+    }
+    return;
+  }
+  if (forced) ++health_.gnss_resets;
+  streak_ = false;
+  ++health_.gnss_position.accepted;
+  last_position_t_s_ = t_s_;
+  if (std::max(sigma.x(), sigma.y()) <= config_.course_max_position_sigma_m) {
+    feed_course(z, std::max(sigma.x(), sigma.y()));
+  }
+}
+
+void Localizer::feed_course(const Eigen::Vector2d& z_enu_m, double sigma_m) {
+  const Eigen::Vector2d lever(config_.master_antenna_x_m, config_.master_antenna_y_m);
+  // Without a heading yet, the antenna track stands in for the reference track: on a straight
+  // line they are parallel, and turns in place empty the window anyway.
+  const Eigen::Vector2d ref =
+      have_yaw_ ? Eigen::Vector2d(z_enu_m - rotate(ekf_.state()[kYaw], lever)) : z_enu_m;
+  CourseHeading::Estimate est;
+  const CourseHeading::Result r =
+      course_.add({ref.x(), ref.y()}, odom_yaw_rad_, odom_v_mps_, sigma_m, est);
+  const bool dual_active = t_s_ - last_dual_t_s_ <= config_.dual_antenna_timeout_s;
+  if (dual_active) return;  // the window keeps filling so the fallback is ready at once
+  if (r == CourseHeading::Result::inconsistent) {
+    ++health_.course_yaw.invalid;
+  } else if (r == CourseHeading::Result::estimate) {
+    apply_yaw(est.yaw_rad, est.var_rad2, config_.gate_course, health_.course_yaw,
+              last_course_t_s_);
+  }
+}
+
+void Localizer::on_uniheading(const gnss::UniHeading& u) {
+  const bool baseline_ok = std::abs(u.baseline_m - config_.baseline_m) <=
+                           config_.baseline_tolerance * config_.baseline_m;
+  if (u.solution != gnss::HeadingSolution::computed ||
+      u.pos_type != gnss::HeadingPosType::fixed || !(u.heading_sigma_deg > 0.0) ||
+      !baseline_ok) {
+    ++health_.dual_antenna_yaw.invalid;
+    return;
+  }
+  const double sigma_rad = u.heading_sigma_deg * M_PI / 180.0;
+  const double yaw = wrap_angle_rad(yaw_from_heading_deg(u.heading_deg) - config_.heading_offset_rad);
+  apply_yaw(yaw, sigma_rad * sigma_rad, config_.gate_gnss, health_.dual_antenna_yaw,
+            last_dual_t_s_);
+}
+
+void Localizer::apply_yaw(double yaw_rad, double var_rad2, double gate, SensorCounts& counts,
+                          double& last_t_s) {
+  const UpdateResult res = ekf_.update_yaw(yaw_rad, var_rad2, gate);
+  if (!res.accepted) {
+    ++counts.rejected;
+    return;
+  }
+  ++counts.accepted;
+  last_t_s = t_s_;
+  have_yaw_ = true;
+}
+
+void Localizer::on_wheel_ticks(double t_s, std::int64_t left_ticks, std::int64_t right_ticks) {
+  if (!have_ticks_) {
+    have_ticks_ = true;
+    last_left_ = left_ticks;
+    last_right_ = right_ticks;
+    last_ticks_t_s_ = t_s;
+    predict_to(t_s);
+    return;
+  }
+  const double dt = t_s - last_ticks_t_s_;
+  if (dt <= 1e-6) return;  // same instant: let the ticks accumulate into the next sample
+  const double dl = static_cast<double>(left_ticks - last_left_);
+  const double dr = static_cast<double>(right_ticks - last_right_);
+  last_left_ = left_ticks;
+  last_right_ = right_ticks;
+  last_ticks_t_s_ = t_s;
+  predict_to(t_s);
+  if (dt > config_.odom_max_gap_s) return;
+
+  const double m_per_tick = 2.0 * M_PI * config_.wheel_radius_m / config_.ticks_per_rev;
+  const double vl = dl * m_per_tick / dt, vr = dr * m_per_tick / dt;
+  const double v = 0.5 * (vl + vr);
+  const double w = (vr - vl) / config_.track_width_m;
+  odom_v_mps_ = v;
+  odom_yaw_rad_ = wrap_angle_rad(odom_yaw_rad_ + w * dt);
+
+  // One tick of quantisation per wheel and sample: uniform, variance q^2 / 12.
+  const double q = m_per_tick / dt;
+  const double wheel_var = q * q / 12.0;
+  Eigen::Matrix2d r = Eigen::Matrix2d::Zero();
+  r(0, 0) = config_.odom_sigma_v_mps * config_.odom_sigma_v_mps + 0.5 * wheel_var;
+  r(1, 1) = config_.odom_sigma_w_radps * config_.odom_sigma_w_radps +
+            2.0 * wheel_var / (config_.track_width_m * config_.track_width_m);
+  const UpdateResult res = ekf_.update_twist(v, w, r, config_.gate_odom);
+  if (res.accepted) {
+    ++health_.odometry.accepted;
+    last_odom_t_s_ = t_s_;
+  } else {
+    ++health_.odometry.rejected;
+  }
+}
+
+void Localizer::reset(double t_s, const Pose2& pose, double sigma_xy_m, double sigma_yaw_rad) {
+  predict_to(t_s);
+  StateVec x = StateVec::Zero();
+  x[kX] = pose.x_m;
+  x[kY] = pose.y_m;
+  x[kYaw] = pose.yaw_rad;
+  StateCov p = initial_covariance(config_);
+  p(kX, kX) = p(kY, kY) = sigma_xy_m * sigma_xy_m;
+  p(kYaw, kYaw) = sigma_yaw_rad * sigma_yaw_rad;
+  ekf_.set_state(x, p);
+  have_position_ = have_yaw_ = true;
+  streak_ = false;
+  course_.clear();
+}
+
+Pose2 Localizer::pose() const {
+  const StateVec& x = ekf_.state();
+  return {x[kX], x[kY], x[kYaw]};
+}
+
+Twist2 Localizer::twist() const {
+  const StateVec& x = ekf_.state();
+  return {x[kVx], x[kWz]};
+}
+
+LocalizerHealth Localizer::health() const {
+  LocalizerHealth h = health_;
+  const StateCov& p = ekf_.covariance();
+  constexpr int idx[3] = {kX, kY, kYaw};
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) h.pose_cov[static_cast<std::size_t>(3 * i + j)] = p(idx[i], idx[j]);
+  }
+  h.sigma_x_m = std::sqrt(p(kX, kX));
+  h.sigma_y_m = std::sqrt(p(kY, kY));
+  h.sigma_yaw_rad = std::sqrt(p(kYaw, kYaw));
+  h.initialised = have_position_ && have_yaw_;
+  h.last_position_t_s = have_position_ ? last_position_t_s_ : -1.0;
+  h.gnss_position_in_use = t_s_ - last_position_t_s_ <= kInUseWindow_s;
+  h.dual_antenna_yaw_in_use = t_s_ - last_dual_t_s_ <= kInUseWindow_s;
+  h.course_yaw_in_use = t_s_ - last_course_t_s_ <= kInUseWindow_s;
+  h.odometry_in_use = t_s_ - last_odom_t_s_ <= kInUseWindow_s;
+  std::uint8_t reasons = 0;
+  if (!h.initialised) reasons |= kNotInitialised;
+  if (t_s_ - last_position_t_s_ > config_.max_position_gap_s) reasons |= kNoPosition;
+  if (std::max(h.sigma_x_m, h.sigma_y_m) > config_.max_position_sigma_m) reasons |= kPositionSigma;
+  if (h.sigma_yaw_rad > config_.max_yaw_sigma_rad) reasons |= kYawSigma;
+  h.degraded_reasons = reasons;
+  h.degraded = reasons != 0;
+  h.parser = parser_.stats();
+  return h;
+}
+
+}  // namespace swath::loc

@@ -1,0 +1,159 @@
+// The executor's pose source: receiver bytes (NMEA + #UNIHEADINGA, through the shared parser)
+// and wheel encoder ticks in, a pose in the route's local ENU frame out. Feeds the 12-state EKF
+// in time order: every input first predicts the filter to its time stamp, then updates it.
+// Inputs stamped earlier than the filter's time are applied at the filter's time.
+// Plain class, explicit time, no I/O, no exceptions, no allocation after construction.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+
+#include "executor/localization/course_heading.hpp"
+#include "executor/localization/ekf.hpp"
+#include "formats/geo/geometry.hpp"
+#include "formats/geo/local_frame.hpp"
+#include "formats/gnss/gnss_parser.hpp"
+
+namespace swath::loc {
+
+// Defaults are the paper's platform (../shared/survey/README.md, Table 1).
+struct LocalizerConfig {
+  // Antennas, body frame of the reference point (x forward, y left), metres.
+  double master_antenna_x_m = -0.30;  // position sentences report the master antenna
+  double master_antenna_y_m = 0.0;
+  double baseline_m = 0.60;           // master -> slave, along the centre line
+  double baseline_tolerance = 0.20;   // reject a reported baseline more than 20 % off
+  double heading_offset_rad = 0.0;    // yaw of the baseline relative to the robot's forward axis
+
+  // Wheel odometry (differential drive; matches fw::BaseEmulatorConfig).
+  double wheel_radius_m = 0.10;
+  double track_width_m = 0.60;
+  int ticks_per_rev = 1024;
+  double odom_sigma_v_mps = 0.01;     // plus the tick quantisation, computed per sample
+  double odom_sigma_w_radps = 0.01;
+  double odom_max_gap_s = 0.5;        // a longer gap between tick samples is not differentiated
+
+  EkfConfig ekf;                      // Table 1 Q
+  double gate_odom = 10.0;            // tau_odom,twist (Mahalanobis distance, d^2 < tau^2)
+  double gate_gnss = 5.0;             // tau_GNSS: position and measured yaw
+  double gate_course = 5.0;           // the course-over-ground yaw update
+  CourseHeadingConfig course;         // delta_p, N, V_thr
+
+  // GNSS position R: GST sigmas when fresh, else per-quality defaults; never below the floor.
+  double gst_max_age_s = 1.5;
+  double sigma_fixed_m = 0.02, floor_fixed_m = 0.005;
+  double sigma_float_m = 0.30, floor_float_m = 0.10;  // float can be far off with small sigma
+  double sigma_dgps_m = 0.60, floor_dgps_m = 0.30;
+  double sigma_single_m = 1.50, floor_single_m = 1.00;
+  // Positions worse than this do not feed the course-over-ground window.
+  double course_max_position_sigma_m = 0.05;
+  // A rejection streak keeps gating against S of its first epoch (Table 1's Q_p would
+  // otherwise widen the gate to a persistent multipath jump within a second); a streak longer
+  // than this accepts GNSS again (ArduPilot resets to GPS after 7 s).
+  double gnss_reject_reset_s = 5.0;
+  double dual_antenna_timeout_s = 1.0;  // no accepted dual-antenna yaw for this long -> fallback
+
+  // Degraded: the mission executive stops or holds on it.
+  double max_position_gap_s = 1.0;
+  double max_position_sigma_m = 0.25;
+  double max_yaw_sigma_rad = 0.5;     // Table 1's Q_yaw alone grows sigma by 0.17 rad/sqrt(s)
+  double initial_yaw_sigma_rad = M_PI;  // before any heading source
+};
+
+enum DegradedReason : std::uint8_t {
+  kNotInitialised = 1 << 0,  // no position yet, or no heading yet
+  kNoPosition = 1 << 1,      // no accepted GNSS position for max_position_gap_s
+  kPositionSigma = 1 << 2,
+  kYawSigma = 1 << 3,
+};
+
+struct SensorCounts {
+  std::uint32_t accepted = 0;
+  std::uint32_t rejected = 0;  // failed the Mahalanobis gate
+  std::uint32_t invalid = 0;   // not usable (no fix, bad solution, baseline off, dispersion, ...)
+};
+
+struct LocalizerHealth {
+  bool initialised = false;
+  bool degraded = true;
+  std::uint8_t degraded_reasons = kNotInitialised;  // DegradedReason bits
+  // Sources accepted within the last second.
+  bool gnss_position_in_use = false;
+  bool dual_antenna_yaw_in_use = false;
+  bool course_yaw_in_use = false;
+  bool odometry_in_use = false;
+  SensorCounts gnss_position, dual_antenna_yaw, course_yaw, odometry;
+  std::uint32_t gnss_resets = 0;       // rejection streaks ended by gnss_reject_reset_s
+  double last_position_d2 = 0.0;
+  double last_position_t_s = -1.0;     // time of the last accepted position
+  // Pose covariance [x, y, yaw] row-major (m^2, m*rad, rad^2) and its square roots.
+  std::array<double, 9> pose_cov{};
+  double sigma_x_m = 0.0, sigma_y_m = 0.0, sigma_yaw_rad = 0.0;
+  gnss::ParserStats parser;
+};
+
+struct Twist2 {
+  double v_mps = 0.0;     // forward
+  double w_radps = 0.0;   // yaw rate, counter-clockwise
+};
+
+class Localizer : private gnss::GnssSink {
+ public:
+  Localizer(const LocalizerConfig& config, const LocalFrame& frame);
+
+  // Receiver bytes as they arrive, any split; t_s is the arrival time.
+  void on_gnss_bytes(double t_s, std::span<const std::uint8_t> bytes);
+  // Cumulative encoder counts (fw::EncoderState), forward positive on both wheels.
+  void on_wheel_ticks(double t_s, std::int64_t left_ticks, std::int64_t right_ticks);
+  void predict_to(double t_s);
+  // Known pose (e.g. docked on the charger); marks the filter initialised.
+  void reset(double t_s, const Pose2& pose, double sigma_xy_m, double sigma_yaw_rad);
+
+  double time_s() const { return t_s_; }
+  Pose2 pose() const;
+  Twist2 twist() const;
+  LocalizerHealth health() const;
+  const Ekf& filter() const { return ekf_; }
+
+ private:
+  void on_gga(const gnss::Gga& g) override;
+  void on_gst(const gnss::Gst& g) override;
+  void on_uniheading(const gnss::UniHeading& u) override;
+  // (east, north) standard deviation of a GGA position; <= 0 when the fix is not usable.
+  Eigen::Vector2d position_sigma_m(const gnss::Gga& g) const;
+  void feed_course(const Eigen::Vector2d& z_enu_m, double sigma_m);
+  void apply_yaw(double yaw_rad, double var_rad2, double gate, SensorCounts& counts,
+                 double& last_t_s);
+
+  LocalizerConfig config_;
+  LocalFrame frame_;
+  gnss::GnssParser parser_;
+  Ekf ekf_;
+  double t_s_ = 0.0;
+  bool have_time_ = false;
+  bool have_position_ = false;
+  bool have_yaw_ = false;
+
+  // GST of the current epoch (it follows its GGA, so the latest one is used).
+  double gst_sigma_east_m_ = 0.0, gst_sigma_north_m_ = 0.0, gst_t_s_ = -1e9;
+
+  // Odometry differentiation and the integrated odometry heading for the fallback.
+  bool have_ticks_ = false;
+  std::int64_t last_left_ = 0, last_right_ = 0;
+  double last_ticks_t_s_ = 0.0;
+  double odom_v_mps_ = 0.0;
+  double odom_yaw_rad_ = 0.0;
+  CourseHeading course_;
+
+  // Position rejection streak.
+  bool streak_ = false;
+  double streak_start_t_s_ = 0.0;
+  Eigen::Matrix2d streak_gate_cov_ = Eigen::Matrix2d::Identity();
+
+  LocalizerHealth health_;
+  double last_position_t_s_ = -1e9, last_dual_t_s_ = -1e9, last_course_t_s_ = -1e9,
+         last_odom_t_s_ = -1e9;
+};
+
+}  // namespace swath::loc
