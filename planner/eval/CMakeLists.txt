@@ -1,0 +1,3 @@
+swath_library(swath_eval LAYER planner SOURCES mission_log.cpp coverage_eval.cpp batch_smoother.cpp
+  LINKS swath_metrics swath_mcap swath_geo cholmod nlohmann_json::nlohmann_json)
+swath_test(eval_test SOURCES eval_test.cpp LINKS swath_eval LABELS unit TIMEOUT 60)

@@ -1,0 +1,64 @@
+#include "planner/eval/coverage_eval.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "planner/metrics/sweep.hpp"
+
+namespace swath::eval {
+
+double dominant_swath_angle_rad(const Route& route) {
+  double best_len = 0.0, angle = 0.0;
+  const auto& w = route.waypoints;
+  for (std::size_t i = 1; i < w.size(); ++i) {
+    if (w[i].kind != SegmentKind::swath) continue;
+    const Point2 d = w[i].p - w[i - 1].p;
+    if (norm(d) > best_len) {
+      best_len = norm(d);
+      angle = std::atan2(d.y, d.x);
+    }
+  }
+  return angle;
+}
+
+CoverageResult coverage_efficiency(const Route& route, std::span<const TrajPoint> trajectory,
+                                   double cell_m, double max_gap_s) {
+  if (route.admissible.empty())
+    throw std::invalid_argument("route has no admissible region: cannot evaluate coverage");
+  const double width = route.robot.working_width_m;
+  const metrics::RowGrid grid =
+      metrics::grid_for(route.admissible, dominant_swath_angle_rad(route), cell_m, width + 1.0);
+  const metrics::SpanSet region = metrics::rasterize_region(route.admissible, grid);
+  const metrics::SpanSet plan = metrics::sweep_route(route.waypoints, width, grid).intersect(region);
+  metrics::SweepAccumulator exec(grid, width);
+  CoverageResult r;
+  for (std::size_t i = 0; i < trajectory.size(); ++i) {
+    const TrajPoint& p = trajectory[i];
+    if (i > 0) {
+      const TrajPoint& q = trajectory[i - 1];
+      if (p.t_s - q.t_s > max_gap_s) exec.break_path();
+      else if (p.tool_on && q.tool_on) r.executed_length_m += distance(p.pose.position(), q.pose.position());
+    }
+    exec.add_pose(p.pose, p.tool_on);
+  }
+  const metrics::SpanSet executed = exec.sweep().intersect(region);
+  const metrics::SpanSet both = executed.intersect(plan);
+  r.cell_m = cell_m;
+  r.planned_area_m2 = plan.area_m2();
+  r.executed_area_m2 = executed.area_m2();
+  r.covered_planned_m2 = both.area_m2();
+  r.eta_c = r.planned_area_m2 > 0.0 ? r.covered_planned_m2 / r.planned_area_m2 : 0.0;
+  // cell_m times the boundary of S ∩ A projected on the row normal (metrics/sweep.hpp): ∂A,
+  // plus both sides of each planned band segment and its two end caps.
+  const double angle = grid.angle_rad;
+  double band_m = 0.0;
+  for (std::size_t i = 1; i < route.waypoints.size(); ++i) {
+    if (!route.waypoints[i].tool_on) continue;
+    const Point2 d = route.waypoints[i].p - route.waypoints[i - 1].p;
+    band_m += 2.0 * std::abs(d.y * std::cos(angle) - d.x * std::sin(angle)) + 2.0 * width;
+  }
+  r.error_bound_m2 = metrics::error_bound_m2(route.admissible, cell_m) + cell_m * band_m;
+  return r;
+}
+
+}  // namespace swath::eval
