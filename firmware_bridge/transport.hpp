@@ -7,6 +7,7 @@
 #include <linux/can.h>
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -26,10 +27,18 @@ struct TransportStats {
   std::uint64_t error_frames = 0;
   bool bus_off = false;
   bool error_passive = false;
+  std::uint64_t tx_timeouts = 0;          // CAN_ERR_TX_TIMEOUT error frames
+  std::uint64_t bus_off_events = 0;       // transitions into bus-off
+  std::uint64_t tx_errors = 0;            // send() failed for another reason
 };
 
 enum class SendResult : std::uint8_t { sent, late_dropped, would_block, error };
 enum class RecvResult : std::uint8_t { frame, error_frame, timeout, closed, error };
+
+// Time source of a transport, microseconds. The simulator passes its simulated clock so that
+// deadlines and receive timestamps follow lockstep time; an empty Clock means
+// monotonic_now_us().
+using Clock = std::function<std::int64_t()>;
 
 class Transport {
  public:
@@ -37,10 +46,13 @@ class Transport {
   // deadline_us: absolute time on the transport's clock (see now_us()) after which the frame is
   // dropped rather than sent late; 0 = no deadline.
   virtual SendResult send(const can_frame& frame, std::int64_t deadline_us = 0) = 0;
-  // timeout_us: 0 = poll, < 0 = wait forever.
+  // timeout_us: 0 = poll, < 0 = wait forever. On error_frame, `out` holds the error frame and
+  // stats() already reflect it.
   virtual RecvResult receive(RxFrame& out, int timeout_us = 0) = 0;
   virtual const TransportStats& stats() const = 0;
   virtual int fd() const = 0;  // for poll() loops
+  // The transport's clock (deadlines, receive timestamps).
+  virtual std::int64_t now_us() const;
 };
 
 // Monotonic clock used for deadlines and receive timestamps (CLOCK_MONOTONIC, microseconds).

@@ -1,0 +1,190 @@
+// The DBC file and the codec describe the same bytes: parse swath_base.dbc with a small DBC
+// reader of our own (BO_/SG_/VAL_ lines), decode frames packed by the codec through the DBC
+// signal definitions and compare with the values packed. When python3-canmatrix (a Debian
+// package) is installed, the file is also loaded by that independent tool.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <sstream>
+#include <string>
+
+#include "firmware_bridge/protocol.hpp"
+
+namespace swath::fw::proto {
+namespace {
+
+struct Signal {
+  int start = 0, length = 0;
+  bool is_signed = false;
+  double scale = 1, offset = 0, min = 0, max = 0;
+  std::string unit;
+};
+struct Message {
+  std::string name;
+  int dlc = 0;
+  std::string sender;
+  std::map<std::string, Signal> signals;
+};
+
+std::map<unsigned, Message> load_dbc(const std::string& path, int& value_tables) {
+  std::ifstream in(path);
+  EXPECT_TRUE(in) << path;
+  const std::regex bo(R"(^BO_ (\d+) (\w+): (\d) (\w+)\s*$)");
+  const std::regex sg(
+      R"re(^ SG_ (\w+) : (\d+)\|(\d+)@1([+-]) \(([-\d.eE]+),([-\d.eE]+)\) \[([-\d.eE]+)\|([-\d.eE]+)\] "([^"]*)" (\w+)\s*$)re");
+  const std::regex val(R"re(^VAL_ (\d+) (\w+)( \d+ "[^"]*")+ ;\s*$)re");
+  std::map<unsigned, Message> msgs;
+  Message* cur = nullptr;
+  std::string line;
+  value_tables = 0;
+  while (std::getline(in, line)) {
+    std::smatch m;
+    if (std::regex_match(line, m, bo)) {
+      cur = &msgs[static_cast<unsigned>(std::stoul(m[1]))];
+      cur->name = m[2];
+      cur->dlc = std::stoi(m[3]);
+      cur->sender = m[4];
+    } else if (std::regex_match(line, m, sg)) {
+      EXPECT_NE(cur, nullptr) << line;
+      if (!cur) continue;
+      Signal s;
+      s.start = std::stoi(m[2]);
+      s.length = std::stoi(m[3]);
+      s.is_signed = m[4] == "-";
+      s.scale = std::stod(m[5]);
+      s.offset = std::stod(m[6]);
+      s.min = std::stod(m[7]);
+      s.max = std::stod(m[8]);
+      s.unit = m[9];
+      EXPECT_LE(s.start + s.length, cur->dlc * 8) << cur->name << "." << m[1];
+      cur->signals[m[1]] = s;
+    } else if (line.rfind(" SG_", 0) == 0 || line.rfind("BO_ ", 0) == 0) {
+      ADD_FAILURE() << "unparsed DBC line: " << line;
+    } else if (line.rfind("VAL_ ", 0) == 0) {
+      EXPECT_TRUE(std::regex_match(line, m, val)) << line;
+      const unsigned id = static_cast<unsigned>(std::stoul(m[1]));
+      EXPECT_TRUE(msgs.count(id) && msgs[id].signals.count(m[2])) << line;
+      ++value_tables;
+    }
+  }
+  return msgs;
+}
+
+double decode(const can_frame& f, const Signal& s) {
+  std::uint64_t raw = 0;
+  std::memcpy(&raw, f.data, 8);  // Intel byte order: bit n is bit n of the little-endian word
+  raw = (raw >> s.start) & ((s.length == 64) ? ~0ull : ((1ull << s.length) - 1));
+  double v = static_cast<double>(raw);
+  if (s.is_signed && (raw >> (s.length - 1)) & 1u) v -= std::ldexp(1.0, s.length);
+  return v * s.scale + s.offset;
+}
+
+class Dbc : public ::testing::Test {
+ protected:
+  void SetUp() override { msgs = load_dbc(std::string(SWATH_SOURCE_DIR) + "/firmware_bridge/swath_base.dbc", value_tables); }
+  double sig(const can_frame& f, const std::string& name) {
+    const Message& m = msgs.at(f.can_id);
+    EXPECT_EQ(m.dlc, f.len) << m.name;
+    EXPECT_TRUE(m.signals.count(name)) << m.name << "." << name;
+    return decode(f, m.signals.at(name));
+  }
+  void expect_e2e(const can_frame& f, std::uint8_t counter) {
+    EXPECT_EQ(sig(f, "CRC"), f.data[0]);
+    EXPECT_EQ(sig(f, "Counter"), counter);
+  }
+  std::map<unsigned, Message> msgs;
+  int value_tables = 0;
+};
+
+TEST_F(Dbc, DescribesEveryFrameOfTheCodec) {
+  ASSERT_EQ(msgs.size(), 9u);
+  EXPECT_EQ(value_tables, 7);
+  for (canid_t id : {kWheelCmdId, kToolCmdId, kRearmCmdId, kHostHeartbeatId}) {
+    EXPECT_EQ(msgs.at(id).sender, "Host");
+  }
+  for (canid_t id : {kEncoderId, kBatteryId, kChargerId, kStatusId, kBaseHeartbeatId}) {
+    EXPECT_EQ(msgs.at(id).sender, "Base");
+  }
+}
+
+TEST_F(Dbc, SignalsMatchCodecBytes) {
+  can_frame f = pack(WheelCmd{-1500, 820}, 11);
+  expect_e2e(f, 11);
+  EXPECT_EQ(sig(f, "LeftSpeed"), -1500);
+  EXPECT_EQ(sig(f, "RightSpeed"), 820);
+
+  f = pack(ToolCmd{true}, 2);
+  expect_e2e(f, 2);
+  EXPECT_EQ(sig(f, "ToolOn"), 1);
+  f = pack(RearmCmd{}, 3);
+  EXPECT_EQ(sig(f, "RearmMagic"), kRearmMagic);
+  f = pack(HostHeartbeat{HostState::stopping}, 4);
+  EXPECT_EQ(sig(f, "HostState"), 2);
+
+  f = pack(EncoderFb{-20000, 31000, 54321}, 14);
+  expect_e2e(f, 14);
+  EXPECT_EQ(sig(f, "LeftTicks"), -20000);
+  EXPECT_EQ(sig(f, "RightTicks"), 31000);
+  EXPECT_NEAR(sig(f, "BaseTime"), 54.321, 1e-9);
+
+  f = pack(BatteryFb{26.125, -4.5, 0.675}, 0);
+  expect_e2e(f, 0);
+  EXPECT_NEAR(sig(f, "Voltage"), 26.125, 1e-9);
+  EXPECT_NEAR(sig(f, "Current"), -4.5, 1e-9);
+  EXPECT_NEAR(sig(f, "SoC"), 67.5, 1e-9);
+
+  f = pack(ChargerFb{true, ChargeState::charging}, 5);
+  EXPECT_EQ(sig(f, "ChargerContact"), 1);
+  EXPECT_EQ(sig(f, "ChargeState"), 1);
+
+  f = pack(StatusFb{kFaultCounterErrors | kFaultEstop, true, true, false, 513, 7}, 6);
+  expect_e2e(f, 6);
+  EXPECT_EQ(sig(f, "FaultWatchdog"), 0);
+  EXPECT_EQ(sig(f, "FaultCounterErrors"), 1);
+  EXPECT_EQ(sig(f, "FaultEstop"), 1);
+  EXPECT_EQ(sig(f, "Faulted"), 1);
+  EXPECT_EQ(sig(f, "ToolOn"), 1);
+  EXPECT_EQ(sig(f, "EstopInput"), 0);
+  EXPECT_EQ(sig(f, "CrcErrorCount"), 513);
+  EXPECT_EQ(sig(f, "CounterErrorCount"), 7);
+
+  f = pack(BaseHeartbeat{BaseState::armed}, 7);
+  EXPECT_EQ(sig(f, "BaseState"), 1);
+}
+
+TEST(DbcIndependentTool, CanmatrixLoadsIt) {
+  if (std::system("/usr/bin/python3 -c 'import canmatrix.formats' 2>/dev/null") != 0) {
+    GTEST_SKIP() << "python3-canmatrix not installed (apt-get install python3-canmatrix): "
+                    "the DBC is checked by our own parser only";
+  }
+  const std::string dbc = std::string(SWATH_SOURCE_DIR) + "/firmware_bridge/swath_base.dbc";
+  const can_frame enc = pack(EncoderFb{-20000, 31000, 54321}, 14);
+  char hex[17] = {};
+  for (int i = 0; i < 8; ++i) std::snprintf(hex + 2 * i, 3, "%02x", enc.data[i]);
+  const std::string cmd =
+      "/usr/bin/python3 -c \"\n"
+      "import canmatrix, canmatrix.formats\n"
+      "db = canmatrix.formats.loadp_flat('" + dbc + "')\n"
+      "f = db.frame_by_id(canmatrix.ArbitrationId(0x180))\n"
+      "d = f.decode(bytes.fromhex('" + std::string(hex) + "'))\n"
+      "print(len(db.frames), f.name, f.size, f.attributes.get('GenMsgCycleTime'),\n"
+      "      int(d['LeftTicks'].phys_value), int(d['RightTicks'].phys_value),\n"
+      "      float(d['BaseTime'].phys_value), int(d['Counter'].raw_value),\n"
+      "      db.frame_by_id(canmatrix.ArbitrationId(0x182)).signal_by_name('ChargeState').values.get(2))\n"
+      "\" 2>/dev/null";
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  char buf[512] = {};
+  const std::size_t n = fread(buf, 1, sizeof buf - 1, p);
+  pclose(p);
+  EXPECT_EQ(std::string(buf, n), "9 EncoderFb 8 10 -20000 31000 54.321 14 full\n");
+}
+
+}  // namespace
+}  // namespace swath::fw::proto
