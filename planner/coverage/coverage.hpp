@@ -1,0 +1,59 @@
+// Coverage route generation over the admissible region A (paper Sect. 4.2 and issue 4):
+// headland, swaths at d_s with a searched angle, boustrophedon decomposition with merged cells,
+// obstacle-aware cell order, straight links (flagged when they would leave A), headland
+// finishing passes, Algorithm 1 resampling. Deterministic: the same input gives the same route.
+//
+// Waypoint convention: a waypoint's kind, tool_on and needs_routing describe the segment INTO
+// it; waypoint 0 is the staging pose. The route is transit (staging -> first coverage point),
+// coverage (swath / link / headland), transit (last coverage point -> staging). Tool: on for
+// swath, headland and link segments (links run inside A, mostly over the headland band),
+// off for transits.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "formats/geo/geometry.hpp"
+#include "formats/route/route.hpp"
+#include "planner/coverage/resample.hpp"
+#include "planner/coverage/swaths.hpp"
+
+namespace swath::coverage {
+
+enum class Order { boustrophedon, snake, spiral };
+
+struct CoverageParams {
+  double working_width_m = 1.0;
+  double swath_spacing_m = 0.9;
+  Order order = Order::boustrophedon;
+  Objective objective = Objective::length;
+  bool headland_passes = true;
+  std::optional<double> angle_rad;  // fixed swath angle instead of the search
+  ResampleParams resample;
+};
+
+struct CoverageResult {
+  std::vector<Waypoint> waypoints;
+  double swath_angle_rad = 0.0;
+  int swaths = 0;
+  int cells = 0;
+  int headland_loops = 0;
+  int flagged_links = 0;
+  // Length of the coverage route (first to last coverage point, the paper's Table 2 "Route")
+  // with every flagged link counted as a feasible shortest detour through A (the executor
+  // drives that, not the straight line).
+  double route_length_m = 0.0;
+  double straight_length_m = 0.0;  // the same part of the polyline as written
+  double transit_length_m = 0.0;   // staging -> route start and route end -> staging
+};
+
+// Throws std::invalid_argument when A is empty, has non-finite vertices, or leaves no room for
+// a single swath or headland pass; the message says which.
+CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, const Pose2& staging,
+                             const CoverageParams& params);
+
+// Runs the route's segments through Algorithm 1 one run (equal kind, swath, flags) at a time,
+// so no junction between runs moves; flagged links are left as single segments.
+std::vector<Waypoint> resample_route(const std::vector<Waypoint>& route, const ResampleParams& params);
+
+}  // namespace swath::coverage

@@ -1,0 +1,179 @@
+#include "planner/coverage/coverage.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "planner/coverage/order.hpp"
+#include "planner/coverage/region_index.hpp"
+#include "planner/metrics/sweep.hpp"
+
+namespace swath::coverage {
+namespace {
+
+Ring rect(double x0, double y0, double x1, double y1) { return {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}; }
+Ring cw(Ring r) {
+  std::reverse(r.begin(), r.end());
+  return r;
+}
+
+double area(const std::vector<PolygonWithHoles>& a) {
+  double s = 0;
+  for (const auto& p : a) {
+    s += std::abs(signed_area_m2(p.outer));
+    for (const auto& h : p.holes) s -= std::abs(signed_area_m2(h));
+  }
+  return s;
+}
+
+struct Checked {
+  CoverageResult plan;
+  double planned_m2;
+};
+
+// The acceptance checks every plan must pass.
+Checked check_plan(const std::vector<PolygonWithHoles>& a, const Pose2& staging, const CoverageParams& params = {}) {
+  Checked c{plan_coverage(a, staging, params), 0.0};
+  const RegionIndex index(a);
+  const auto& w = c.plan.waypoints;
+  EXPECT_GE(w.size(), 3u);
+  EXPECT_EQ(w.front().p, staging.position()) << "the route starts at the staging pose";
+  EXPECT_EQ(w.back().p, staging.position()) << "and returns to it";
+  EXPECT_EQ(w[1].kind, SegmentKind::transit);
+  EXPECT_EQ(w.back().kind, SegmentKind::transit);
+  for (std::size_t i = 1; i < w.size(); ++i) {
+    if (w[i].kind == SegmentKind::transit) continue;
+    EXPECT_TRUE(index.contains(w[i].p)) << "waypoint " << i << " outside A";
+    if (!w[i].needs_routing) {
+      EXPECT_TRUE(index.segment_inside(w[i - 1].p, w[i].p)) << "segment into " << i << " leaves A";
+    } else {
+      EXPECT_EQ(w[i].kind, SegmentKind::link);
+    }
+    EXPECT_LE(distance(w[i - 1].p, w[i].p), w[i].needs_routing ? 1e9 : 0.5 + 1e-6);
+  }
+  const auto grid = metrics::grid_for(a, c.plan.swath_angle_rad);
+  c.planned_m2 = metrics::sweep_route(w, params.working_width_m, grid)
+                     .intersect(metrics::rasterize_region(a, grid))
+                     .area_m2();
+  EXPECT_GE(c.plan.route_length_m, c.plan.straight_length_m - 1e-9);
+  return c;
+}
+
+TEST(Coverage, RectangleIsTiledWithinTheLengthBudget) {
+  const std::vector<PolygonWithHoles> a{{rect(0, 0, 14, 12), {}}};
+  const auto c = check_plan(a, {1.0, -1.0, M_PI / 2});
+  EXPECT_GE(c.planned_m2 / area(a), 0.98);
+  EXPECT_LE(c.plan.route_length_m / c.planned_m2, 1.14);
+  EXPECT_EQ(c.plan.cells, 1);
+  EXPECT_EQ(c.plan.flagged_links, 0);
+  // Swaths follow a long edge (0 or 90 degrees).
+  const double a_deg = c.plan.swath_angle_rad * 180.0 / M_PI;
+  EXPECT_TRUE(std::abs(a_deg) < 0.5 || std::abs(a_deg - 90.0) < 0.5 || std::abs(a_deg - 180.0) < 0.5) << a_deg;
+}
+
+TEST(Coverage, AngleFollowsTheFieldOrientation) {
+  // A long thin rotated rectangle: swaths must run along it (few long swaths).
+  const double t = 0.5;
+  Ring r;
+  for (Point2 p : rect(0, 0, 60, 8)) r.push_back({p.x * std::cos(t) - p.y * std::sin(t), p.x * std::sin(t) + p.y * std::cos(t)});
+  const auto c = check_plan({{r, {}}}, {0, 0, 0});
+  EXPECT_NEAR(std::remainder(c.plan.swath_angle_rad - t, M_PI), 0.0, 0.02);
+}
+
+TEST(Coverage, HolesAreDecomposedAndCellsMerged) {
+  // Two obstacles, one close to the boundary (a 1.5 m gap), one in the middle.
+  const std::vector<PolygonWithHoles> a{{rect(0, 0, 40, 30), {cw(rect(10, 1.5, 14, 8)), cw(rect(22, 12, 27, 18))}}};
+  const auto c = check_plan(a, {0.5, 0.5, 0});
+  EXPECT_GE(c.planned_m2 / area(a), 0.98);
+  // Two cross-field cell changes cost ~3 % here; still within the paper's 1.152-1.176.
+  EXPECT_LE(c.plan.route_length_m / c.planned_m2, 1.16);
+  // Unmerged BCD gives 7 cells for two holes; merging continues the sweep through splits.
+  EXPECT_LE(c.plan.cells, 5);
+  EXPECT_EQ(c.plan.headland_loops, 3);
+}
+
+TEST(Coverage, LShapeNarrowNeckAndRing) {
+  const Ring l{{0, 0}, {30, 0}, {30, 8}, {8, 8}, {8, 30}, {0, 30}};
+  check_plan({{l, {}}}, {1, 1, 0});
+  // Two 20 m squares joined by a 1.6 m neck.
+  const Ring neck{{0, 0}, {20, 0}, {20, 9.2}, {30, 9.2}, {30, 0}, {50, 0}, {50, 20}, {30, 20}, {30, 10.8}, {20, 10.8}, {20, 20}, {0, 20}};
+  const auto c = check_plan({{neck, {}}}, {1, 1, 0});
+  EXPECT_GE(c.planned_m2 / area({{neck, {}}}), 0.98);
+  // Fields2Cover's test_ring: 10 x 10 with a 8 x 8 hole, a 1 m wide ring: only a headland pass fits.
+  const std::vector<PolygonWithHoles> ring{{rect(0, 0, 10, 10), {cw(rect(1, 1, 9, 9))}}};
+  const auto r = check_plan(ring, {0.5, 0.5, 0});
+  EXPECT_GE(r.planned_m2 / area(ring), 0.95);
+}
+
+TEST(Coverage, ManyTinyObstaclesPlanQuickly) {
+  Ring outer = rect(0, 0, 60, 50);
+  std::vector<Ring> holes;
+  for (int i = 0; i < 12; ++i) {
+    for (int j = 0; j < 10; ++j) holes.push_back(cw(rect(3 + 4.6 * i, 3 + 4.5 * j, 3.6 + 4.6 * i, 3.6 + 4.5 * j)));
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto c = check_plan({{outer, holes}}, {0.5, 0.5, 0});
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(s, 5.0);
+  EXPECT_GE(c.planned_m2 / area({{outer, holes}}), 0.98);
+}
+
+TEST(Coverage, OrdersAndOptionsAreDeterministic) {
+  const std::vector<PolygonWithHoles> a{{rect(0, 0, 30, 20), {cw(rect(12, 8, 16, 12))}}};
+  for (Order o : {Order::boustrophedon, Order::snake, Order::spiral}) {
+    CoverageParams p;
+    p.order = o;
+    const auto c1 = check_plan(a, {0, 0, 0}, p);
+    const auto c2 = plan_coverage(a, {0, 0, 0}, p);
+    ASSERT_EQ(c1.plan.waypoints.size(), c2.waypoints.size());
+    for (std::size_t i = 0; i < c2.waypoints.size(); ++i) EXPECT_EQ(c1.plan.waypoints[i].p, c2.waypoints[i].p);
+  }
+  CoverageParams no_headland;
+  no_headland.headland_passes = false;
+  const auto c = check_plan(a, {0, 0, 0}, no_headland);
+  for (const auto& w : c.plan.waypoints) EXPECT_NE(w.kind, SegmentKind::headland);
+  CoverageParams turns;
+  turns.objective = Objective::turns;
+  check_plan(a, {0, 0, 0}, turns);
+}
+
+TEST(Coverage, LinksAcrossAnObstacleAreFlaggedAndCountTheDetour) {
+  // A U-shaped field: the straight line between the limbs crosses the gap between them.
+  const Ring u{{0, 0}, {30, 0}, {30, 30}, {20, 30}, {20, 6}, {10, 6}, {10, 30}, {0, 30}};
+  CoverageParams p;
+  p.angle_rad = 0.0;  // swaths across the limbs: the limbs become separate cells
+  const auto c = check_plan({{u, {}}}, {15, 1, 0}, p);
+  EXPECT_GE(c.plan.cells, 2);
+  if (c.plan.flagged_links > 0) {
+    EXPECT_GT(c.plan.route_length_m, c.plan.straight_length_m);
+  }
+}
+
+TEST(Coverage, RejectsEmptyAndTooNarrowRegions) {
+  EXPECT_THROW(plan_coverage({}, {0, 0, 0}, {}), std::invalid_argument);
+  EXPECT_THROW(plan_coverage({{rect(0, 0, 30, 0.5), {}}}, {0, 0, 0}, {}), std::invalid_argument);
+}
+
+TEST(Ordering, FourHundredSwathsInCellsOrderQuickly) {
+  // 20 cells of 20 swaths each in a row: the greedy order must sweep them without back-jumps.
+  std::vector<Item> items;
+  for (int c = 0; c < 20; ++c) {
+    Item it;
+    std::vector<Piece> ps;
+    for (int s = 0; s < 20; ++s) ps.push_back({{{c * 20.0, s * 0.9}, {c * 20.0 + 18.0, s * 0.9}}, SegmentKind::swath});
+    it.variants.push_back(ps);
+    items.push_back(it);
+  }
+  std::reverse(items.begin(), items.end());
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto tour = order_items(items, {0, 0}, {0, 0}, [](Point2 a, Point2 b) { return distance(a, b); });
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(s, 0.5);
+  ASSERT_EQ(tour.size(), 20u);
+  const double cost = tour_cost(items, tour, {0, 0}, {0, 0}, [](Point2 a, Point2 b) { return distance(a, b); });
+  EXPECT_LT(cost, 2 * 400.0 + 100.0);  // out along one side and back: no zig-zag across the row
+}
+
+}  // namespace
+}  // namespace swath::coverage

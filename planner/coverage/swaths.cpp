@@ -1,0 +1,333 @@
+#include "planner/coverage/swaths.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+namespace swath::coverage {
+namespace {
+
+struct Uv {
+  double u, v;
+};
+
+struct UvEdge {
+  Uv a, b;
+};
+
+// Line clipper in the rotated frame: edges bucketed by their v-range grown by the inset.
+class LineClipper {
+ public:
+  LineClipper(const std::vector<PolygonWithHoles>& region, double angle_rad, double inset_m)
+      : inset_(inset_m) {
+    const double c = std::cos(angle_rad), s = std::sin(angle_rad);
+    auto uv = [&](Point2 p) { return Uv{p.x * c + p.y * s, -p.x * s + p.y * c}; };
+    auto add_ring = [&](const Ring& r) {
+      for (std::size_t i = 0; i < r.size(); ++i) edges_.push_back({uv(r[i]), uv(r[(i + 1) % r.size()])});
+    };
+    for (const auto& p : region) {
+      add_ring(p.outer);
+      for (const auto& h : p.holes) add_ring(h);
+    }
+    vmin_ = std::numeric_limits<double>::infinity();
+    vmax_ = -vmin_;
+    for (const auto& e : edges_) {
+      vmin_ = std::min({vmin_, e.a.v, e.b.v});
+      vmax_ = std::max({vmax_, e.a.v, e.b.v});
+    }
+    bucket_m_ = std::max(0.5, (vmax_ - vmin_) / 4096.0);
+    lo_ = vmin_ - inset_ - 1.0;
+    const auto n = static_cast<std::size_t>((vmax_ + inset_ + 1.0 - lo_) / bucket_m_) + 1;
+    buckets_.resize(n);
+    for (std::uint32_t i = 0; i < edges_.size(); ++i) {
+      const auto& e = edges_[i];
+      const auto b0 = bucket(std::min(e.a.v, e.b.v) - inset_);
+      const auto b1 = bucket(std::max(e.a.v, e.b.v) + inset_);
+      for (auto b = b0; b <= b1; ++b) buckets_[b].push_back(i);
+    }
+  }
+  double vmin() const { return vmin_; }
+  double vmax() const { return vmax_; }
+
+  std::vector<Interval> clip(double v) const {
+    std::vector<Interval> inside;
+    if (v <= vmin_ || v >= vmax_) return inside;
+    const auto& cand = buckets_[bucket(v)];
+    std::vector<double> xs;
+    std::vector<Interval> forbidden;
+    for (std::uint32_t i : cand) {
+      const auto& e = edges_[i];
+      if ((e.a.v <= v) != (e.b.v <= v)) xs.push_back(e.a.u + (e.b.u - e.a.u) * (v - e.a.v) / (e.b.v - e.a.v));
+      if (inset_ > 0.0) {
+        Interval f;
+        if (capsule(e, v, f)) forbidden.push_back(f);
+      }
+    }
+    std::sort(xs.begin(), xs.end());
+    for (std::size_t i = 0; i + 1 < xs.size(); i += 2) inside.push_back({xs[i], xs[i + 1]});
+    if (forbidden.empty()) return inside;
+    std::sort(forbidden.begin(), forbidden.end(), [](const Interval& a, const Interval& b) { return a.u0 < b.u0; });
+    std::vector<Interval> merged;
+    for (const auto& f : forbidden) {
+      if (!merged.empty() && f.u0 <= merged.back().u1) {
+        merged.back().u1 = std::max(merged.back().u1, f.u1);
+      } else {
+        merged.push_back(f);
+      }
+    }
+    std::vector<Interval> out;
+    std::size_t j = 0;
+    for (Interval in : inside) {
+      double cur = in.u0;
+      while (j < merged.size() && merged[j].u1 <= cur) ++j;
+      std::size_t k = j;
+      while (k < merged.size() && merged[k].u0 < in.u1) {
+        if (merged[k].u0 > cur) out.push_back({cur, merged[k].u0});
+        cur = std::max(cur, merged[k].u1);
+        ++k;
+      }
+      if (cur < in.u1) out.push_back({cur, in.u1});
+    }
+    return out;
+  }
+
+ private:
+  std::size_t bucket(double v) const {
+    const double b = std::floor((v - lo_) / bucket_m_);
+    return static_cast<std::size_t>(std::clamp(b, 0.0, static_cast<double>(buckets_.size() - 1)));
+  }
+
+  // The line v = const meets the capsule (points within inset of the edge) in one interval.
+  bool capsule(const UvEdge& e, double v, Interval& out) const {
+    const double r = inset_;
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (Uv p : {e.a, e.b}) {
+      const double dv = v - p.v;
+      if (std::abs(dv) <= r) {
+        const double half = std::sqrt(r * r - dv * dv);
+        lo = std::min(lo, p.u - half);
+        hi = std::max(hi, p.u + half);
+      }
+    }
+    const double du = e.b.u - e.a.u, dv = e.b.v - e.a.v, len = std::hypot(du, dv);
+    if (len > 0.0) {
+      const Uv n{-dv / len * r, du / len * r};
+      const Uv q[4] = {{e.a.u + n.u, e.a.v + n.v}, {e.b.u + n.u, e.b.v + n.v},
+                       {e.b.u - n.u, e.b.v - n.v}, {e.a.u - n.u, e.a.v - n.v}};
+      for (int i = 0; i < 4; ++i) {
+        const Uv a = q[i], b = q[(i + 1) % 4];
+        if ((a.v - v) * (b.v - v) > 0.0 || a.v == b.v) continue;
+        const double u = a.u + (b.u - a.u) * (v - a.v) / (b.v - a.v);
+        lo = std::min(lo, u);
+        hi = std::max(hi, u);
+      }
+    }
+    if (!(hi > lo)) return false;
+    out = {lo, hi};
+    return true;
+  }
+
+  double inset_;
+  std::vector<UvEdge> edges_;
+  double vmin_ = 0, vmax_ = 0, lo_ = 0, bucket_m_ = 1;
+  std::vector<std::vector<std::uint32_t>> buckets_;
+};
+
+double overlap(const Interval& a, const Interval& b) { return std::min(a.u1, b.u1) - std::max(a.u0, b.u0); }
+
+double region_area(const std::vector<PolygonWithHoles>& region) {
+  double a = 0.0;
+  for (const auto& p : region) {
+    a += std::abs(signed_area_m2(p.outer));
+    for (const auto& h : p.holes) a -= std::abs(signed_area_m2(h));
+  }
+  return a;
+}
+
+}  // namespace
+
+Point2 to_world(double angle_rad, double u, double v) {
+  const double c = std::cos(angle_rad), s = std::sin(angle_rad);
+  return {u * c - v * s, u * s + v * c};
+}
+
+SwathLayout layout_swaths(const std::vector<PolygonWithHoles>& region, double angle_rad,
+                          double spacing_m, double width_m, double inset_m, double min_length_m) {
+  const LineClipper clip(region, angle_rad, inset_m);
+  SwathLayout layout;
+  layout.angle_rad = angle_rad;
+  auto nonempty = [&](double v) { return !clip.clip(v).empty(); };
+  // The extent of A ⊖ inset: coarse scan inwards from each side, then a fine one.
+  auto find_edge = [&](double from, double to, double dir) -> double {
+    const double coarse = 0.25, fine = 0.01;
+    double v = from;
+    while ((to - v) * dir > 0.0 && !nonempty(v)) v += dir * coarse;
+    if ((to - v) * dir <= 0.0) return std::numeric_limits<double>::quiet_NaN();
+    double w = v - dir * coarse;
+    while ((v - w) * dir > 0.0 && !nonempty(w)) w += dir * fine;
+    return w;
+  };
+  const double v_lo = find_edge(clip.vmin() + 1e-6, clip.vmax(), +1.0);
+  if (std::isnan(v_lo)) return layout;
+  const double v_hi = find_edge(clip.vmax() - 1e-6, clip.vmin(), -1.0);
+  const double span = v_hi - v_lo;
+  std::vector<double> vs;
+  if (span <= width_m) {
+    vs.push_back(0.5 * (v_lo + v_hi));
+  } else {
+    const int n = static_cast<int>(std::ceil((span - width_m) / spacing_m - 1e-9)) + 1;
+    const double excess = (n - 1) * spacing_m - (span - width_m);
+    for (int k = 0; k < n; ++k) vs.push_back(v_lo + 0.5 * width_m - 0.5 * excess + k * spacing_m);
+  }
+  for (double v : vs) {
+    SwathLine line{v, {}};
+    for (const Interval& in : clip.clip(v)) {
+      if (in.u1 - in.u0 >= min_length_m) line.intervals.push_back(in);
+    }
+    layout.lines.push_back(std::move(line));
+  }
+  return layout;
+}
+
+std::vector<Cell> decompose(const SwathLayout& layout) {
+  std::vector<Cell> cells;
+  std::vector<int> prev_cell;  // cell of each interval on the previous line
+  const std::vector<Interval>* prev = nullptr;
+  for (std::size_t k = 0; k < layout.lines.size(); ++k) {
+    const auto& cur = layout.lines[k].intervals;
+    std::vector<int> cur_cell(cur.size(), -1);
+    if (prev != nullptr) {
+      std::vector<std::vector<std::size_t>> up(cur.size()), down(prev->size());
+      for (std::size_t j = 0; j < cur.size(); ++j) {
+        for (std::size_t i = 0; i < prev->size(); ++i) {
+          if (overlap(cur[j], (*prev)[i]) > 0.0) {
+            up[j].push_back(i);
+            down[i].push_back(j);
+          }
+        }
+      }
+      for (std::size_t j = 0; j < cur.size(); ++j) {
+        std::size_t best_i = 0;
+        double best = -1.0;
+        for (std::size_t i : up[j]) {
+          // A parent can continue into j when j is its only child (plain run or merge) or j is
+          // its best child of a split whose j has no other parent.
+          bool ok = down[i].size() == 1;
+          if (!ok && up[j].size() == 1) {
+            std::size_t best_child = down[i][0];
+            for (std::size_t c : down[i]) {
+              if (overlap(cur[c], (*prev)[i]) > overlap(cur[best_child], (*prev)[i])) best_child = c;
+            }
+            ok = best_child == j;
+          }
+          if (ok && overlap(cur[j], (*prev)[i]) > best) {
+            best = overlap(cur[j], (*prev)[i]);
+            best_i = i;
+          }
+        }
+        if (best > 0.0 && prev_cell[best_i] >= 0) {
+          cur_cell[j] = prev_cell[best_i];
+          prev_cell[best_i] = -1;  // continued once only
+        }
+      }
+    }
+    for (std::size_t j = 0; j < cur.size(); ++j) {
+      if (cur_cell[j] < 0) {
+        cur_cell[j] = static_cast<int>(cells.size());
+        cells.push_back({static_cast<int>(k), {}});
+      }
+      cells[static_cast<std::size_t>(cur_cell[j])].intervals.push_back(cur[j]);
+    }
+    prev = &cur;
+    prev_cell = cur_cell;
+  }
+  return cells;
+}
+
+double LayoutCost::score(Objective objective, double transit_per_cell_m) const {
+  if (objective == Objective::turns) return 2.0 * swaths + 4.0 * cells;
+  return swath_length_m + link_length_m + transit_per_cell_m * cells;
+}
+
+LayoutCost evaluate(const std::vector<Cell>& cells, double spacing_m) {
+  LayoutCost cost;
+  cost.cells = static_cast<int>(cells.size());
+  for (const Cell& c : cells) {
+    double links[2] = {0.0, 0.0};
+    for (std::size_t t = 0; t < c.intervals.size(); ++t) {
+      cost.swath_length_m += c.intervals[t].u1 - c.intervals[t].u0;
+      ++cost.swaths;
+      if (t + 1 < c.intervals.size()) {
+        const double du_right = c.intervals[t + 1].u1 - c.intervals[t].u1;
+        const double du_left = c.intervals[t + 1].u0 - c.intervals[t].u0;
+        links[t % 2] += std::hypot(spacing_m, du_right);
+        links[(t + 1) % 2] += std::hypot(spacing_m, du_left);
+      }
+    }
+    cost.link_length_m += std::min(links[0], links[1]);
+  }
+  return cost;
+}
+
+double choose_angle(const std::vector<PolygonWithHoles>& region, double spacing_m, double width_m,
+                    double inset_m, Objective objective) {
+  // Length-weighted edge directions, folded to [0, pi), in 1 degree bins.
+  std::map<int, std::pair<double, double>> bins;  // bin -> (weight, weighted angle sum)
+  auto add_ring = [&](const Ring& r) {
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      const Point2 d = r[(i + 1) % r.size()] - r[i];
+      double a = std::atan2(d.y, d.x);
+      a = std::fmod(a + 2.0 * M_PI, M_PI);
+      const int b = static_cast<int>(std::floor(a * 180.0 / M_PI)) % 180;
+      bins[b].first += norm(d);
+      bins[b].second += norm(d) * a;
+    }
+  };
+  for (const auto& p : region) {
+    add_ring(p.outer);
+    for (const auto& h : p.holes) add_ring(h);
+  }
+  std::vector<std::pair<double, double>> ranked;  // (weight, angle)
+  for (const auto& [b, wa] : bins) ranked.push_back({wa.first, wa.second / wa.first});
+  std::sort(ranked.begin(), ranked.end(), [](const auto& x, const auto& y) {
+    return x.first > y.first || (x.first == y.first && x.second < y.second);
+  });
+  std::vector<double> candidates{0.0, 0.5 * M_PI};
+  for (std::size_t i = 0; i < ranked.size() && i < 6; ++i) candidates.push_back(ranked[i].second);
+
+  const double transit = 0.5 * std::sqrt(std::max(region_area(region), 1.0));
+  auto score = [&](double a) {
+    const SwathLayout layout = layout_swaths(region, a, spacing_m, width_m, inset_m);
+    return evaluate(decompose(layout), spacing_m).score(objective, transit);
+  };
+  std::vector<std::pair<double, double>> scored;  // (score, angle)
+  for (double a : candidates) scored.push_back({score(a), a});
+  std::sort(scored.begin(), scored.end());
+  double best_a = scored.front().second, best_s = scored.front().first;
+  // Local pattern search around the two best candidates.
+  for (std::size_t c = 0; c < std::min<std::size_t>(2, scored.size()); ++c) {
+    double a = scored[c].second, s = scored[c].first;
+    for (double step = 2.0 * M_PI / 180.0; step >= 0.25 * M_PI / 180.0 - 1e-12; step *= 0.5) {
+      bool improved = true;
+      while (improved) {
+        improved = false;
+        for (double cand : {a - step, a + step}) {
+          const double sc = score(cand);
+          if (sc < s - 1e-9) {
+            s = sc;
+            a = cand;
+            improved = true;
+          }
+        }
+      }
+    }
+    if (s < best_s - 1e-9) {
+      best_s = s;
+      best_a = a;
+    }
+  }
+  return std::fmod(best_a + 2.0 * M_PI, M_PI);
+}
+
+}  // namespace swath::coverage

@@ -1,0 +1,67 @@
+// Parallel swaths over A ⊖ inset (the region left after the headland), their boustrophedon
+// cellular decomposition, and the choice of the swath angle.
+//
+// Everything is computed in a frame rotated by the swath angle, where swaths are horizontal
+// lines v = const: a line is clipped to A exactly and then minus the capsules of radius inset
+// around every edge of ∂A (so the inset is the exact rounded inward offset of the outer ring
+// and of every hole).
+#pragma once
+
+#include <vector>
+
+#include "formats/geo/geometry.hpp"
+
+namespace swath::coverage {
+
+struct Interval {
+  double u0 = 0.0, u1 = 0.0;
+};
+
+struct SwathLine {
+  double v_m = 0.0;
+  std::vector<Interval> intervals;  // sorted, disjoint
+};
+
+struct SwathLayout {
+  double angle_rad = 0.0;      // swath direction (ENU, from east)
+  std::vector<SwathLine> lines;  // increasing v, spacing d_s
+};
+
+// Lines at spacing_m covering A ⊖ inset_m; the first and last line sit half a working width
+// inside the extent and the leftover is split evenly between both sides (no thin strip left
+// at the far edge). Pieces shorter than min_length_m are dropped.
+SwathLayout layout_swaths(const std::vector<PolygonWithHoles>& region, double angle_rad,
+                          double spacing_m, double width_m, double inset_m,
+                          double min_length_m = 0.2);
+
+// A cell: consecutive lines with one interval each, every interval overlapping the next, so a
+// boustrophedon sweep runs through it with short links.
+struct Cell {
+  int first_line = 0;
+  std::vector<Interval> intervals;  // one per line from first_line on
+};
+
+// Boustrophedon decomposition on the swath lines: a new cell starts at every split or merge
+// (critical point) of the interval structure; where a cell ends at a split or merge, it is
+// merged with the one neighbour that can continue its sweep (largest overlap).
+std::vector<Cell> decompose(const SwathLayout& layout);
+
+enum class Objective { length, turns };
+
+struct LayoutCost {
+  double swath_length_m = 0.0;
+  double link_length_m = 0.0;  // inside cells, boustrophedon
+  int swaths = 0;
+  int cells = 0;
+  double score(Objective objective, double transit_per_cell_m) const;
+};
+LayoutCost evaluate(const std::vector<Cell>& cells, double spacing_m);
+
+// Candidate angles from the region's edge directions (length-weighted), the best few refined
+// locally; returns the best angle for the objective.
+double choose_angle(const std::vector<PolygonWithHoles>& region, double spacing_m, double width_m,
+                    double inset_m, Objective objective);
+
+Point2 to_world(double angle_rad, double u, double v);
+
+}  // namespace swath::coverage
