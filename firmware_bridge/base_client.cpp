@@ -170,9 +170,10 @@ void BaseClient::step(double t_s) {
     rearm_pending_ = false;
   }
   // Schedules advance by whole periods; after a stall they restart from now instead of
-  // bursting the missed frames.
+  // bursting the missed frames. Half a period of slack keeps one frame per call when
+  // step() itself runs at the frame rate with scheduling jitter.
   auto due = [t_s](double& next, double period) {
-    if (t_s + 1e-9 < next) return false;
+    if (t_s < next - 0.5 * period) return false;
     next += period;
     if (next <= t_s) next = t_s + period;
     return true;

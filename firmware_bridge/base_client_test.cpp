@@ -51,10 +51,30 @@ TEST(BaseClient, LinkComesUpAndFeedbackIsFresh) {
 TEST(BaseClient, SendsCommandsAtTheirRates) {
   Rig rig;
   rig.run_for(1.0);
+  const auto tx0 = rig.client->stats().tx_ok;
+  const auto applied0 = rig.emulator->stats().wheel_cmds_applied;
+  rig.run_for(2.0);
   // 50 wheel + 10 tool + 10 heartbeat frames per second.
-  EXPECT_NEAR(static_cast<double>(rig.client->stats().tx_ok), 70, 2);
+  EXPECT_NEAR(static_cast<double>(rig.client->stats().tx_ok - tx0), 140, 1);
   EXPECT_EQ(rig.client->stats().tx_failed, 0u);
-  EXPECT_NEAR(static_cast<double>(rig.emulator->stats().wheel_cmds_applied), 49, 2);
+  EXPECT_NEAR(static_cast<double>(rig.emulator->stats().wheel_cmds_applied - applied0), 100, 1);
+}
+
+// The executor may step the client at exactly the command rate, with scheduling jitter:
+// one wheel command per call must still go out.
+TEST(BaseClient, FiftyHertzUnderJitter) {
+  auto [host, base] = SeqpacketTransport::make_pair();
+  BaseClient client(*host);
+  std::uint64_t seed = 12345;
+  int wheel = 0;
+  for (int i = 0; i < 100; ++i) {
+    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+    const double jitter_s = (static_cast<double>(seed >> 40) / 16777216.0 - 0.5) * 0.008;
+    client.step(10.0 + 0.02 * i + jitter_s);
+    RxFrame rx;
+    while (base->receive(rx, 0) == RecvResult::frame) wheel += rx.frame.can_id == proto::kWheelCmdId;
+  }
+  EXPECT_EQ(wheel, 100);
 }
 
 TEST(BaseClient, FivePercentDroppedBothWays) {

@@ -61,12 +61,10 @@ TEST(BaseEmulator, WatchdogStopsWithinBoundAndLatches) {
   ASSERT_NEAR(rig.emulator->left_speed_mps(), 1.5, 1e-9);
   ASSERT_TRUE(rig.emulator->tool_on());
 
-  // The last command goes out at the tick where the silence begins (50 Hz = every 2nd tick).
-  double last_cmd_s = -1;
-  const auto sent_before = rig.client->stats().tx_ok;
-  rig.tick();
-  if (rig.client->stats().tx_ok == sent_before) rig.tick();
-  last_cmd_s = rig.t_s;  // a wheel command was sent and read by the base at this tick
+  // Tick until the base applies a wheel command; the silence begins right after it.
+  const auto applied = rig.emulator->stats().wheel_cmds_applied;
+  while (rig.emulator->stats().wheel_cmds_applied == applied) rig.tick();
+  const double last_cmd_s = rig.t_s;
   rig.faults->set_silence(true);
   double trip_s = -1, stop_s = -1;
   rig.run_for(1.0, [&] {
