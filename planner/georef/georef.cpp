@@ -1,0 +1,393 @@
+#include "planner/georef/georef.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Dense>
+#include <opencv2/imgcodecs.hpp>
+
+#include "planner/perimeter/validate.hpp"
+
+namespace swath::georef {
+
+GreyImage load_grey_image(const std::filesystem::path& file) {
+  if (!std::filesystem::exists(file)) throw std::runtime_error(file.string() + ": no such file");
+  const cv::Mat m = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
+  if (m.empty() || m.type() != CV_8U) {
+    throw std::runtime_error(file.string() + ": cannot read as an image (corrupt or not PNG/JPEG)");
+  }
+  GreyImage img;
+  img.width = m.cols;
+  img.height = m.rows;
+  img.pixels.resize(static_cast<std::size_t>(m.cols) * m.rows);
+  for (int y = 0; y < m.rows; ++y) {
+    std::copy_n(m.ptr<std::uint8_t>(y), m.cols, img.pixels.data() + static_cast<std::size_t>(y) * m.cols);
+  }
+  return img;
+}
+
+namespace {
+
+// Lattice directions in image coordinates (v down): E, S, W, N, clockwise on screen.
+constexpr int kDx[4] = {1, 0, -1, 0};
+constexpr int kDy[4] = {0, 1, 0, -1};
+
+double shoelace(const Ring& r) { return signed_area_m2(r); }
+
+struct Line {
+  Point2 c;  // a point on the line
+  Point2 d;  // unit direction
+};
+
+// Total least squares line through ring[a..b] (indices modulo n, inclusive).
+Line fit_line(const Ring& r, std::size_t a, std::size_t b) {
+  const std::size_t n = r.size();
+  Point2 c{0, 0};
+  std::size_t m = 0;
+  for (std::size_t i = a;; i = (i + 1) % n) {
+    c = c + r[i];
+    ++m;
+    if (i == b % n) break;
+  }
+  c = (1.0 / static_cast<double>(m)) * c;
+  double sxx = 0, sxy = 0, syy = 0;
+  for (std::size_t i = a;; i = (i + 1) % n) {
+    const Point2 q = r[i] - c;
+    sxx += q.x * q.x;
+    sxy += q.x * q.y;
+    syy += q.y * q.y;
+    if (i == b % n) break;
+  }
+  const double th = 0.5 * std::atan2(2 * sxy, sxx - syy);
+  return {c, {std::cos(th), std::sin(th)}};
+}
+
+Ring refit_edges(const Ring& r, const std::vector<std::size_t>& keep, double tol) {
+  const std::size_t k = keep.size();
+  std::vector<Line> lines(k);
+  for (std::size_t j = 0; j < k; ++j) lines[j] = fit_line(r, keep[j], keep[(j + 1) % k]);
+  Ring out(k);
+  for (std::size_t j = 0; j < k; ++j) {
+    const Line& l0 = lines[(j + k - 1) % k];
+    const Line& l1 = lines[j];
+    const Point2 orig = r[keep[j]];
+    const double den = cross(l0.d, l1.d);
+    out[j] = orig;
+    if (std::abs(den) > 0.2) {
+      const double t = cross(l1.c - l0.c, l1.d) / den;
+      const Point2 x = l0.c + t * l0.d;
+      if (distance(x, orig) < 2 * tol) out[j] = x;
+    } else {
+      // Nearly collinear neighbours (curves): project the kept vertex onto both lines.
+      const Point2 p0 = l0.c + dot(orig - l0.c, l0.d) * l0.d;
+      const Point2 p1 = l1.c + dot(orig - l1.c, l1.d) * l1.d;
+      out[j] = 0.5 * (p0 + p1);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<PixelObstacle> extract_obstacles(const GreyImage& image, int threshold,
+                                             double tolerance_px) {
+  const int w = image.width, h = image.height;
+  if (w <= 0 || h <= 0 || image.pixels.size() != static_cast<std::size_t>(w) * h) {
+    throw std::invalid_argument("extract_obstacles: image size does not match its pixels");
+  }
+  auto fg = [&](int x, int y) {
+    return x >= 0 && y >= 0 && x < w && y < h &&
+           image.pixels[static_cast<std::size_t>(y) * w + x] < threshold;
+  };
+  // Crack edges with the dark pixel on the right of travel (screen coordinates); low nibble:
+  // outgoing directions present, high nibble: already traced.
+  const int vw = w + 1;
+  std::vector<std::uint8_t> bits(static_cast<std::size_t>(vw) * (h + 1), 0);
+  auto vid = [vw](int x, int y) { return static_cast<std::size_t>(y) * vw + x; };
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      if (!fg(x, y)) continue;
+      if (!fg(x, y - 1)) bits[vid(x, y)] |= 1;          // top side, going E
+      if (!fg(x + 1, y)) bits[vid(x + 1, y)] |= 2;      // right side, going S
+      if (!fg(x, y + 1)) bits[vid(x + 1, y + 1)] |= 4;  // bottom side, going W
+      if (!fg(x - 1, y)) bits[vid(x, y + 1)] |= 8;      // left side, going N
+    }
+  }
+  std::vector<PixelObstacle> outers;
+  std::vector<Ring> holes;
+  for (int y0 = 0; y0 <= h; ++y0) {
+    for (int x0 = 0; x0 <= w; ++x0) {
+      for (int d0 = 0; d0 < 4; ++d0) {
+        const std::uint8_t b0 = bits[vid(x0, y0)];
+        if (!(b0 & (1 << d0)) || (b0 & (16 << d0))) continue;
+        Ring ring;
+        int x = x0, y = y0, d = d0, prev_d = -1;
+        while (true) {
+          if (d != prev_d) ring.push_back({x - 0.5, y - 0.5});
+          bits[vid(x, y)] |= static_cast<std::uint8_t>(16 << d);
+          x += kDx[d];
+          y += kDy[d];
+          prev_d = d;
+          // Right turn first keeps diagonal-touching dark pixels in separate regions.
+          const std::uint8_t b = bits[vid(x, y)];
+          int next = -1;
+          for (int turn : {1, 0, 3}) {
+            const int c = (d + turn) % 4;
+            if (b & (1 << c)) {
+              next = c;
+              break;
+            }
+          }
+          if (next < 0) throw std::logic_error("extract_obstacles: open crack chain");
+          if (x == x0 && y == y0 && next == d0) break;
+          d = next;
+        }
+        if (d0 == prev_d && ring.size() > 1) ring.erase(ring.begin());  // start mid-edge
+        // Clockwise on screen = positive shoelace in (u, v): an outer boundary.
+        if (shoelace(ring) > 0) {
+          PixelObstacle o;
+          o.outer = std::move(ring);
+          outers.push_back(std::move(o));
+        } else {
+          holes.push_back(std::move(ring));
+        }
+      }
+    }
+  }
+  // Simplify the staircases away, then move each simplified edge onto the least-squares line
+  // through the crack vertices it replaces: Douglas-Peucker alone keeps extreme staircase
+  // corners and so biases outlines outwards. Keep the crack outline when this would
+  // degenerate or self-intersect.
+  for (PixelObstacle& o : outers) {
+    const auto keep = perimeter::simplify_ring_indices(o.outer, tolerance_px);
+    if (keep.size() < 3) continue;
+    const Ring s = refit_edges(o.outer, keep, tolerance_px);
+    const double crack_area = shoelace(o.outer);
+    if (s.size() >= 3 && std::abs(shoelace(s) - crack_area) < 0.25 * crack_area &&
+        perimeter::first_self_intersection(s).first < 0) {
+      o.outer = s;
+    }
+  }
+  // Assign holes to the obstacle whose outline contains them (smallest such), for reporting.
+  for (const Ring& hole : holes) {
+    const Point2 p = hole[0];
+    PixelObstacle* best = nullptr;
+    for (PixelObstacle& o : outers) {
+      bool inside = false;
+      const Ring& r = o.outer;
+      for (std::size_t i = 0, j = r.size() - 1; i < r.size(); j = i++) {
+        if ((r[i].y > p.y + 0.25) != (r[j].y > p.y + 0.25) &&
+            p.x + 0.25 < (r[j].x - r[i].x) * (p.y + 0.25 - r[i].y) / (r[j].y - r[i].y) + r[i].x) {
+          inside = !inside;
+        }
+      }
+      if (inside && (!best || shoelace(o.outer) < shoelace(best->outer))) best = &o;
+    }
+    if (best) {
+      ++best->holes;
+      best->hole_area_px2 += -shoelace(hole);
+    }
+  }
+  return outers;
+}
+
+namespace {
+
+std::string trim(std::string s) {
+  const auto b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos) return {};
+  return s.substr(b, s.find_last_not_of(" \t\r\n") - b + 1);
+}
+
+bool parse_double(const std::string& t, double& v) {
+  const auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+  return ec == std::errc() && p == t.data() + t.size() && std::isfinite(v);
+}
+
+// Least-squares similarity over the given points: linear in (a, b, tx, ty).
+Similarity least_squares(const std::vector<ControlPoint>& pts, const std::vector<std::size_t>& use) {
+  Eigen::MatrixXd A(2 * use.size(), 4);
+  Eigen::VectorXd rhs(2 * use.size());
+  for (std::size_t k = 0; k < use.size(); ++k) {
+    const ControlPoint& c = pts[use[k]];
+    const double up = c.u_px, vp = -c.v_px;
+    A.row(2 * k) << up, -vp, 1, 0;
+    A.row(2 * k + 1) << vp, up, 0, 1;
+    rhs(2 * k) = c.world.x;
+    rhs(2 * k + 1) = c.world.y;
+  }
+  const Eigen::Vector4d s = A.colPivHouseholderQr().solve(rhs);
+  return {s(0), s(1), s(2), s(3)};
+}
+
+double residual(const Similarity& t, const ControlPoint& c) {
+  return distance(t.apply(c.u_px, c.v_px), c.world);
+}
+
+}  // namespace
+
+std::vector<ControlPoint> read_control_points_csv(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error(file.string() + ": cannot open");
+  std::vector<ControlPoint> out;
+  std::string line;
+  int line_no = 0;
+  bool header = false;
+  while (std::getline(in, line)) {
+    ++line_no;
+    line = trim(line);
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> cols;
+    std::istringstream s(line);
+    for (std::string c; std::getline(s, c, ',');) cols.push_back(trim(c));
+    if (!header) {
+      if (cols.size() < 5 || cols[0] != "id" || cols[1] != "u" || cols[2] != "v" ||
+          cols[3] != "lat" || cols[4] != "lon") {
+        throw std::runtime_error(file.string() + " line " + std::to_string(line_no) +
+                                 ": expected header 'id,u,v,lat,lon', got '" + line + "'");
+      }
+      header = true;
+      continue;
+    }
+    ControlPoint c;
+    double lat = 0, lon = 0;
+    if (cols.size() < 5 || !parse_double(cols[1], c.u_px) || !parse_double(cols[2], c.v_px) ||
+        !parse_double(cols[3], lat) || !parse_double(cols[4], lon)) {
+      throw std::runtime_error(file.string() + " line " + std::to_string(line_no) +
+                               ": expected id,u,v,lat,lon numbers, got '" + line + "'");
+    }
+    if (std::abs(lat) > 90 || std::abs(lon) > 180) {
+      throw std::runtime_error(file.string() + " line " + std::to_string(line_no) + ": point " +
+                               cols[0] + " lat/lon out of range");
+    }
+    c.id = cols[0];
+    c.world = {lon, lat};
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+FitResult fit_similarity(const std::vector<ControlPoint>& pts, const std::string& what,
+                         const FitOptions& opt) {
+  const std::size_t n = pts.size();
+  if (n < 2) {
+    throw std::runtime_error(what + ": need at least 2 control points, got " + std::to_string(n));
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + 1; j < n; ++j) {
+      if (std::hypot(pts[i].u_px - pts[j].u_px, pts[i].v_px - pts[j].v_px) < 2.0) {
+        throw std::runtime_error(what + ": control points " + pts[i].id + " and " + pts[j].id +
+                                 " are at the same pixel");
+      }
+      if (distance(pts[i].world, pts[j].world) < 0.05) {
+        throw std::runtime_error(what + ": control points " + pts[i].id + " and " + pts[j].id +
+                                 " are at the same surveyed position");
+      }
+    }
+  }
+  if (n >= 3) {
+    // All points on one line (pixel side): the fit cannot be checked and the plan is most
+    // likely mis-clicked. Thinness = smallest / largest principal spread.
+    Eigen::MatrixXd c(n, 2);
+    for (std::size_t i = 0; i < n; ++i) c.row(i) << pts[i].u_px, pts[i].v_px;
+    const Eigen::MatrixXd centred = c.rowwise() - c.colwise().mean();
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(centred);
+    const auto sv = svd.singularValues();
+    if (sv(1) < 0.01 * sv(0)) {
+      throw std::runtime_error(what + ": control points are collinear; at least 3 need to span an area");
+    }
+  }
+  // All pairs: each defines the similarity exactly.
+  std::vector<std::size_t> best_inliers;
+  double best_rms = 0;
+  double tol_used = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const Similarity t = least_squares(pts, {i, j});
+      const double scale = t.scale_m_per_px();
+      if (scale < opt.min_scale_m_per_px || scale > opt.max_scale_m_per_px) continue;
+      const double tol = std::max(opt.min_inlier_tol_m, 3.0 * opt.click_sigma_px * scale);
+      std::vector<std::size_t> in;
+      double ss = 0;
+      for (std::size_t k = 0; k < n; ++k) {
+        const double r = residual(t, pts[k]);
+        if (r <= tol) {
+          in.push_back(k);
+          ss += r * r;
+        }
+      }
+      const double rms = std::sqrt(ss / in.size());
+      if (in.size() > best_inliers.size() || (in.size() == best_inliers.size() && rms < best_rms)) {
+        best_inliers = in;
+        best_rms = rms;
+        tol_used = tol;
+      }
+    }
+  }
+  if (best_inliers.empty()) {
+    const Similarity t = least_squares(pts, {0, 1});
+    std::ostringstream m;
+    m << what << ": implausible plan scale " << t.scale_m_per_px() << " m/px (allowed "
+      << opt.min_scale_m_per_px << ".." << opt.max_scale_m_per_px << ")";
+    throw std::runtime_error(m.str());
+  }
+  if (n >= 3 && best_inliers.size() < 3) {
+    std::ostringstream m;
+    m << what << ": control points disagree: no 3 of the " << n << " fit one similarity within "
+      << tol_used << " m, so the wrong one cannot be told apart";
+    throw std::runtime_error(m.str());
+  }
+  FitResult r;
+  // Refit on the consensus, then re-collect inliers once against the refined transform.
+  r.transform = least_squares(pts, best_inliers);
+  r.tolerance_m = std::max(opt.min_inlier_tol_m, 3.0 * opt.click_sigma_px * r.transform.scale_m_per_px());
+  std::vector<std::size_t> in;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (residual(r.transform, pts[k]) <= r.tolerance_m) in.push_back(k);
+  }
+  if (in.size() >= best_inliers.size()) r.transform = least_squares(pts, in);
+  else in = best_inliers;
+  const double scale = r.transform.scale_m_per_px();
+  if (scale < opt.min_scale_m_per_px || scale > opt.max_scale_m_per_px) {
+    std::ostringstream m;
+    m << what << ": implausible plan scale " << scale << " m/px";
+    throw std::runtime_error(m.str());
+  }
+  r.inlier.assign(n, false);
+  for (std::size_t k : in) r.inlier[k] = true;
+  double ss = 0;
+  r.residual_m.resize(n);
+  r.loo_residual_m.assign(n, std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t k = 0; k < n; ++k) {
+    r.residual_m[k] = residual(r.transform, pts[k]);
+    if (r.inlier[k]) ss += r.residual_m[k] * r.residual_m[k];
+  }
+  r.rms_m = std::sqrt(ss / in.size());
+  if (in.size() >= 3) {
+    for (std::size_t k : in) {
+      std::vector<std::size_t> others;
+      for (std::size_t o : in) {
+        if (o != k) others.push_back(o);
+      }
+      r.loo_residual_m[k] = residual(least_squares(pts, others), pts[k]);
+    }
+  } else {
+    r.warnings.push_back(what + ": only 2 control points; the georeference cannot be checked");
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!r.inlier[k]) {
+      std::ostringstream m;
+      m.precision(3);
+      m << what << ": control point " << pts[k].id << " excluded (residual " << r.residual_m[k]
+        << " m, tolerance " << r.tolerance_m << " m)";
+      r.warnings.push_back(m.str());
+    }
+  }
+  return r;
+}
+
+}  // namespace swath::georef
