@@ -1,13 +1,79 @@
-// Placeholder until the table command lands; it says so instead of pretending to work.
+// `swath table OUT_DIR...`: the paper's Table 2 rows (Field, Planned, Route, Obstacles,
+// Duration, eta_c) from each run's plan.json and sim.json, plus the average speed and the
+// time-optimal bound the simulator reports, so the gap to the paper and to physics is visible.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "planner/cli/commands.hpp"
 
 namespace swath::cli {
+namespace {
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open (run `swath sim SITE -o DIR` first)");
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(path + ": " + e.what());
+  }
+}
+
+double number(const nlohmann::json& j, const std::string& file, const char* key) {
+  if (!j.contains(key) || !j[key].is_number())
+    throw std::runtime_error(file + ": key '" + key + "' is missing or not a number");
+  return j[key].get<double>();
+}
+
+std::string mmss(double s) {
+  const long total = std::lround(s);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%ld:%02ld", total / 60, total % 60);
+  return buf;
+}
+
+}  // namespace
 
 void add_table(CLI::App& app) {
-  app.add_subcommand("table", "(table: not implemented yet)")->callback([] {
-    throw std::runtime_error("'table' is not implemented yet in this build");
+  auto* cmd = app.add_subcommand("table", "Print Table 2 rows from swath sim output folders");
+  static std::vector<std::string> dirs;
+  static bool markdown = false;
+  cmd->add_option("OUT_DIR", dirs, "folders written by `swath sim SITE -o DIR`")->required();
+  cmd->add_flag("--markdown", markdown, "print a Markdown table");
+  cmd->callback([] {
+    const char* head = markdown
+        ? "| Site | Field [m²] | Planned [m²] | Route [m] | Obstacles [m²] | Duration [min:s] | η_c [%] | avg speed [m/s] | time-optimal [min:s] | success |\n"
+          "|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n"
+        : "site      field_m2  planned_m2  route_m  obstacles_m2  duration  eta_c_%  speed_mps  time_opt  success\n";
+    std::fputs(head, stdout);
+    for (const std::string& d : dirs) {
+      const std::string plan_path = d + "/plan.json", sim_path = d + "/sim.json";
+      const nlohmann::json plan = read_json(plan_path), sim = read_json(sim_path);
+      const std::string site = sim.value("site", plan.value("site", d));
+      const double field = number(plan, plan_path, "field_area_m2");
+      const double planned = number(plan, plan_path, "planned_area_m2");
+      const double route = number(plan, plan_path, "route_length_m");
+      const double obstacles = number(plan, plan_path, "obstacle_area_m2");
+      const double duration = number(sim, sim_path, "duration_s");
+      const double eta = number(sim, sim_path, "eta_c");
+      const double optimal = sim.value("time_optimal_s", NAN);
+      const bool success = sim.value("mission_success", false);
+      const double speed = duration > 0 ? route / duration : 0.0;
+      if (markdown) {
+        std::printf("| %s | %.1f | %.1f | %.1f | %.1f | %s | %.1f | %.3f | %s | %s |\n", site.c_str(),
+                    field, planned, route, obstacles, mmss(duration).c_str(), 100.0 * eta, speed,
+                    std::isnan(optimal) ? "-" : mmss(optimal).c_str(), success ? "yes" : "no");
+      } else {
+        std::printf("%-8s %9.1f %11.1f %8.1f %13.1f %9s %8.1f %10.3f %9s  %s\n", site.c_str(), field,
+                    planned, route, obstacles, mmss(duration).c_str(), 100.0 * eta, speed,
+                    std::isnan(optimal) ? "-" : mmss(optimal).c_str(), success ? "yes" : "no");
+      }
+    }
   });
 }
 
