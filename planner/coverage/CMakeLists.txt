@@ -3,3 +3,7 @@ swath_library(swath_coverage LAYER planner
   LINKS opencv_core opencv_imgproc)
 swath_test(coverage_test SOURCES coverage_test.cpp resample_test.cpp
   LINKS swath_coverage swath_metrics LABELS unit TIMEOUT 120)
+if(TARGET swath_prepare)
+  swath_test(coverage_sites_test SOURCES sites_test.cpp
+    LINKS swath_coverage swath_metrics swath_prepare swath_site LABELS slow TIMEOUT 600)
+endif()

@@ -6,8 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "planner/coverage/order.hpp"
-#include "planner/coverage/region_index.hpp"
-#include "planner/metrics/sweep.hpp"
+#include "planner/coverage/plan_checks.hpp"
 
 namespace swath::coverage {
 namespace {
@@ -18,45 +17,16 @@ Ring cw(Ring r) {
   return r;
 }
 
-double area(const std::vector<PolygonWithHoles>& a) {
-  double s = 0;
-  for (const auto& p : a) {
-    s += std::abs(signed_area_m2(p.outer));
-    for (const auto& h : p.holes) s -= std::abs(signed_area_m2(h));
-  }
-  return s;
-}
+double area(const std::vector<PolygonWithHoles>& a) { return testing::area_m2(a); }
 
 struct Checked {
   CoverageResult plan;
   double planned_m2;
 };
 
-// The acceptance checks every plan must pass.
 Checked check_plan(const std::vector<PolygonWithHoles>& a, const Pose2& staging, const CoverageParams& params = {}) {
   Checked c{plan_coverage(a, staging, params), 0.0};
-  const RegionIndex index(a);
-  const auto& w = c.plan.waypoints;
-  EXPECT_GE(w.size(), 3u);
-  EXPECT_EQ(w.front().p, staging.position()) << "the route starts at the staging pose";
-  EXPECT_EQ(w.back().p, staging.position()) << "and returns to it";
-  EXPECT_EQ(w[1].kind, SegmentKind::transit);
-  EXPECT_EQ(w.back().kind, SegmentKind::transit);
-  for (std::size_t i = 1; i < w.size(); ++i) {
-    if (w[i].kind == SegmentKind::transit) continue;
-    EXPECT_TRUE(index.contains(w[i].p)) << "waypoint " << i << " outside A";
-    if (!w[i].needs_routing) {
-      EXPECT_TRUE(index.segment_inside(w[i - 1].p, w[i].p)) << "segment into " << i << " leaves A";
-    } else {
-      EXPECT_EQ(w[i].kind, SegmentKind::link);
-    }
-    EXPECT_LE(distance(w[i - 1].p, w[i].p), w[i].needs_routing ? 1e9 : 0.5 + 1e-6);
-  }
-  const auto grid = metrics::grid_for(a, c.plan.swath_angle_rad);
-  c.planned_m2 = metrics::sweep_route(w, params.working_width_m, grid)
-                     .intersect(metrics::rasterize_region(a, grid))
-                     .area_m2();
-  EXPECT_GE(c.plan.route_length_m, c.plan.straight_length_m - 1e-9);
+  c.planned_m2 = testing::check_route(a, staging, c.plan, params.working_width_m);
   return c;
 }
 

@@ -89,6 +89,8 @@ std::vector<Visit> order_items(const std::vector<Item>& items, Point2 start, Poi
         const Point2 before = i == 0 ? start : exit(i - 1);
         const Point2 after = j + 1 == n ? end : entry(j + 1);
         const double old_c = cost(before, entry(i)) + cost(exit(j), after);
+        // Exact costs may need a path search: skip moves the Euclidean bound already rules out.
+        if (distance(before, exit(j)) + distance(entry(i), after) >= old_c - 1e-6) continue;
         const double new_c = cost(before, exit(j)) + cost(entry(i), after);
         if (new_c < old_c - 1e-6) {
           std::reverse(tour.begin() + static_cast<std::ptrdiff_t>(i), tour.begin() + static_cast<std::ptrdiff_t>(j) + 1);
@@ -107,6 +109,7 @@ std::vector<Visit> order_items(const std::vector<Item>& items, Point2 start, Poi
       for (std::size_t v = 0; v < items[orig.item].variants.size(); ++v) {
         for (bool rev : {false, true}) {
           tour[k] = {orig.item, v, rev};
+          if (distance(before, entry(k)) + distance(exit(k), after) >= best - 1e-6) continue;
           const double c = cost(before, entry(k)) + cost(exit(k), after);
           if (c < best - 1e-6) {
             best = c;

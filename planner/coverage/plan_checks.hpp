@@ -1,0 +1,51 @@
+// Test helper: the acceptance checks every coverage plan must pass (issue 4), shared by the
+// synthetic-field tests and the tests on real sites.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include "planner/coverage/coverage.hpp"
+#include "planner/coverage/region_index.hpp"
+#include "planner/metrics/sweep.hpp"
+
+namespace swath::coverage::testing {
+
+// Checks the route structure and that no swath / headland / unflagged link point or segment
+// leaves A; returns the planned sweep |S(plan) ∩ A|.
+inline double check_route(const std::vector<PolygonWithHoles>& a, const Pose2& staging,
+                          const CoverageResult& plan, double width_m) {
+  const RegionIndex index(a);
+  const auto& w = plan.waypoints;
+  EXPECT_GE(w.size(), 3u);
+  if (w.size() < 3) return 0.0;
+  EXPECT_EQ(w.front().p, staging.position()) << "the route starts at the staging pose";
+  EXPECT_EQ(w.back().p, staging.position()) << "and returns to it";
+  EXPECT_EQ(w[1].kind, SegmentKind::transit);
+  EXPECT_EQ(w.back().kind, SegmentKind::transit);
+  int outside = 0;
+  for (std::size_t i = 1; i < w.size(); ++i) {
+    if (w[i].kind == SegmentKind::transit) continue;
+    if (!index.contains(w[i].p)) ++outside;
+    if (!w[i].needs_routing) {
+      if (!index.segment_inside(w[i - 1].p, w[i].p)) ++outside;
+      EXPECT_LE(distance(w[i - 1].p, w[i].p), 0.5 + 1e-6) << "waypoint " << i;
+    } else {
+      EXPECT_EQ(w[i].kind, SegmentKind::link) << "only links are flagged";
+    }
+  }
+  EXPECT_EQ(outside, 0) << "swath / headland / link points or segments outside A";
+  EXPECT_GE(plan.route_length_m, plan.straight_length_m - 1e-9);
+  const auto grid = metrics::grid_for(a, plan.swath_angle_rad);
+  return metrics::sweep_route(w, width_m, grid).intersect(metrics::rasterize_region(a, grid)).area_m2();
+}
+
+inline double area_m2(const std::vector<PolygonWithHoles>& a) {
+  double s = 0;
+  for (const auto& p : a) {
+    s += std::abs(signed_area_m2(p.outer));
+    for (const auto& h : p.holes) s -= std::abs(signed_area_m2(h));
+  }
+  return s;
+}
+
+}  // namespace swath::coverage::testing
