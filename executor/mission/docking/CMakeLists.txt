@@ -1,0 +1,1 @@
+swath_library(swath_docking LAYER executor SOURCES docking_controller.cpp LINKS PUBLIC swath_dock_marker_api)

@@ -1,0 +1,37 @@
+// Docking controller behaviour, closed loop on rendered images (fast cases).
+#include <gtest/gtest.h>
+
+#include "sim/camera/docking_trials.hpp"
+
+namespace swath::sim {
+namespace {
+
+TEST(Docking, DocksFromTheStagingPoseItself) {
+  DockingTrialSetup s;
+  s.max_start_offset_m = 0.0;
+  s.max_start_yaw_rad = 0.0;
+  const auto r = run_docking_trial(s, 3);
+  EXPECT_TRUE(r.success);
+  EXPECT_EQ(r.attempts, 1);
+  EXPECT_LT(std::abs(r.final_lateral_m), 0.03);
+}
+
+TEST(Docking, DocksFromTheWorstCornerOfTheStartRegion) {
+  DockingTrialSetup s;
+  for (std::uint64_t seed : {11, 12}) {
+    const auto r = run_docking_trial(s, seed);
+    EXPECT_TRUE(r.success) << seed;
+  }
+}
+
+TEST(Docking, WithoutTheMarkerItGivesUpAfterThreeRetries) {
+  DockingTrialSetup s;
+  s.params.geometry.marker_height_m = 5.0;  // far above the camera's view: never detected
+  s.timeout_s = 200;
+  const auto r = run_docking_trial(s, 5);
+  EXPECT_FALSE(r.success);
+  EXPECT_EQ(r.attempts, 4);  // the first attempt and 3 retries
+}
+
+}  // namespace
+}  // namespace swath::sim
