@@ -3,3 +3,7 @@ swath_library(swath_localization LAYER executor
   LINKS swath_gnss swath_geo Eigen3::Eigen)
 swath_test(localization_ekf_test SOURCES ekf_test.cpp course_heading_test.cpp
   LINKS swath_localization LABELS unit TIMEOUT 60)
+swath_test(localization_test SOURCES localizer_test.cpp
+  LINKS swath_localization LABELS unit TIMEOUT 120)
+swath_test(localization_nees_test SOURCES localizer_nees_test.cpp
+  LINKS swath_localization LABELS unit TIMEOUT 120)

@@ -114,7 +114,7 @@ template <int M>
 UpdateResult Ekf::update(const Eigen::Matrix<double, M, 1>& nu,
                          const Eigen::Matrix<double, M, kStateDim>& h,
                          const Eigen::Matrix<double, M, M>& r, double gate,
-                         const Eigen::Matrix<double, M, M>* gate_cov) {
+                         const Eigen::Matrix<double, M, M>* gate_cov, int consider_index) {
   const Eigen::Matrix<double, kStateDim, M> pht = p_ * h.transpose();
   const Eigen::Matrix<double, M, M> s = h * pht + r;
   const Eigen::LLT<Eigen::Matrix<double, M, M>> llt(s);
@@ -128,9 +128,11 @@ UpdateResult Ekf::update(const Eigen::Matrix<double, M, 1>& nu,
     res.d2 = nu.dot(llt.solve(nu));
   }
   if (!(res.d2 < gate * gate)) return res;  // Eq. 9: accept only d^2 < tau^2
-  const Eigen::Matrix<double, kStateDim, M> k = llt.solve(pht.transpose()).transpose();
+  Eigen::Matrix<double, kStateDim, M> k = llt.solve(pht.transpose()).transpose();
+  if (consider_index >= 0) k.row(consider_index).setZero();
   x_ += k * nu;
-  // Joseph form: stays symmetric positive definite whatever the rounding.
+  // Joseph form: valid for any gain (so also the consider gain), and stays symmetric positive
+  // definite whatever the rounding.
   const StateCov ikh = StateCov::Identity() - k * h;
   p_ = ikh * p_ * ikh.transpose() + k * r * k.transpose();
   p_ = 0.5 * (p_ + p_.transpose());
@@ -153,7 +155,7 @@ UpdateResult Ekf::update_position(const Eigen::Vector2d& z_enu_m, const Eigen::M
   Eigen::Vector2d predicted;
   Eigen::Matrix<double, 2, kStateDim> h;
   position_model(x_, lever_body_m, predicted, h);
-  return update<2>(Eigen::Vector2d(z_enu_m - predicted), h, r, gate, gate_cov);
+  return update<2>(Eigen::Vector2d(z_enu_m - predicted), h, r, gate, gate_cov, kYaw);
 }
 
 UpdateResult Ekf::update_yaw(double z_yaw_rad, double r_rad2, double gate) {
@@ -161,7 +163,7 @@ UpdateResult Ekf::update_yaw(double z_yaw_rad, double r_rad2, double gate) {
   Eigen::Matrix<double, 1, kStateDim> h = Eigen::Matrix<double, 1, kStateDim>::Zero();
   h(0, kYaw) = 1.0;
   const Eigen::Matrix<double, 1, 1> r(r_rad2);
-  return update<1>(nu, h, r, gate, nullptr);
+  return update<1>(nu, h, r, gate, nullptr, -1);
 }
 
 UpdateResult Ekf::update_twist(double v_mps, double w_radps, const Eigen::Matrix2d& r,
@@ -170,7 +172,7 @@ UpdateResult Ekf::update_twist(double v_mps, double w_radps, const Eigen::Matrix
   h(0, kVx) = 1.0;
   h(1, kWz) = 1.0;
   const Eigen::Vector2d nu(v_mps - x_[kVx], w_radps - x_[kWz]);
-  return update<2>(nu, h, r, gate, nullptr);
+  return update<2>(nu, h, r, gate, nullptr, -1);
 }
 
 void Ekf::wrap_angles() {

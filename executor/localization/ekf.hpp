@@ -43,8 +43,12 @@ class Ekf {
   void predict(double dt_s);
 
   // GNSS antenna position (x, y) in ENU. The antenna sits at lever_body (x forward, y left)
-  // from the reference point; the model is p + Rz(yaw) * lever, so yaw enters H. Roll and pitch
-  // are never observed (flat sites), so the antenna height does not enter.
+  // from the reference point; the model is p + Rz(yaw) * lever. Yaw is a consider state here
+  // (Schmidt): its uncertainty enters S through the lever arm, but the update never moves yaw.
+  // With Table 1's Q_yaw the prior yaw sigma reaches degrees between heading fixes, and a full
+  // update would explain 1.5 cm antenna noise as rotation about a 0.3 m lever (degrees of yaw
+  // noise, a random walk while standing). Roll and pitch are never observed (flat sites), so
+  // the antenna height does not enter.
   // gate_cov, when given, replaces S in the gate test only (see Localizer's rejection streak).
   UpdateResult update_position(const Eigen::Vector2d& z_enu_m, const Eigen::Matrix2d& r,
                                const Eigen::Vector2d& lever_body_m, double gate,
@@ -66,7 +70,7 @@ class Ekf {
   UpdateResult update(const Eigen::Matrix<double, M, 1>& nu,
                       const Eigen::Matrix<double, M, kStateDim>& h,
                       const Eigen::Matrix<double, M, M>& r, double gate,
-                      const Eigen::Matrix<double, M, M>* gate_cov);
+                      const Eigen::Matrix<double, M, M>* gate_cov, int consider_index);
   void wrap_angles();
 
   EkfConfig config_;

@@ -1,0 +1,233 @@
+// Must-show tests of the localization stack (issue 5): synthetic truth trajectories at
+// 0.4 m/s, sensors with seeded noise emitted as real NMEA / #UNIHEADINGA bytes and encoder
+// ticks, everything through Localizer's public interface.
+#include "executor/localization/localizer.hpp"
+
+#include <gtest/gtest.h>
+
+#include "executor/localization/localizer_test_sim.hpp"
+
+namespace swath::loc {
+namespace {
+
+using namespace sim;
+
+// ---- tests --------------------------------------------------------------------------------
+
+// Table 1's Q_p = 0.05 m^2/s lets the prior position sigma grow to 7 cm between 10 Hz fixes,
+// so the filter follows each fix (gain 0.96) and cannot average white receiver noise: its
+// position RMSE is the receiver's. Shown three ways: sigma 1.5 cm per axis (2.1 cm radial, the
+// 2 cm goal is missed by the receiver itself), 1.5 cm horizontal (1.06 cm per axis), and
+// 1.5 cm per axis with a small Q_p, which shows the cause.
+TEST(Localizer, RtkFixedBoustrophedon) {
+  struct Case {
+    const char* name;
+    double sigma_axis_m;
+    double q_pos;
+    double max_rmse_m;
+  };
+  const Case cases[] = {
+      {"1.5 cm per axis, Table 1 Q", 0.015, 0.05, 0.015 * std::sqrt(2.0)},
+      {"1.5 cm horizontal, Table 1 Q", 0.015 / std::sqrt(2.0), 0.05, 0.02},
+      {"1.5 cm per axis, Q_p 0.001", 0.015, 0.001, 0.02},
+  };
+  for (const Case& c : cases) {
+    LocalizerConfig lc;
+    lc.ekf.q_rate[kX] = lc.ekf.q_rate[kY] = c.q_pos;
+    Localizer loc(lc, LocalFrame(kOrigin));
+    SensorConfig sc;
+    sc.gnss_sigma_m = c.sigma_axis_m;
+    sc.wheel_scale_left = 1.003;
+    sc.wheel_slip_sigma = 0.02;
+    const auto samples = run(boustrophedon(4, 12.0), sc, loc);
+    const Rmse r = rmse(samples, 3.0, 1e9);
+    std::printf("[figure] RTK fixed (%s), heading 0.17 deg: position RMSE %.4f m (raw fixes "
+                "%.4f m), heading RMSE %.4f deg over %d samples\n",
+                c.name, r.pos_m, c.sigma_axis_m * std::sqrt(2.0), r.yaw_rad / kDeg, r.n);
+    EXPECT_LE(r.pos_m, c.max_rmse_m) << c.name;
+    EXPECT_LE(r.yaw_rad / kDeg, 0.3) << c.name;
+    const LocalizerHealth& h = samples.back().health;
+    EXPECT_FALSE(h.degraded);
+    EXPECT_TRUE(h.gnss_position_in_use && h.dual_antenna_yaw_in_use && h.odometry_in_use);
+    EXPECT_FALSE(h.course_yaw_in_use);
+    EXPECT_EQ(h.parser.bad_checksum + h.parser.malformed, 0u);
+    EXPECT_GT(h.gnss_position.accepted, 1000u);
+  }
+}
+
+TEST(Localizer, CourseFallbackWhileDualAntennaMissing60s) {
+  Localizer loc(LocalizerConfig{}, LocalFrame(kOrigin));
+  SensorConfig sc;
+  sc.wheel_scale_left = 1.003;
+  sc.wheel_slip_sigma = 0.02;
+  sc.heading_available = [](double t) { return t < 20.0 || t > 80.0; };
+  Path path = boustrophedon(6, 10.0);
+  path.stop(8.0).turn(M_PI, 0.3).stop(5.0).straight(5.0);  // standstill and an in-place turn
+  sc.heading_available = [](double t) { return t < 20.0 || (t > 80.0 && t < 180.0); };
+  const auto samples = run(path, sc, loc);
+  // Heading-outage windows: [20, 80] inside the boustrophedon, [180, end] with the stop+turn.
+  const Rmse r = rmse(samples, 20.0, 80.0);
+  std::uint32_t course_before = 0;
+  int course_updates = 0, course_while_not_driving = 0;
+  double max_err_deg = 0;
+  for (const auto& s : samples) {
+    if (s.health.course_yaw.accepted > course_before) {
+      ++course_updates;
+      if (std::abs(s.truth_v) < 0.1) ++course_while_not_driving;
+    }
+    course_before = s.health.course_yaw.accepted;
+    if (s.t_s >= 20 && s.t_s <= 80) max_err_deg = std::max(max_err_deg, std::abs(yaw_err(s)) / kDeg);
+  }
+  const Rmse tail = rmse(samples, 180.0, 1e9);
+  std::printf("[figure] dual-antenna yaw missing 60 s (boustrophedon, 0.4 m/s): fallback heading"
+              " RMSE %.3f deg (max %.3f), position RMSE %.4f m, %d course updates, %d while"
+              " standing or turning in place; stop+turn-in-place tail RMSE %.3f deg\n",
+              r.yaw_rad / kDeg, max_err_deg, r.pos_m, course_updates, course_while_not_driving,
+              tail.yaw_rad / kDeg);
+  EXPECT_LE(r.yaw_rad / kDeg, 2.0);
+  EXPECT_GT(course_updates, 20);
+  EXPECT_EQ(course_while_not_driving, 0);
+  EXPECT_LE(tail.yaw_rad / kDeg, 2.0);
+}
+
+TEST(Localizer, GnssOutage30sStaysHonest) {
+  Localizer loc(LocalizerConfig{}, LocalFrame(kOrigin));
+  SensorConfig sc;
+  sc.wheel_scale_left = 1.005;  // 0.5 % left/right mismatch: odometry alone curves
+  sc.wheel_slip_sigma = 0.05;
+  sc.position_available = [](double t) { return t < 30.0 || t > 60.0; };
+  const auto samples = run(boustrophedon(4, 12.0), sc, loc);
+  double end_err = 0, worst_ratio = 0;
+  bool degraded_in_outage = true, degraded_after = false;
+  for (const auto& s : samples) {
+    if (s.t_s > 31.0 && s.t_s <= 60.0) {
+      const double ex = s.est.x_m - s.truth.x_m, ey = s.est.y_m - s.truth.y_m;
+      worst_ratio = std::max({worst_ratio, std::abs(ex) / s.health.sigma_x_m,
+                              std::abs(ey) / s.health.sigma_y_m});
+      degraded_in_outage = degraded_in_outage && s.health.degraded &&
+                           (s.health.degraded_reasons & kNoPosition);
+      end_err = pos_err(s);
+    }
+    if (s.t_s > 62.0) degraded_after = degraded_after || s.health.degraded;
+  }
+  const Sample* last = nullptr;
+  for (const auto& s : samples) {
+    if (s.t_s <= 60.0) last = &s;
+  }
+  std::printf("[figure] GNSS position missing 30 s: error at end %.3f m, reported sigma x/y "
+              "%.3f/%.3f m, worst |error|/sigma %.3f (3 sigma honest: %s)\n",
+              end_err, last->health.sigma_x_m, last->health.sigma_y_m, worst_ratio,
+              worst_ratio <= 3.0 ? "yes" : "no");
+  EXPECT_LE(end_err, 0.5);
+  EXPECT_LE(worst_ratio, 3.0);
+  EXPECT_TRUE(degraded_in_outage);
+  EXPECT_FALSE(degraded_after);
+}
+
+TEST(Localizer, MultipathJumpAndSpike) {
+  Localizer loc(LocalizerConfig{}, LocalFrame(kOrigin));
+  SensorConfig sc;
+  sc.wheel_slip_sigma = 0.02;
+  // 1.0 m jump east for 2 s reported as fixed with 1.5 cm sigma; later one 3 m epoch.
+  sc.position_offset_east_m = [](double t) {
+    if (t > 20.05 && t < 22.05) return 1.0;
+    if (std::abs(t - 30.0) < 0.01) return 3.0;
+    return 0.0;
+  };
+  const auto samples = run(boustrophedon(3, 12.0), sc, loc);
+  double max_dev_jump = 0, max_dev_spike = 0, max_dev_nominal = 0;
+  std::uint32_t rejected_before_spike = 0, rejected_after_spike = 0;
+  for (const auto& s : samples) {
+    if (s.t_s > 20.0 && s.t_s < 24.0) max_dev_jump = std::max(max_dev_jump, pos_err(s));
+    if (s.t_s > 29.9 && s.t_s < 31.0) max_dev_spike = std::max(max_dev_spike, pos_err(s));
+    if (s.t_s > 5.0 && s.t_s < 19.0) max_dev_nominal = std::max(max_dev_nominal, pos_err(s));
+    if (s.t_s < 29.95) rejected_before_spike = s.health.gnss_position.rejected;
+    if (s.t_s < 30.5) rejected_after_spike = s.health.gnss_position.rejected;
+  }
+  std::printf("[figure] multipath 1.0 m for 2 s (fixed, 1.5 cm): max deviation %.3f m "
+              "(nominal max %.3f m); 3 m single-epoch spike: %u epoch(s) rejected, max "
+              "deviation %.3f m; resets %u\n",
+              max_dev_jump, max_dev_nominal, rejected_after_spike - rejected_before_spike,
+              max_dev_spike, samples.back().health.gnss_resets);
+  EXPECT_LE(max_dev_jump, 0.15);
+  EXPECT_EQ(rejected_after_spike - rejected_before_spike, 1u);
+  EXPECT_LE(max_dev_spike, 0.05);
+  EXPECT_EQ(samples.back().health.gnss_resets, 0u);
+}
+
+// A position the filter keeps rejecting (here: the filter was reset 2 m off) is accepted again
+// after gnss_reject_reset_s instead of being ignored forever.
+TEST(Localizer, PersistentRejectionResetsToGnss) {
+  Localizer loc(LocalizerConfig{}, LocalFrame(kOrigin));
+  SensorConfig sc;
+  Path path;
+  path.stop(3.0).straight(4.0);
+  bool did_reset = false;
+  sc.position_available = [&](double t) {
+    if (t > 2.0 && !did_reset) {
+      loc.reset(t, {0.0, 3.0, 0.3}, 0.01, 0.003);  // truth starts at (2, 3)
+      did_reset = true;
+    }
+    return true;
+  };
+  const auto samples = run(path, sc, loc);
+  double back_t = -1;
+  for (const auto& s : samples) {
+    if (back_t < 0 && s.t_s > 2.0 && s.health.gnss_resets > 0) back_t = s.t_s;
+  }
+  std::printf("[figure] filter reset 2 m off at t = 2 s: GNSS accepted again at t = %.2f s\n",
+              back_t);
+  EXPECT_EQ(samples.back().health.gnss_resets, 1u);
+  EXPECT_NEAR(back_t, 2.1 + LocalizerConfig{}.gnss_reject_reset_s, 0.15);  // streak from 2.1 s
+  EXPECT_LE(pos_err(samples.back()), 0.05);
+}
+
+// robot_localization-style interface tests, odometry only.
+TEST(Localizer, OdometryOnly250sStraight) {
+  Localizer loc(LocalizerConfig{}, LocalFrame(kOrigin));
+  loc.reset(0.0, {0.0, 0.0, 0.0}, 0.01, 0.001);
+  SensorConfig sc;
+  sc.gnss = false;
+  Path path;
+  path.straight(100.0);  // 250 s at 0.4 m/s
+  const auto samples = run(path, sc, loc, {0.0, 0.0, 0.0});
+  const Pose2 end = samples.back().est;
+  std::printf("[figure] odometry only, 0.4 m/s for %.1f s: x %.3f m, y %.3f m, yaw %.3f deg\n",
+              samples.back().t_s, end.x_m, end.y_m, end.yaw_rad / kDeg);
+  EXPECT_NEAR(end.x_m, 100.0, 2.0);
+  EXPECT_NEAR(end.y_m, 0.0, 0.1);
+  EXPECT_TRUE(samples.back().health.degraded);  // no GNSS: the mission must not trust it
+}
+
+TEST(Localizer, OdometryOnlyQuarterCircle) {
+  Localizer loc(LocalizerConfig{}, LocalFrame(kOrigin));
+  loc.reset(0.0, {0.0, 0.0, 0.0}, 0.01, 0.001);
+  SensorConfig sc;
+  sc.gnss = false;
+  Path path;
+  path.arc(5.0, M_PI / 2);
+  const auto samples = run(path, sc, loc, {0.0, 0.0, 0.0});
+  const Pose2 end = samples.back().est;
+  std::printf("[figure] odometry only, quarter circle r = 5 m: end (%.3f, %.3f) m, yaw %.3f deg "
+              "(truth (5, 5), 90)\n", end.x_m, end.y_m, end.yaw_rad / kDeg);
+  EXPECT_NEAR(end.x_m, 5.0, 0.05);
+  EXPECT_NEAR(end.y_m, 5.0, 0.05);
+  EXPECT_NEAR(end.yaw_rad, M_PI / 2, 0.5 * kDeg);
+}
+
+TEST(Localizer, InvalidDualAntennaHeadingsAreRefused) {
+  Localizer loc(LocalizerConfig{}, LocalFrame(kOrigin));
+  feed(loc, 0.0, uniheading(0.0, 45.0, 0.17, 0.75));  // baseline 25 % long
+  feed(loc, 0.1, uniheading(0.1, 45.0, 0.0, 0.60));   // sigma 0: not initialised
+  feed(loc, 0.2, uniheading(0.2, 45.0, 0.17, 0.60, "NARROW_FLOAT"));
+  EXPECT_EQ(loc.health().dual_antenna_yaw.invalid, 3u);
+  EXPECT_EQ(loc.health().dual_antenna_yaw.accepted, 0u);
+  feed(loc, 0.3, uniheading(0.3, 45.0, 0.17, 0.70));  // 17 % long: accepted
+  EXPECT_EQ(loc.health().dual_antenna_yaw.accepted, 1u);
+  EXPECT_NEAR(loc.pose().yaw_rad, 45.0 * kDeg, 1e-6);  // 45 deg from north = 45 deg ENU
+  EXPECT_TRUE(loc.health().degraded);                  // no position yet
+  EXPECT_TRUE(loc.health().degraded_reasons & kNotInitialised);
+}
+
+}  // namespace
+}  // namespace swath::loc
