@@ -94,7 +94,7 @@ struct Scenario {
   std::uint64_t seed = 1;
   double time_limit_s = 0.0;    // 0 = derived from the route length
   double initial_soc = 1.0;
-  double battery_capacity_wh = 0.0;  // 0 = the robot's default
+  double battery_capacity_ah = 0.0;  // 0 = the base emulator's default
   VehicleErrors vehicle;
   GnssModel gnss;
   std::vector<Box> boxes;

@@ -217,7 +217,8 @@ void World::cast_scan(Point2 origin, double sensor_z_m, double yaw0_rad, int n_a
   }
 }
 
-double World::clearance_m(Point2 p, double t_s, double search_radius_m) const {
+double World::clearance_m(Point2 p, double t_s, double search_radius_m,
+                          bool include_walkers) const {
   double best = search_radius_m;
   gather(p, search_radius_m, scratch_);
   std::vector<std::uint32_t> near_solids;
@@ -231,7 +232,8 @@ double World::clearance_m(Point2 p, double t_s, double search_radius_m) const {
   near_solids.erase(std::unique(near_solids.begin(), near_solids.end()), near_solids.end());
   for (std::uint32_t s : near_solids)
     if (point_in_ring(solids_[s], p)) return -best;
-  for (const Walker& w : walkers_) best = std::min(best, distance(p, w.position(t_s)) - w.radius_m);
+  if (include_walkers)
+    for (const Walker& w : walkers_) best = std::min(best, distance(p, w.position(t_s)) - w.radius_m);
   return best;
 }
 

@@ -51,9 +51,11 @@ class World {
   void cast_scan(Point2 origin, double sensor_z_m, double yaw0_rad, int n_azimuth,
                  std::span<const double> elevations_rad, double max_range_m, double t_s,
                  std::span<double> range_m) const;
-  // Distance from p to the nearest obstacle edge or pedestrian (negative when p is inside a
-  // solid obstacle): footprint clearance is this minus the footprint radius.
-  double clearance_m(Point2 p, double t_s, double search_radius_m = 5.0) const;
+  // Distance from p to the nearest obstacle edge (or pedestrian, if asked), negative when p is
+  // inside a solid obstacle; capped at search_radius_m. Footprint clearance is this minus the
+  // footprint radius.
+  double clearance_m(Point2 p, double t_s, double search_radius_m = 5.0,
+                     bool include_walkers = true) const;
   bool inside_boundary(Point2 p) const;
   // Signed distance to the boundary: positive inside.
   double boundary_margin_m(Point2 p) const;

@@ -1,0 +1,42 @@
+#include "sim/runner/time_optimal.hpp"
+
+#include <cmath>
+
+namespace swath::sim {
+
+double trapezoid_time_s(double distance, double v_max, double a_max) {
+  distance = std::abs(distance);
+  if (distance <= 0.0) return 0.0;
+  const double ramp = v_max * v_max / a_max;  // accelerate + decelerate
+  if (distance <= ramp) return 2.0 * std::sqrt(distance / a_max);
+  return 2.0 * v_max / a_max + (distance - ramp) / v_max;
+}
+
+double route_length_m(std::span<const Waypoint> route) {
+  double s = 0.0;
+  for (std::size_t i = 1; i < route.size(); ++i) s += distance(route[i - 1].p, route[i].p);
+  return s;
+}
+
+double time_optimal_s(std::span<const Waypoint> route, const MotionLimits& l) {
+  double total = 0.0, run = 0.0;
+  double prev_heading = NAN;
+  for (std::size_t i = 1; i < route.size(); ++i) {
+    const Point2 d = route[i].p - route[i - 1].p;
+    if (norm(d) < 1e-9) continue;
+    const double heading = std::atan2(d.y, d.x);
+    if (!std::isnan(prev_heading)) {
+      const double turn = std::abs(wrap_angle_rad(heading - prev_heading));
+      if (turn > l.stop_turn_rad) {
+        total += trapezoid_time_s(run, l.v_max_mps, l.a_max_mps2) +
+                 trapezoid_time_s(turn, l.w_max_radps, l.alpha_max_radps2);
+        run = 0.0;
+      }
+    }
+    run += norm(d);
+    prev_heading = heading;
+  }
+  return total + trapezoid_time_s(run, l.v_max_mps, l.a_max_mps2);
+}
+
+}  // namespace swath::sim
