@@ -10,14 +10,21 @@
 #include <cstring>
 #include <fstream>
 #include <map>
-#include <regex>
-#include <sstream>
 #include <string>
 
 #include "firmware_bridge/protocol.hpp"
 
 namespace swath::fw::proto {
 namespace {
+
+// gtest ASSERT_* cannot be used in a function returning a value.
+#define ASSERT_EQ_RET(a, b, line)            \
+  do {                                        \
+    if ((a) != (b)) {                         \
+      ADD_FAILURE() << "unparsed: " << (line); \
+      return {};                              \
+    }                                         \
+  } while (0)
 
 struct Signal {
   int start = 0, length = 0;
@@ -32,44 +39,69 @@ struct Message {
   std::map<std::string, Signal> signals;
 };
 
+// VAL_ <id> <signal> (<int> "<text>")+ ;  -> id, signal; false if malformed.
+bool parse_val(const std::string& line, unsigned& id, std::string& signal) {
+  char name[64] = {};
+  int pos = 0;
+  if (std::sscanf(line.c_str(), "VAL_ %u %63s %n", &id, name, &pos) != 2) return false;
+  signal = name;
+  std::size_t p = static_cast<std::size_t>(pos);
+  int pairs = 0;
+  for (;;) {
+    while (p < line.size() && line[p] == ' ') ++p;
+    if (p < line.size() && line[p] == ';') return pairs > 0;
+    int value = 0, used = 0;
+    if (std::sscanf(line.c_str() + p, "%d \"%n", &value, &used) != 1 || used == 0) return false;
+    p += static_cast<std::size_t>(used);
+    const std::size_t q = line.find('"', p);
+    if (q == std::string::npos) return false;
+    p = q + 1;
+    ++pairs;
+  }
+}
+
 std::map<unsigned, Message> load_dbc(const std::string& path, int& value_tables) {
   std::ifstream in(path);
   EXPECT_TRUE(in) << path;
-  const std::regex bo(R"(^BO_ (\d+) (\w+): (\d) (\w+)\s*$)");
-  const std::regex sg(
-      R"re(^ SG_ (\w+) : (\d+)\|(\d+)@1([+-]) \(([-\d.eE]+),([-\d.eE]+)\) \[([-\d.eE]+)\|([-\d.eE]+)\] "([^"]*)" (\w+)\s*$)re");
-  const std::regex val(R"re(^VAL_ (\d+) (\w+)( \d+ "[^"]*")+ ;\s*$)re");
   std::map<unsigned, Message> msgs;
   Message* cur = nullptr;
   std::string line;
   value_tables = 0;
   while (std::getline(in, line)) {
-    std::smatch m;
-    if (std::regex_match(line, m, bo)) {
-      cur = &msgs[static_cast<unsigned>(std::stoul(m[1]))];
-      cur->name = m[2];
-      cur->dlc = std::stoi(m[3]);
-      cur->sender = m[4];
-    } else if (std::regex_match(line, m, sg)) {
+    if (line.rfind("BO_ ", 0) == 0) {
+      unsigned id = 0;
+      int dlc = 0;
+      char name[64] = {}, sender[64] = {};
+      ASSERT_EQ_RET(std::sscanf(line.c_str(), "BO_ %u %63[^:]: %d %63s", &id, name, &dlc, sender), 4, line);
+      cur = &msgs[id];
+      cur->name = name;
+      cur->dlc = dlc;
+      cur->sender = sender;
+    } else if (line.rfind(" SG_ ", 0) == 0) {
       EXPECT_NE(cur, nullptr) << line;
       if (!cur) continue;
       Signal s;
-      s.start = std::stoi(m[2]);
-      s.length = std::stoi(m[3]);
-      s.is_signed = m[4] == "-";
-      s.scale = std::stod(m[5]);
-      s.offset = std::stod(m[6]);
-      s.min = std::stod(m[7]);
-      s.max = std::stod(m[8]);
-      s.unit = m[9];
-      EXPECT_LE(s.start + s.length, cur->dlc * 8) << cur->name << "." << m[1];
-      cur->signals[m[1]] = s;
-    } else if (line.rfind(" SG_", 0) == 0 || line.rfind("BO_ ", 0) == 0) {
-      ADD_FAILURE() << "unparsed DBC line: " << line;
+      char name[64] = {}, sign = 0;
+      int used = 0;
+      ASSERT_EQ_RET(std::sscanf(line.c_str(), " SG_ %63s : %d|%d@1%c (%lf,%lf) [%lf|%lf] %n", name,
+                                &s.start, &s.length, &sign, &s.scale, &s.offset, &s.min, &s.max, &used),
+                    8, line);
+      EXPECT_TRUE(sign == '+' || sign == '-') << line;
+      s.is_signed = sign == '-';
+      const std::size_t q0 = static_cast<std::size_t>(used);
+      const std::size_t q1 = line.find('"', q0 + 1);
+      EXPECT_TRUE(line[q0] == '"' && q1 != std::string::npos) << line;
+      if (q1 == std::string::npos) continue;
+      s.unit = line.substr(q0 + 1, q1 - q0 - 1);
+      const std::string receiver = line.substr(q1 + 2);
+      EXPECT_TRUE(receiver == "Host" || receiver == "Base") << line;
+      EXPECT_LE(s.start + s.length, cur->dlc * 8) << cur->name << "." << name;
+      cur->signals[name] = s;
     } else if (line.rfind("VAL_ ", 0) == 0) {
-      EXPECT_TRUE(std::regex_match(line, m, val)) << line;
-      const unsigned id = static_cast<unsigned>(std::stoul(m[1]));
-      EXPECT_TRUE(msgs.count(id) && msgs[id].signals.count(m[2])) << line;
+      unsigned id = 0;
+      std::string signal;
+      EXPECT_TRUE(parse_val(line, id, signal)) << line;
+      EXPECT_TRUE(msgs.count(id) && msgs[id].signals.count(signal)) << line;
       ++value_tables;
     }
   }
