@@ -21,28 +21,40 @@ double dominant_swath_angle_rad(const Route& route) {
   return angle;
 }
 
-CoverageResult coverage_efficiency(const Route& route, std::span<const TrajPoint> trajectory,
-                                   double cell_m, double max_gap_s) {
+CoverageSets coverage_sets(const Route& route, std::span<const TrajPoint> trajectory, double cell_m,
+                           double max_gap_s) {
   if (route.admissible.empty())
     throw std::invalid_argument("route has no admissible region: cannot evaluate coverage");
   const double width = route.robot.working_width_m;
   const metrics::RowGrid grid =
       metrics::grid_for(route.admissible, dominant_swath_angle_rad(route), cell_m, width + 1.0);
-  const metrics::SpanSet region = metrics::rasterize_region(route.admissible, grid);
-  const metrics::SpanSet plan = metrics::sweep_route(route.waypoints, width, grid).intersect(region);
+  CoverageSets out;
+  out.region = metrics::rasterize_region(route.admissible, grid);
+  out.plan = metrics::sweep_route(route.waypoints, width, grid).intersect(out.region);
   metrics::SweepAccumulator exec(grid, width);
-  CoverageResult r;
   for (std::size_t i = 0; i < trajectory.size(); ++i) {
     const TrajPoint& p = trajectory[i];
     if (i > 0) {
       const TrajPoint& q = trajectory[i - 1];
       if (p.t_s - q.t_s > max_gap_s) exec.break_path();
-      else if (p.tool_on && q.tool_on) r.executed_length_m += distance(p.pose.position(), q.pose.position());
+      else if (p.tool_on && q.tool_on) out.executed_length_m += distance(p.pose.position(), q.pose.position());
     }
     exec.add_pose(p.pose, p.tool_on);
   }
-  const metrics::SpanSet executed = exec.sweep().intersect(region);
+  out.executed = exec.sweep().intersect(out.region);
+  return out;
+}
+
+CoverageResult coverage_efficiency(const Route& route, std::span<const TrajPoint> trajectory,
+                                   double cell_m, double max_gap_s) {
+  const CoverageSets sets = coverage_sets(route, trajectory, cell_m, max_gap_s);
+  const metrics::SpanSet& plan = sets.plan;
+  const metrics::SpanSet& executed = sets.executed;
   const metrics::SpanSet both = executed.intersect(plan);
+  const double width = route.robot.working_width_m;
+  const metrics::RowGrid& grid = plan.grid();
+  CoverageResult r;
+  r.executed_length_m = sets.executed_length_m;
   r.cell_m = cell_m;
   r.planned_area_m2 = plan.area_m2();
   r.executed_area_m2 = executed.area_m2();

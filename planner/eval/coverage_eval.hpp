@@ -8,6 +8,7 @@
 
 #include "formats/route/route.hpp"
 #include "planner/eval/mission_log.hpp"
+#include "planner/metrics/sweep.hpp"
 
 namespace swath::eval {
 
@@ -24,6 +25,22 @@ struct CoverageResult {
 // A pose gap over `max_gap_s` (an outage of the log) breaks the sweep rather than bridging it.
 CoverageResult coverage_efficiency(const Route& route, std::span<const TrajPoint> trajectory,
                                    double cell_m = 0.02, double max_gap_s = 1.0);
+
+// The three sets behind the numbers, on one grid (for pictures).
+struct CoverageSets {
+  metrics::SpanSet region;    // A
+  metrics::SpanSet plan;      // S(plan) ∩ A
+  metrics::SpanSet executed;  // S(exec) ∩ A
+  double executed_length_m = 0.0;
+};
+CoverageSets coverage_sets(const Route& route, std::span<const TrajPoint> trajectory, double cell_m,
+                           double max_gap_s = 1.0);
+
+// Writes a picture like the paper's Fig. 4 (right): the planned sweep in light grey, the
+// executed sweep over it in green, planned ground left unswept in red, obstacles striped, the
+// boundary and the true path. Throws std::runtime_error if the file cannot be written.
+void write_coverage_png(const std::filesystem::path& file, const Route& route,
+                        std::span<const TrajPoint> trajectory, int max_side_px = 2000);
 
 // The swath direction the raster rows follow (the longest swath segment's heading).
 double dominant_swath_angle_rad(const Route& route);

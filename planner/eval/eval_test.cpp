@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <opencv2/imgcodecs.hpp>
 #include <random>
 
 #include "formats/mcap/mcap.hpp"
@@ -63,6 +64,22 @@ TEST(CoverageEval, PerfectRunCoversThePlanAndOffsetsCost) {
   const CoverageResult shifted = coverage_efficiency(r, drive(r, 0.3));
   EXPECT_LT(shifted.eta_c, 0.9);
   EXPECT_GT(shifted.eta_c, 0.7);
+  // The picture: green where executed over planned, red where a planned strip was missed.
+  const auto png = std::filesystem::temp_directory_path() / "swath_eval_coverage_test.png";
+  const auto shifted_run = drive(r, 0.3);
+  write_coverage_png(png, r, shifted_run, 400);
+  const cv::Mat img = cv::imread(png.string());
+  ASSERT_FALSE(img.empty());
+  int green = 0, red = 0;
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x) {
+      const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
+      green += p[0] == 80 && p[1] == 180 && p[2] == 60;
+      red += p[0] == 60 && p[1] == 60 && p[2] == 230;
+    }
+  EXPECT_GT(green, 2 * red);  // strips of 0.2 m missed per 0.9 m pass
+  EXPECT_GT(red, 0);
+  std::filesystem::remove(png);
   // Tool off everywhere: nothing swept.
   auto off = perfect;
   for (auto& p : off) p.tool_on = false;
