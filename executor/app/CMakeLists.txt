@@ -1,0 +1,5 @@
+# The executor composed: robot.toml parameters and the Executor the simulator and swath-exec run.
+swath_library(swath_robot_config LAYER executor SOURCES robot_config.cpp
+  LINKS PUBLIC swath_localization swath_costmap swath_navigator swath_goals swath_bt swath_docking
+        swath_safety swath_firmware_bridge PRIVATE tomlplusplus::tomlplusplus)
+swath_test(robot_config_test SOURCES robot_config_test.cpp LINKS swath_robot_config LABELS unit TIMEOUT 30)

@@ -1,0 +1,204 @@
+#include "executor/app/robot_config.hpp"
+
+#include <toml++/toml.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <variant>
+#include <vector>
+
+namespace swath::exec {
+
+namespace {
+
+struct Key {
+  const char* path;  // "section.key" as in robot.toml
+  std::variant<double*, int*, bool*, std::string*> target;
+};
+
+// One line per robot.toml key: the table is the documentation's source of truth.
+std::vector<Key> keys(RobotConfig& c) {
+  auto& l = c.localization;
+  auto& rpp = c.navigator.controller;
+  auto& d = c.docking;
+  auto& cam = d.camera;
+  auto& in = cam.intrinsics;
+  auto& s = c.safety;
+  return {
+      {"localization.master_antenna_x_m", &l.master_antenna_x_m},
+      {"localization.master_antenna_y_m", &l.master_antenna_y_m},
+      {"localization.baseline_m", &l.baseline_m},
+      {"localization.heading_offset_rad", &l.heading_offset_rad},
+      {"localization.wheel_radius_m", &l.wheel_radius_m},
+      {"localization.track_width_m", &l.track_width_m},
+      {"localization.ticks_per_rev", &l.ticks_per_rev},
+      {"localization.gate_odom", &l.gate_odom},
+      {"localization.gate_gnss", &l.gate_gnss},
+      {"localization.gate_course", &l.gate_course},
+      {"localization.course_min_step_m", &l.course.min_step_m},
+      {"localization.course_window", &l.course.window},
+      {"localization.course_max_dispersion", &l.course.max_dispersion},
+      {"localization.max_position_sigma_m", &l.max_position_sigma_m},
+      {"localization.max_yaw_sigma_rad", &l.max_yaw_sigma_rad},
+      {"base.max_wheel_speed_mps", &c.base.max_wheel_speed_mps},
+      {"base.heartbeat_timeout_s", &c.base.heartbeat_timeout_s},
+      {"costmap.resolution_m", &c.global_costmap.resolution_m},
+      {"costmap.inflation_radius_m", &c.global_costmap.inflation.inflation_radius_m},
+      {"costmap.cost_scaling_k", &c.global_costmap.inflation.cost_scaling_k},
+      {"costmap.local_size_m", &c.local_costmap.size_m},
+      {"costmap.min_obstacle_z_m", &c.local_costmap.min_obstacle_z_m},
+      {"costmap.max_obstacle_z_m", &c.local_costmap.max_obstacle_z_m},
+      {"costmap.obstacle_max_range_m", &c.local_costmap.obstacle_max_range_m},
+      {"costmap.raytrace_max_range_m", &c.local_costmap.raytrace_max_range_m},
+      {"goals.horizon", &c.goals.horizon},
+      {"goals.prune_radius_m", &c.goals.prune_radius_m},
+      {"goals.max_postponements", &c.goals.max_postponements},
+      {"goals.goal_tolerance_m", &c.goals.goal_tolerance_m},
+      {"goals.progress_distance_m", &c.goals.progress_distance_m},
+      {"goals.progress_timeout_s", &c.goals.progress_timeout_s},
+      {"navigator.replan_period_s", &c.navigator.replan_period_s},
+      {"navigator.truncate_ahead_m", &c.navigator.truncate_ahead_m},
+      {"controller.desired_linear_vel_mps", &rpp.desired_linear_vel_mps},
+      {"controller.lookahead_time_s", &rpp.lookahead_time_s},
+      {"controller.min_lookahead_m", &rpp.min_lookahead_m},
+      {"controller.max_lookahead_m", &rpp.max_lookahead_m},
+      {"controller.max_angular_vel_radps", &rpp.max_angular_vel_radps},
+      {"controller.max_linear_accel_mps2", &rpp.max_linear_accel_mps2},
+      {"recovery.retries", &c.recovery.retries},
+      {"recovery.spin_rad", &c.recovery.spin_rad},
+      {"recovery.wait_s", &c.recovery.wait_s},
+      {"recovery.backup_m", &c.recovery.backup_m},
+      {"recovery.backup_speed_mps", &c.recovery.backup_speed_mps},
+      {"docking.staging_distance_m", &d.staging_distance_m},
+      {"docking.detect_timeout_s", &d.detect_timeout_s},
+      {"docking.max_speed_mps", &d.max_speed_mps},
+      {"docking.charge_wait_s", &d.charge_wait_s},
+      {"docking.max_retries", &d.max_retries},
+      {"docking.filter_coef", &d.filter_coef},
+      {"docking.marker_id", &d.geometry.marker_id},
+      {"docking.marker_size_m", &d.geometry.marker_size_m},
+      {"docking.marker_height_m", &d.geometry.marker_height_m},
+      {"docking.marker_behind_plate_m", &d.geometry.marker_behind_plate_m},
+      {"docking.docked_offset_m", &d.geometry.docked_offset_m},
+      {"camera.width", &in.width},
+      {"camera.height", &in.height},
+      {"camera.fx_px", &in.fx_px},
+      {"camera.fy_px", &in.fy_px},
+      {"camera.cx_px", &in.cx_px},
+      {"camera.cy_px", &in.cy_px},
+      {"camera.k1", &in.k1},
+      {"camera.k2", &in.k2},
+      {"camera.p1", &in.p1},
+      {"camera.p2", &in.p2},
+      {"camera.k3", &in.k3},
+      {"camera.x_m", &cam.x_m},
+      {"camera.y_m", &cam.y_m},
+      {"camera.z_m", &cam.z_m},
+      {"safety.geofence_enabled", &s.geofence_enabled},
+      {"safety.geofence_margin_m", &s.geofence_margin_m},
+      {"safety.stale_sensors_enabled", &s.stale_sensors_enabled},
+      {"safety.gnss_timeout_s", &s.gnss_timeout_s},
+      {"safety.lidar_timeout_s", &s.lidar_timeout_s},
+      {"safety.base_timeout_s", &s.base_timeout_s},
+      {"safety.localization_enabled", &s.localization_enabled},
+      {"safety.max_pose_sigma_m", &s.max_pose_sigma_m},
+      {"safety.max_yaw_sigma_rad", &s.max_yaw_sigma_rad},
+      {"safety.stop_zone_enabled", &s.stop_zone_enabled},
+      {"safety.stop_zone_m", &s.stop_zone_m},
+      {"safety.estop_enabled", &s.estop_enabled},
+      {"safety.clear_hold_s", &s.clear_hold_s},
+      {"battery.low_soc", &c.battery.low_soc},
+      {"battery.resume_soc", &c.battery.resume_soc},
+      {"lidar.x_m", &c.lidar.x_m},
+      {"lidar.y_m", &c.lidar.y_m},
+      {"lidar.z_m", &c.lidar.z_m},
+      {"lidar.yaw_rad", &c.lidar.yaw_rad},
+      {"lidar.max_range_m", &c.lidar.max_range_m},
+      {"executor.checkpoint_min_period_s", &c.checkpoint_min_period_s},
+      {"executor.log_pose_period_s", &c.log_pose_period_s},
+      {"executor.mission_tree_file", &c.mission_tree_file},
+      {"executor.navigation_tree_file", &c.navigation_tree_file},
+  };
+}
+
+std::string where(const std::string& name, const std::string& key) { return name + ": key '" + key + "': "; }
+
+}  // namespace
+
+Result<RobotConfig> parse_robot_config(std::string_view text, const std::string& name) {
+  RobotConfig c;
+  toml::table root;
+  try {
+    root = toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream os;
+    os << name << ":" << e.source().begin.line << ": " << e.description();
+    return make_error(os.str());
+  }
+  const auto table = keys(c);
+  for (const auto& [section, node] : root) {
+    const auto* sub = node.as_table();
+    if (sub == nullptr) return make_error(where(name, std::string(section.str())) + "expected a [section]");
+    for (const auto& [k, v] : *sub) {
+      const std::string key = std::string(section.str()) + "." + std::string(k.str());
+      const Key* found = nullptr;
+      for (const auto& e : table) {
+        if (key == e.path) found = &e;
+      }
+      if (found == nullptr) return make_error(where(name, key) + "unknown key");
+      std::string err;
+      std::visit(
+          [&](auto* target) {
+            using T = std::remove_pointer_t<decltype(target)>;
+            if constexpr (std::is_same_v<T, double>) {
+              if (auto x = v.value<double>(); x && std::isfinite(*x)) *target = *x;
+              else err = "expected a number";
+            } else if constexpr (std::is_same_v<T, int>) {
+              if (auto x = v.as_integer()) *target = static_cast<int>(x->get());
+              else err = "expected an integer";
+            } else if constexpr (std::is_same_v<T, bool>) {
+              if (auto x = v.as_boolean()) *target = x->get();
+              else err = "expected true or false";
+            } else {
+              if (auto x = v.as_string()) *target = x->get();
+              else err = "expected a string";
+            }
+          },
+          found->target);
+      if (!err.empty()) return make_error(where(name, key) + err);
+    }
+  }
+  // Ranges that would make the executor misbehave rather than fail loudly.
+  auto bad = [&](const char* key, const char* why) { return make_error(where(name, key) + why); };
+  if (c.battery.low_soc < 0 || c.battery.low_soc >= c.battery.resume_soc || c.battery.resume_soc > 1)
+    return bad("battery.low_soc", "need 0 <= low_soc < resume_soc <= 1");
+  if (c.goals.horizon < 1) return bad("goals.horizon", "must be at least 1");
+  if (c.recovery.retries < 0) return bad("recovery.retries", "must not be negative");
+  if (c.docking.max_retries < 0) return bad("docking.max_retries", "must not be negative");
+  if (c.localization.wheel_radius_m <= 0) return bad("localization.wheel_radius_m", "must be positive");
+  if (c.localization.track_width_m <= 0) return bad("localization.track_width_m", "must be positive");
+  if (c.localization.ticks_per_rev <= 0) return bad("localization.ticks_per_rev", "must be positive");
+  const auto& in = c.docking.camera.intrinsics;
+  if (in.width <= 0 || in.height <= 0 || in.width > 4096 || in.height > 4096)
+    return bad("camera.width", "image size must be 1..4096 pixels");
+  if (in.fx_px <= 0 || in.fy_px <= 0) return bad("camera.fx_px", "focal lengths must be positive");
+  return c;
+}
+
+Result<RobotConfig> load_robot_config(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return make_error(file.string() + ": cannot be read");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_robot_config(ss.str(), file.string());
+}
+
+void apply_route_robot(RobotConfig& c, const RobotParams& robot) {
+  c.global_costmap.inflation.inscribed_radius_m = robot.footprint_radius_m;
+  c.local_costmap.inflation = c.global_costmap.inflation;
+  c.local_costmap.sensor_offset_m = {c.lidar.x_m, c.lidar.y_m};
+}
+
+}  // namespace swath::exec

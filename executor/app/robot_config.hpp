@@ -1,0 +1,63 @@
+// Every executor module's parameters in one place, with the paper's defaults; robot.toml
+// overrides them (see robot.toml in this folder for every key). The simulator and swath-exec
+// build the Executor from this.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "executor/costmap/costmap.hpp"
+#include "executor/localization/localizer.hpp"
+#include "executor/mission/bt/trees.hpp"
+#include "executor/mission/docking/docking_controller.hpp"
+#include "executor/mission/goals/goal_manager.hpp"
+#include "executor/mission/goals/navigator.hpp"
+#include "executor/mission/safety/safety_monitor.hpp"
+#include "firmware_bridge/base_client.hpp"
+#include "formats/geo/result.hpp"
+#include "formats/route/route.hpp"
+
+namespace swath::exec {
+
+struct BatteryPolicy {
+  double low_soc = 0.25;     // below it coverage is interrupted and the robot returns to charge
+  double resume_soc = 0.90;  // charged to this, it undocks and resumes where it stopped
+};
+
+// The LiDAR's mounting in the body frame: the UDP adapter turns sensor-frame points into the
+// body-frame points the executor takes.
+struct LidarMount {
+  double x_m = 0.30, y_m = 0.0, z_m = 0.45, yaw_rad = 0.0;
+  double max_range_m = 30.0;
+};
+
+struct RobotConfig {
+  loc::LocalizerConfig localization;   // antennas, wheels, EKF (Table 1)
+  fw::BaseClientConfig base;
+  nav::GlobalCostmapParams global_costmap;
+  nav::LocalCostmapParams local_costmap;
+  nav::GoalManagerParams goals;        // Table 3: K, prune radius, c_max, r_max
+  nav::NavigatorParams navigator;      // planner, smoother, Regulated Pure Pursuit
+  bt::NavigationTreeParams recovery;   // Nav2: 6 retries; spin, wait, back up
+  DockingParams docking;               // dock geometry, rear camera intrinsics, approach
+  SafetyParams safety;
+  BatteryPolicy battery;
+  LidarMount lidar;
+  double checkpoint_min_period_s = 1.0;  // goal progress is written at most this often
+  double log_pose_period_s = 0.1;        // "/estimate/pose" and "/cmd_vel" rate
+  // Behaviour-tree files (bt_text.hpp format); empty = the built-in Fig. 3 trees.
+  std::string mission_tree_file;
+  std::string navigation_tree_file;
+};
+
+// Reads robot.toml over the defaults. Errors name the file and the key (unknown keys are
+// errors too: a typo must not silently leave a default in place).
+Result<RobotConfig> load_robot_config(const std::filesystem::path& file);
+// The same from TOML text (`name` is used in error messages).
+Result<RobotConfig> parse_robot_config(std::string_view toml_text, const std::string& name);
+
+// Aligns what depends on the route's robot parameters: the footprint radius is the costmaps'
+// inscribed radius.
+void apply_route_robot(RobotConfig& config, const RobotParams& robot);
+
+}  // namespace swath::exec

@@ -1,0 +1,68 @@
+#include "executor/app/robot_config.hpp"
+
+#include <gtest/gtest.h>
+
+namespace swath::exec {
+namespace {
+
+std::string error_of(std::string_view text) {
+  auto r = parse_robot_config(text, "robot.toml");
+  EXPECT_FALSE(r.ok()) << text;
+  return r.ok() ? "" : r.error();
+}
+
+TEST(RobotConfig, DefaultsAreThePapers) {
+  RobotConfig c;
+  EXPECT_EQ(c.goals.horizon, 4);
+  EXPECT_DOUBLE_EQ(c.goals.prune_radius_m, 0.85);
+  EXPECT_EQ(c.goals.max_postponements, 3);
+  EXPECT_EQ(c.recovery.retries, 6);
+  EXPECT_DOUBLE_EQ(c.recovery.spin_rad, 1.57);
+  EXPECT_DOUBLE_EQ(c.recovery.wait_s, 5.0);
+  EXPECT_DOUBLE_EQ(c.recovery.backup_m, 0.30);
+  EXPECT_DOUBLE_EQ(c.recovery.backup_speed_mps, 0.15);
+  EXPECT_EQ(c.docking.max_retries, 3);
+  EXPECT_EQ(c.docking.geometry.marker_id, 7);
+  EXPECT_DOUBLE_EQ(c.docking.geometry.marker_size_m, 0.16);
+  EXPECT_DOUBLE_EQ(c.navigator.truncate_ahead_m, 5.0);
+}
+
+TEST(RobotConfig, TheExampleFileParsesAndOverrides) {
+  auto r = load_robot_config(SWATH_SOURCE_DIR "/executor/app/robot.toml");
+  ASSERT_TRUE(r.ok()) << r.error();
+  auto o = parse_robot_config("[camera]\nfx_px = 400.5\nwidth = 800\n[safety]\ngeofence_enabled = false\n"
+                              "[executor]\nmission_tree_file = \"m.bt\"\n", "x.toml");
+  ASSERT_TRUE(o.ok()) << o.error();
+  EXPECT_DOUBLE_EQ(o->docking.camera.intrinsics.fx_px, 400.5);
+  EXPECT_EQ(o->docking.camera.intrinsics.width, 800);
+  EXPECT_FALSE(o->safety.geofence_enabled);
+  EXPECT_EQ(o->mission_tree_file, "m.bt");
+  EXPECT_TRUE(o->safety.stop_zone_enabled);  // untouched keys keep their defaults
+}
+
+TEST(RobotConfig, ErrorsNameTheKey) {
+  EXPECT_EQ(error_of("[safety]\ngeofence_margin = 1\n"), "robot.toml: key 'safety.geofence_margin': unknown key");
+  EXPECT_EQ(error_of("[camera]\nwidth = \"wide\"\n"), "robot.toml: key 'camera.width': expected an integer");
+  EXPECT_EQ(error_of("[safety]\nstop_zone_enabled = 1\n"),
+            "robot.toml: key 'safety.stop_zone_enabled': expected true or false");
+  EXPECT_EQ(error_of("[battery]\nlow_soc = 0.95\n"),
+            "robot.toml: key 'battery.low_soc': need 0 <= low_soc < resume_soc <= 1");
+  EXPECT_EQ(error_of("top = 1\n"), "robot.toml: key 'top': expected a [section]");
+  EXPECT_NE(error_of("[camera\n").find("robot.toml:1"), std::string::npos);
+  EXPECT_NE(error_of("[camera]\nfx_px = -3.0\n").find("camera.fx_px"), std::string::npos);
+  auto missing = load_robot_config("/nonexistent/robot.toml");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error(), "/nonexistent/robot.toml: cannot be read");
+}
+
+TEST(RobotConfig, RouteFootprintBecomesTheInscribedRadius) {
+  RobotConfig c;
+  RobotParams p;
+  p.footprint_radius_m = 0.45;
+  apply_route_robot(c, p);
+  EXPECT_DOUBLE_EQ(c.global_costmap.inflation.inscribed_radius_m, 0.45);
+  EXPECT_DOUBLE_EQ(c.local_costmap.inflation.inscribed_radius_m, 0.45);
+}
+
+}  // namespace
+}  // namespace swath::exec
