@@ -178,6 +178,39 @@ bool CandumpReader::next(RxFrame& out, std::string& iface) {
   return false;
 }
 
+bool CandumpReplayer::wanted(canid_t id) const {
+  if (ids_.empty()) return true;
+  for (canid_t w : ids_) {
+    if (w == id) return true;
+  }
+  return false;
+}
+
+int CandumpReplayer::step(std::int64_t now_us) {
+  int n = 0;
+  while (!done_) {
+    if (!have_pending_) {
+      if (!reader_.next(pending_, iface_)) {
+        done_ = true;
+        break;
+      }
+      if (!have_first_) {
+        first_log_us_ = pending_.rx_time_us;
+        have_first_ = true;
+      }
+      have_pending_ = true;
+    }
+    const std::int64_t due_us = start_us_ + (pending_.rx_time_us - first_log_us_);
+    if (due_us > now_us) break;
+    if (wanted(pending_.frame.can_id) && out_.send(pending_.frame) == SendResult::sent) {
+      ++sent_;
+      ++n;
+    }
+    have_pending_ = false;
+  }
+  return n;
+}
+
 SendResult LoggingTransport::send(const can_frame& frame, std::int64_t deadline_us) {
   const SendResult r = inner_.send(frame, deadline_us);
   if (r == SendResult::sent) log_.write(frame, inner_.now_us());

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <memory>
+#include <span>
 #include <string>
 #include <string_view>
 
@@ -62,6 +63,32 @@ class CandumpReader {
   std::FILE* file_;
   std::uint64_t line_no_ = 0;
   std::string error_;
+};
+
+// Replays a log onto a transport: step(now_us) sends every logged frame that is due, with
+// the log's timing shifted so its first frame goes at start_us. Only the ids in `ids` are
+// sent (empty = all), e.g. the host's commands of a mission against a fresh BaseEmulator.
+class CandumpReplayer {
+ public:
+  CandumpReplayer(CandumpReader& reader, Transport& out, std::int64_t start_us,
+                  std::span<const canid_t> ids = {})
+      : reader_(reader), out_(out), start_us_(start_us), ids_(ids) {}
+  // Returns the number of frames sent in this call.
+  int step(std::int64_t now_us);
+  bool done() const { return done_; }
+  std::uint64_t sent() const { return sent_; }
+
+ private:
+  bool wanted(canid_t id) const;
+  CandumpReader& reader_;
+  Transport& out_;
+  std::int64_t start_us_;
+  std::span<const canid_t> ids_;
+  bool have_pending_ = false, done_ = false, have_first_ = false;
+  std::int64_t first_log_us_ = 0;
+  RxFrame pending_;
+  std::string iface_;
+  std::uint64_t sent_ = 0;
 };
 
 // Logs every frame sent and received through it to a CandumpWriter (sent frames stamped

@@ -137,5 +137,48 @@ TEST(Candump, IndependentReadersAcceptOurLog) {
   std::filesystem::remove(asc);
 }
 
+// A mission's logged host commands, replayed against a fresh emulator, drive it the same way.
+TEST(Candump, ReplayedCommandsDriveAFreshEmulator) {
+  const std::string path = ::testing::TempDir() + "/hcan_replay_" + std::to_string(getpid()) + ".log";
+  std::string err;
+  double speed_recorded = 0;
+  {
+    auto writer = CandumpWriter::open(path, "can0", &err);
+    ASSERT_TRUE(writer) << err;
+    testing::Rig rig;
+    LoggingTransport logged(*rig.faults, *writer);
+    BaseClient client(logged);
+    client.set_wheel_speeds(0.7, -0.2);
+    for (int i = 0; i < 150; ++i) {
+      rig.t_s += 0.01;
+      rig.now_us = static_cast<std::int64_t>(std::llround(rig.t_s * 1e6));
+      client.step(rig.t_s);
+      rig.emulator->step(rig.t_s);
+    }
+    speed_recorded = rig.emulator->left_speed_mps();
+  }
+  ASSERT_NEAR(speed_recorded, 0.7, 1e-9);
+
+  auto reader = CandumpReader::open(path, &err);
+  ASSERT_TRUE(reader) << err;
+  testing::Rig fresh;  // its own client stays idle; only the replayed frames reach the base
+  const canid_t host_ids[] = {proto::kWheelCmdId, proto::kToolCmdId, proto::kHostHeartbeatId};
+  CandumpReplayer replay(*reader, *fresh.host_end, 10'000, host_ids);  // from the first tick
+  for (int i = 0; i < 160; ++i) {
+    fresh.t_s += 0.01;
+    fresh.now_us = static_cast<std::int64_t>(std::llround(fresh.t_s * 1e6));
+    replay.step(fresh.now_us);
+    fresh.emulator->step(fresh.t_s);
+  }
+  EXPECT_TRUE(replay.done());
+  EXPECT_NEAR(static_cast<double>(replay.sent()), 1.5 * 70, 3);  // 1.5 s of 50 + 10 + 10 Hz
+  EXPECT_TRUE(reader->error().empty()) << reader->error();
+  // 0.1 s after the log ends the base is still running on the last replayed command.
+  EXPECT_NEAR(fresh.emulator->left_speed_mps(), 0.7, 1e-9);
+  EXPECT_NEAR(fresh.emulator->right_speed_mps(), -0.2, 1e-9);
+  EXPECT_EQ(fresh.emulator->stats().crc_errors, 0u);
+  std::filesystem::remove(path);
+}
+
 }  // namespace
 }  // namespace swath::fw
