@@ -1,13 +1,113 @@
-// Placeholder until the sim command lands; it says so instead of pretending to work.
-#include <stdexcept>
+// `swath sim SITE_DIR|ROUTE [--scenario FILE] [--seed N] [--config robot.toml] [-o OUT]`: the
+// whole mission in simulation. A site is planned first (`swath plan`, same binary); the mission
+// runs in `swath-sim` (next to this binary: the planner never links the executor); then the
+// log is evaluated here: eta_c on the true and on the estimated trajectory, OUT/sim.json with
+// every key of ARCHITECTURE.md and OUT/coverage.png.
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "formats/route/route_codec.hpp"
 #include "planner/cli/commands.hpp"
+#include "planner/eval/coverage_eval.hpp"
+#include "planner/eval/mission_log.hpp"
 
 namespace swath::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Runs argv[0] with the arguments, inheriting stdio; returns its exit status.
+int run(const std::vector<std::string>& argv) {
+  std::vector<char*> args;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) {
+    execv(args[0], args.data());
+    std::perror(args[0]);
+    _exit(127);
+  }
+  int status = 0;
+  if (waitpid(pid, &status, 0) < 0) throw std::runtime_error("waitpid failed");
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+fs::path self_dir() { return fs::read_symlink("/proc/self/exe").parent_path(); }
+
+nlohmann::json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  if (!in) throw std::runtime_error(p.string() + ": cannot open");
+  return nlohmann::json::parse(in);
+}
+
+}  // namespace
 
 void add_sim(CLI::App& app) {
-  app.add_subcommand("sim", "(sim: not implemented yet)")->callback([] {
-    throw std::runtime_error("'sim' is not implemented yet in this build");
+  auto* cmd = app.add_subcommand("sim", "Simulate the whole mission of a site or route and evaluate it");
+  static std::string input, scenario, config, out;
+  static std::int64_t seed = -1;
+  static bool progress = false;
+  cmd->add_option("SITE_DIR|ROUTE", input, "a site folder (planned first) or a route.swr")->required();
+  cmd->add_option("--scenario", scenario, "scenario TOML (faults, unknown obstacles, pedestrians)");
+  cmd->add_option("--seed", seed, "random seed (overrides the scenario's)");
+  cmd->add_option("--config", config, "robot.toml for the executor");
+  cmd->add_option("-o,--out", out, "output folder (default out/<site>)");
+  cmd->add_flag("--progress", progress, "print one line per simulated minute");
+  cmd->callback([] {
+    const fs::path in(input);
+    if (!fs::exists(in)) throw std::runtime_error(input + ": no such site folder or route file");
+    const bool is_site = fs::is_directory(in);
+    const fs::path out_dir = out.empty() ? fs::path("out") / (is_site ? fs::absolute(in).filename() : in.stem()) : fs::path(out);
+    fs::create_directories(out_dir);
+    const fs::path bin = self_dir();
+    fs::path route_path = in;
+    if (is_site) {
+      if (run({(bin / "swath").string(), "plan", in.string(), "-o", out_dir.string()}) != 0)
+        throw std::runtime_error("planning " + input + " failed");
+      route_path = out_dir / "route.swr";
+    }
+    const fs::path sim_bin = bin / "swath-sim";
+    if (!fs::exists(sim_bin))
+      throw std::runtime_error(sim_bin.string() + " not found: build the swath-sim target");
+    std::vector<std::string> argv{sim_bin.string(), route_path.string(), "-o", out_dir.string()};
+    if (!scenario.empty()) argv.insert(argv.end(), {"--scenario", scenario});
+    if (!config.empty()) argv.insert(argv.end(), {"--config", config});
+    if (seed >= 0) argv.insert(argv.end(), {"--seed", std::to_string(seed)});
+    if (progress) argv.push_back("--progress");
+    if (run(argv) != 0) throw std::runtime_error("swath-sim failed on " + route_path.string());
+
+    auto route = read_route_file(route_path);
+    if (!route) throw std::runtime_error(route.error());
+    nlohmann::json sim = read_json(out_dir / "sim_raw.json");
+    const eval::MissionLog log = eval::read_mission_log(out_dir / "mission.mcap");
+    const eval::CoverageResult truth = eval::coverage_efficiency(route->route, log.truth);
+    const eval::CoverageResult est = eval::coverage_efficiency(route->route, log.estimate);
+    sim["site"] = is_site ? fs::absolute(in).filename().string() : route->route.site_name;
+    sim["route"] = route_path.string();
+    sim["scenario"] = scenario;
+    sim["eta_c"] = truth.eta_c;
+    sim["eta_c_estimated"] = est.eta_c;
+    sim["planned_area_m2"] = truth.planned_area_m2;
+    sim["executed_area_m2"] = truth.executed_area_m2;
+    sim["area_error_bound_m2"] = truth.error_bound_m2;
+    sim["area_cell_m"] = truth.cell_m;
+    sim["average_speed_mps"] = sim["duration_s"].get<double>() > 0
+        ? sim["route_length_m"].get<double>() / sim["duration_s"].get<double>() : 0.0;
+    std::ofstream(out_dir / "sim.json") << sim.dump(2) << "\n";
+    eval::write_coverage_png(out_dir / "coverage.png", route->route, log.truth);
+    std::fprintf(stderr, "swath sim: %s, eta_c %.1f %% (estimated trajectory %.1f %%), %s -> %s\n",
+                 sim["mission_success"].get<bool>() ? "mission succeeded" : "mission did NOT succeed",
+                 100.0 * truth.eta_c, 100.0 * est.eta_c, route_path.string().c_str(),
+                 (out_dir / "sim.json").string().c_str());
   });
 }
 
