@@ -84,8 +84,8 @@ ControlCommand RegulatedPurePursuit::compute(double t_s, const Pose2& pose, doub
     return finish(t_s, 0.0, 0.0, cmd);
   }
   const Point2 me = pose.position();
-  // Nearest point on the path (segment-wise), searched from the start: the path is rebuilt
-  // from the robot's position every cycle.
+  // Nearest point on the path (segment-wise): the path is rebuilt from the robot's position
+  // every cycle, so a global search over its few dozen points is cheap and never jumps back.
   std::size_t seg = 0;
   Point2 near = pts[0];
   double best = 1e300;
@@ -101,117 +101,146 @@ ControlCommand RegulatedPurePursuit::compute(double t_s, const Pose2& pose, doub
       near = q;
     }
   }
+  double path_left_m = distance(near, pts[seg + 1]);
+  for (std::size_t i = seg + 1; i + 1 < pts.size(); ++i) path_left_m += distance(pts[i], pts[i + 1]);
 
-  ControlCommand cmd;
-  cmd.lookahead_m = std::clamp(std::abs(last_v_) * params_.lookahead_time_s, params_.min_lookahead_m,
-                               params_.max_lookahead_m);
+  // Velocity-scaled lookahead, shortened on tight curves: pure pursuit on an arc of radius R
+  // with lookahead L runs R − √(R² − L²) ≈ L²/2R inside it, so L ≤ √(2·R·max_corner_cut).
+  double lookahead = std::clamp(std::abs(last_v_) * params_.lookahead_time_s, params_.min_lookahead_m,
+                                params_.max_lookahead_m);
+  {
+    double along = 0.0;
+    for (std::size_t i = seg + 1; i + 1 < pts.size() && along < lookahead; ++i) {
+      const Point2 a = pts[i - 1], b = pts[i], c = pts[i + 1];
+      const double den = distance(a, b) * distance(b, c) * distance(a, c);
+      if (den > 1e-12) {
+        const double kappa = 2.0 * std::abs(cross(b - a, c - a)) / den;
+        if (kappa > 1e-9) {
+          lookahead = std::min(lookahead, std::sqrt(2.0 * params_.max_corner_cut_m / kappa));
+        }
+      }
+      along += distance(b, c);
+    }
+    lookahead = std::max(lookahead, params_.min_lookahead_m);
+  }
+
   // Carrot by arc length ahead of the nearest point; past the end, extended along the last
   // segment so it stays ahead of the robot (#4266) and the curvature stays bounded (#3081).
-  double remaining = cmd.lookahead_m;
-  Point2 prev = near;
-  Point2 carrot = pts.back();
-  bool found = false;
-  double path_left_m = 0.0;
-  for (std::size_t i = seg + 1; i < pts.size(); ++i) {
-    const double len = distance(prev, pts[i]);
-    if (!found && len >= remaining) {
-      carrot = prev + (remaining / len) * (pts[i] - prev);
-      found = true;
+  auto carrot_at = [&](double L) {
+    double remaining = L;
+    Point2 prev = near;
+    for (std::size_t i = seg + 1; i < pts.size(); ++i) {
+      const double len = distance(prev, pts[i]);
+      if (len >= remaining && len > 0.0) return prev + (remaining / len) * (pts[i] - prev);
+      remaining -= len;
+      prev = pts[i];
     }
-    if (!found) remaining -= len;
-    path_left_m += len;
-    prev = pts[i];
-  }
-  if (!found) {
     const Point2 d = pts.back() - pts[pts.size() - 2];
     const double l = norm(d);
-    carrot = l > 0.0 ? pts.back() + (remaining / l) * d : pts.back();
-  }
-  cmd.carrot = carrot;
-  const double c = std::cos(pose.yaw_rad), s = std::sin(pose.yaw_rad);
-  const Point2 rel = carrot - me;
-  const double cx = c * rel.x + s * rel.y, cy = -s * rel.x + c * rel.y;
-  const double angle = std::atan2(cy, cx);
+    return l > 0.0 ? pts.back() + (remaining / l) * d : pts.back();
+  };
 
-  if (rotating_ && std::abs(angle) < params_.rotate_to_heading_stop_angle_rad) rotating_ = false;
-  if (!rotating_ && std::abs(angle) > params_.rotate_to_heading_min_angle_rad) rotating_ = true;
-  if (rotating_) {
-    ControlCommand r = rotate(t_s, angle, ControlStatus::rotating);
-    r.lookahead_m = cmd.lookahead_m;
-    r.carrot = carrot;
-    return r;
-  }
-
-  const double d2 = cx * cx + cy * cy;
-  const double kappa = d2 > 1e-9 ? 2.0 * cy / d2 : 0.0;
-  cmd.curvature_1pm = kappa;
-  const double vd = params_.desired_linear_vel_mps;
-
-  // Curvature and proximity regulation (the smaller wins), floored at a minimum speed.
-  double v_curv = vd;
-  const double radius = std::abs(kappa) > 1e-9 ? 1.0 / std::abs(kappa) : 1e9;
-  if (radius < params_.regulated_linear_scaling_min_radius_m) {
-    v_curv = vd * radius / params_.regulated_linear_scaling_min_radius_m;
-  }
-  double v_cost = vd;
-  const double d_obst = distance_from_cost(costmap.cost_at(me), inflation_);
-  if (d_obst < params_.cost_scaling_dist_m) {
-    v_cost = vd * params_.cost_scaling_gain * d_obst / params_.cost_scaling_dist_m;
-  }
-  double v = std::min(v_curv, v_cost);
-  if (v < vd) v = std::max(v, params_.regulated_linear_scaling_min_speed_mps);
-
-  if (path.ends_at_final_goal && path_left_m < params_.approach_velocity_scaling_dist_m) {
-    v = std::max(v * path_left_m / params_.approach_velocity_scaling_dist_m,
-                 params_.min_approach_linear_velocity_mps);
-  }
-
-  // Brake to the first blocked point along the path (no minimum speed applies here, so the
-  // robot cannot creep into an obstacle). Points inside the blocked region the robot is already
-  // in are skipped: the path leads out of it.
-  const double step = costmap.resolution_m();
-  bool leading = impassable(costmap.cost_at(me));
-  double along = 0.0;
-  cmd.free_distance_m = path_left_m;
-  prev = near;
+  // Brake to the first blocked point along the path, or to its end when it must stop there
+  // (no minimum speed applies here, so the robot cannot creep into an obstacle). Points inside
+  // the blocked region the robot is already in are skipped: the path leads out of it.
+  double free_m = path_left_m;
   bool hit = false;
-  for (std::size_t i = seg + 1; i < pts.size() && !hit; ++i) {
-    const double len = distance(prev, pts[i]);
-    for (double u = step; u <= len + 1e-9; u += step) {
-      const Point2 q = prev + (std::min(u, len) / len) * (pts[i] - prev);
-      const bool b = impassable(costmap.cost_at(q));
-      if (leading && !b) leading = false;
-      if (!leading && b) {
-        cmd.free_distance_m = along + u;
-        hit = true;
-        break;
+  {
+    const double step = costmap.resolution_m();
+    bool leading = impassable(costmap.cost_at(me));
+    double along = 0.0;
+    Point2 prev = near;
+    for (std::size_t i = seg + 1; i < pts.size() && !hit; ++i) {
+      const double len = distance(prev, pts[i]);
+      for (double u = step; u <= len + 1e-9; u += step) {
+        const Point2 q = prev + (std::min(u, len) / len) * (pts[i] - prev);
+        const bool b = impassable(costmap.cost_at(q));
+        if (leading && !b) leading = false;
+        if (!leading && b) {
+          free_m = along + u;
+          hit = true;
+          break;
+        }
+      }
+      along += len;
+      prev = pts[i];
+    }
+  }
+
+  const double c = std::cos(pose.yaw_rad), s = std::sin(pose.yaw_rad);
+  // Command towards the carrot at lookahead L; the first try uses the regulated lookahead,
+  // a blocked arc is retried once with the shortest one (it cuts the corner least).
+  auto command_for = [&](double L, ControlCommand& cmd, double& v, double& w) -> bool {
+    cmd.lookahead_m = L;
+    cmd.carrot = carrot_at(L);
+    cmd.free_distance_m = free_m;
+    const Point2 rel = cmd.carrot - me;
+    const double cx = c * rel.x + s * rel.y, cy = -s * rel.x + c * rel.y;
+    const double angle = std::atan2(cy, cx);
+    if (rotating_ && std::abs(angle) < params_.rotate_to_heading_stop_angle_rad) rotating_ = false;
+    if (!rotating_ && std::abs(angle) > params_.rotate_to_heading_min_angle_rad) rotating_ = true;
+    if (rotating_) {
+      cmd.status = ControlStatus::rotating;
+      v = 0.0;
+      w = angle;  // caller turns this into a rotation command
+      return true;
+    }
+    const double d2 = cx * cx + cy * cy;
+    const double kappa = d2 > 1e-9 ? 2.0 * cy / d2 : 0.0;
+    cmd.curvature_1pm = kappa;
+    const double vd = params_.desired_linear_vel_mps;
+    // Curvature and proximity regulation (the smaller wins), floored at a minimum speed.
+    double v_curv = vd;
+    const double radius = std::abs(kappa) > 1e-9 ? 1.0 / std::abs(kappa) : 1e9;
+    if (radius < params_.regulated_linear_scaling_min_radius_m) {
+      v_curv = vd * radius / params_.regulated_linear_scaling_min_radius_m;
+    }
+    double v_cost = vd;
+    const double d_obst = distance_from_cost(costmap.cost_at(me), inflation_);
+    if (d_obst < params_.cost_scaling_dist_m) {
+      v_cost = vd * params_.cost_scaling_gain * d_obst / params_.cost_scaling_dist_m;
+    }
+    v = std::min(v_curv, v_cost);
+    if (v < vd) v = std::max(v, params_.regulated_linear_scaling_min_speed_mps);
+    if (path.ends_at_final_goal && path_left_m < params_.approach_velocity_scaling_dist_m) {
+      v = std::max(v * path_left_m / params_.approach_velocity_scaling_dist_m,
+                   params_.min_approach_linear_velocity_mps);
+    }
+    if (hit || path.stop_at_end) {
+      const double room = free_m - params_.obstacle_stop_margin_m;
+      v = std::min(v, room > 0.0 ? std::sqrt(2.0 * params_.obstacle_decel_mps2 * room) : 0.0);
+      if (v < 0.02) {
+        cmd.status = ControlStatus::obstacle_stop;
+        v = w = 0.0;
+        return true;
       }
     }
-    along += len;
-    prev = pts[i];
-  }
-  if (hit) {
-    const double room = cmd.free_distance_m - params_.obstacle_stop_margin_m;
-    const double v_brake = room > 0.0 ? std::sqrt(2.0 * params_.obstacle_decel_mps2 * room) : 0.0;
-    v = std::min(v, v_brake);
-    if (v < 0.02) {
-      cmd.status = ControlStatus::obstacle_stop;
-      return finish(t_s, 0.0, 0.0, cmd);
+    w = v * kappa;
+    if (std::abs(w) > params_.max_angular_vel_radps) {
+      w = std::copysign(params_.max_angular_vel_radps, w);
+      v = params_.max_angular_vel_radps / std::abs(kappa);
     }
-  }
+    // Check the commanded arc, but not past the carrot: beyond it the path, not this arc, is
+    // what the robot will drive (false "collision ahead" stalls otherwise, #2766); nor past
+    // the point being braked for, which braking handles.
+    double check_m = std::min(std::max(v, last_v_) * params_.max_allowed_time_to_collision_s, std::sqrt(d2));
+    if (hit || path.stop_at_end) check_m = std::min(check_m, free_m - 0.5 * params_.obstacle_stop_margin_m);
+    cmd.status = ControlStatus::following;
+    return !arc_collides(pose, std::max(v, 0.05), w, check_m, costmap);
+  };
 
-  double w = v * kappa;
-  if (std::abs(w) > params_.max_angular_vel_radps) {
-    w = std::copysign(params_.max_angular_vel_radps, w);
-    v = params_.max_angular_vel_radps / std::abs(kappa);
+  ControlCommand cmd;
+  double v = 0.0, w = 0.0;
+  bool ok = command_for(lookahead, cmd, v, w);
+  if (!ok && lookahead > params_.min_lookahead_m) ok = command_for(params_.min_lookahead_m, cmd, v, w);
+  if (cmd.status == ControlStatus::rotating) {
+    ControlCommand r = rotate(t_s, w, ControlStatus::rotating);
+    r.lookahead_m = cmd.lookahead_m;
+    r.carrot = cmd.carrot;
+    r.free_distance_m = free_m;
+    return r;
   }
-  // Check the commanded arc, but not past the carrot: beyond it the path, not this arc, is
-  // what the robot will drive (false "collision ahead" stalls otherwise, #2766).
-  // Nor past the blocked path point being braked for: that one is handled by braking, the
-  // arc check catches what the arc meets before it.
-  double check_m = std::min(std::max(v, last_v_) * params_.max_allowed_time_to_collision_s, std::sqrt(d2));
-  if (hit) check_m = std::min(check_m, cmd.free_distance_m - 0.5 * params_.obstacle_stop_margin_m);
-  if (arc_collides(pose, std::max(v, 0.05), w, check_m, costmap)) {
+  if (!ok) {
     cmd.status = ControlStatus::collision_ahead;
     cmd.v_mps = 0.0;
     cmd.w_radps = 0.0;
@@ -220,7 +249,6 @@ ControlCommand RegulatedPurePursuit::compute(double t_s, const Pose2& pose, doub
     last_t_s_ = t_s;
     return cmd;
   }
-  cmd.status = ControlStatus::following;
   return finish(t_s, v, w, cmd);
 }
 

@@ -26,6 +26,8 @@ struct RppParams {
   double lookahead_time_s = 1.5;       // velocity-scaled lookahead = |v|·t, clamped:
   double min_lookahead_m = 0.3;
   double max_lookahead_m = 0.9;
+  // Shorten the lookahead on tight path curves so the robot cuts them by at most this much.
+  double max_corner_cut_m = 0.05;
   double rotate_to_heading_min_angle_rad = 0.785;
   double rotate_to_heading_stop_angle_rad = 0.35;  // hysteresis: stop turning in place below
   double rotate_to_heading_angular_vel_radps = 1.8;
@@ -69,6 +71,9 @@ struct ControlCommand {
 struct PathToFollow {
   std::span<const Point2> points;  // world, starting near the robot
   bool ends_at_final_goal = false;  // enables approach scaling
+  // The path ends short of where the robot must go (a goal beyond it is unreachable): brake
+  // to a stop at its end like at a blocked point, instead of running off it.
+  bool stop_at_end = false;
 };
 
 class RegulatedPurePursuit {

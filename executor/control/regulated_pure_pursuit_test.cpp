@@ -123,6 +123,18 @@ TEST(Rpp, RotatesInPlaceWithHysteresisAndNoOvershoot) {
   EXPECT_LT(err, p.rotate_to_heading_stop_angle_rad + 0.05);
 }
 
+TEST(Rpp, LookaheadShortensOnTightCurves) {
+  RppParams p;
+  const auto m = free_map();
+  std::vector<Point2> arc;
+  const double R = 1.0;
+  for (double a = -M_PI / 2; a < M_PI / 2; a += 0.05) arc.push_back({R * std::cos(a), R + R * std::sin(a)});
+  RegulatedPurePursuit rpp(p, kInfl);
+  const ControlCommand c = settle(rpp, {0.0, 0.0, 0.0}, {arc, false}, m);
+  EXPECT_NEAR(c.lookahead_m, std::sqrt(2.0 * R * p.max_corner_cut_m), 0.02);
+  EXPECT_LT(c.lookahead_m, std::abs(c.v_mps) * p.lookahead_time_s);
+}
+
 TEST(Rpp, AccelerationLimits) {
   RppParams p;
   RegulatedPurePursuit rpp(p, kInfl);
@@ -165,12 +177,21 @@ TEST(Rpp, CollisionAheadOnTheCommandedArcOnly) {
   m.set_cost(m.world_to_cell({1.0, 0.0}), kCostLethal);
   const ControlCommand ok = rpp.compute(0.0, {0, 0, 0.6}, 0.3, {path, false}, m);
   EXPECT_NE(ok.status, ControlStatus::collision_ahead);
-  // A blocked cell right on the arc towards the carrot: stop.
+  // A wall across the arc towards the regulated carrot (0.6 m) but not across the path
+  // (y = 0): the shortest lookahead turns in before it.
+  const auto straight = line({0, 0}, {5, 0});
+  {
+    RegulatedPurePursuit r({}, kInfl);
+    auto mw = free_map();
+    for (double y = 0.075; y < 0.5; y += 0.05) mw.set_cost(mw.world_to_cell({0.325, y}), kCostInscribed);
+    const ControlCommand c = r.compute(0.0, {0, 0.15, 0.0}, 0.4, {straight, false}, mw);
+    EXPECT_EQ(c.status, ControlStatus::following);
+    EXPECT_NEAR(c.lookahead_m, RppParams{}.min_lookahead_m, 1e-12);
+  }
+  // Closer, so that every arc towards the path meets it: stop at once.
   RegulatedPurePursuit rpp2({}, kInfl);
   auto m2 = free_map();
-  const auto straight = line({0, 0}, {5, 0});
-  // A wall across the arc from y = 0.05 up; the path itself (y = 0) stays clear.
-  for (double y = 0.075; y < 0.5; y += 0.05) m2.set_cost(m2.world_to_cell({0.325, y}), kCostInscribed);
+  for (double y = 0.075; y < 0.5; y += 0.05) m2.set_cost(m2.world_to_cell({0.175, y}), kCostInscribed);
   const ControlCommand stop = rpp2.compute(0.0, {0, 0.15, 0.0}, 0.4, {straight, false}, m2);
   EXPECT_EQ(stop.status, ControlStatus::collision_ahead);
   EXPECT_EQ(stop.v_mps, 0.0);

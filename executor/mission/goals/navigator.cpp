@@ -50,12 +50,14 @@ Navigator::Navigator(const GlobalCostmap& global, const LocalCostmap& local, Goa
                 local.costmap().origin(), kCostFree) {
   goal_points_.reserve(64);
   plan_.reserve(kMaxPathPoints);
+  previous_plan_.reserve(kMaxPathPoints);
   truncated_.reserve(kMaxPathPoints);
   smoothed_.reserve(kMaxPathPoints);
 }
 
 void Navigator::reset(double t_s, const Pose2& robot) {
   last_plan_t_s_ = -1e9;
+  last_plan_status_ = PlanStatus::ok;
   plan_.clear();
   controller_.reset();
   goals_.reset_progress(t_s, robot);
@@ -94,6 +96,7 @@ PlanStatus Navigator::replan(const Pose2& robot) {
     ++real_goals;
   }
   int legs = 0;
+  plan_.swap(previous_plan_);
   PlanStatus st = planner_.plan(combined_, robot.position(), goal_points_, plan_, &legs);
   if (st == PlanStatus::goal_impassable && legs < real_goals) {
     // The robot cannot stand on that goal: postpone it like a blocked goal and keep the legs
@@ -102,8 +105,14 @@ PlanStatus Navigator::replan(const Pose2& robot) {
   }
   final_in_plan_ = legs == real_goals && static_cast<std::size_t>(real_goals) == goals_.remaining() &&
                    real_goals == static_cast<int>(goal_points_.size());
-  if (legs == 0) plan_.clear();
-  return legs > 0 ? PlanStatus::ok : st;
+  partial_plan_ = legs < static_cast<int>(goal_points_.size());
+  if (legs == 0) {
+    // No way to any goal: keep the previous path so the controller brakes along it to the
+    // blockage instead of the robot being stopped dead; step() reports `blocked` once stopped.
+    plan_.swap(previous_plan_);
+    return st;
+  }
+  return PlanStatus::ok;
 }
 
 NavOutput Navigator::step(double t_s, const Pose2& robot, double v_now_mps) {
@@ -117,7 +126,10 @@ NavOutput Navigator::step(double t_s, const Pose2& robot, double v_now_mps) {
   combined_.set_origin(local_.costmap().origin());
   combine(global_.costmap(), local_.costmap(), combined_);
 
-  if (t_s - last_plan_t_s_ >= params_.replan_period_s || path_blocked()) {
+  // Replan at the bounded rate, and at once when the current path became blocked (but a
+  // failing search is not repeated faster than the rate).
+  const bool due = t_s - last_plan_t_s_ >= params_.replan_period_s;
+  if (due || (last_plan_status_ == PlanStatus::ok && path_blocked())) {
     const NavigatorGoalCost cost(local_.costmap(), global_.costmap());
     goals_.defer_blocked(t_s, cost);
     if (goals_.done()) {
@@ -152,14 +164,17 @@ NavOutput Navigator::step(double t_s, const Pose2& robot, double v_now_mps) {
     truncate_ahead(plan_, robot.position(), params_.truncate_ahead_m, truncated_);
     resample(truncated_, params_.resample_spacing_m, smoothed_);
     smoother_.smooth(smoothed_, combined_);
-    cmd = controller_.compute(t_s, robot, v_now_mps, {smoothed_, final_in_plan_}, combined_);
+    const PathToFollow follow{smoothed_, final_in_plan_, partial_plan_ || last_plan_status_ != PlanStatus::ok};
+    cmd = controller_.compute(t_s, robot, v_now_mps, follow, combined_);
   }
   out.v_mps = cmd.v_mps;
   out.w_radps = cmd.w_radps;
   out.control = cmd.status;
+  out.free_distance_m = cmd.free_distance_m;
   out.status = cmd.status == ControlStatus::collision_ahead ? NavStatus::collision_ahead : NavStatus::running;
-  if (cmd.status == ControlStatus::obstacle_stop || cmd.status == ControlStatus::collision_ahead) {
-    last_plan_t_s_ = -1e9;  // look for a way around at once
+  if (last_plan_status_ != PlanStatus::ok && std::abs(cmd.v_mps) < 1e-3 &&
+      cmd.status != ControlStatus::rotating) {
+    out.status = NavStatus::blocked;  // braked to a stop on the old path; the tree recovers
   }
   return out;
 }

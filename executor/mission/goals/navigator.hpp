@@ -44,6 +44,7 @@ struct NavOutput {
   ControlStatus control = ControlStatus::invalid_path;
   PlanStatus plan = PlanStatus::ok;
   bool replanned = false;
+  double free_distance_m = 0.0;  // along the path to the first blocked point (controller)
 };
 
 class Navigator {
@@ -74,12 +75,14 @@ class Navigator {
   Costmap2D combined_;
   std::vector<Point2> goal_points_;
   std::vector<Point2> plan_;
+  std::vector<Point2> previous_plan_;
   std::vector<Point2> truncated_;
   std::vector<Point2> smoothed_;
   double last_plan_t_s_ = -1e9;
   PlanStatus last_plan_status_ = PlanStatus::ok;
   std::uint32_t planned_front_ = UINT32_MAX;
   bool final_in_plan_ = false;
+  bool partial_plan_ = false;
 };
 
 }  // namespace swath::nav

@@ -1,0 +1,1 @@
+swath_bench(nav_cycle_bench SOURCES nav_cycle_bench.cpp LINKS swath_navigator swath_nav_testkit)
