@@ -3,3 +3,5 @@ swath_library(swath_robot_config LAYER executor SOURCES robot_config.cpp
   LINKS PUBLIC swath_localization swath_costmap swath_navigator swath_goals swath_bt swath_docking
         swath_safety swath_firmware_bridge PRIVATE tomlplusplus::tomlplusplus)
 swath_test(robot_config_test SOURCES robot_config_test.cpp LINKS swath_robot_config LABELS unit TIMEOUT 30)
+swath_library(swath_executor LAYER executor SOURCES executor.cpp
+  LINKS PUBLIC swath_robot_config swath_checkpoint swath_dock_marker_api swath_geo)

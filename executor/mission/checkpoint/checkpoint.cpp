@@ -79,9 +79,9 @@ bool CheckpointStore::save(const Checkpoint& c) {
   };
   bool ok = put(std::snprintf(b + n, cap - n, "%splan_hash %016" PRIx64 "\nnext_goal %" PRIu32
                               "\ngoals_reached %" PRIu32 "\ngoals_dropped %" PRIu32
-                              "\ndockings %" PRIu32 "\ndeferred %zu",
+                              "\npostponements %" PRIu32 "\ndockings %" PRIu32 "\ndeferred %zu",
                               kMagic, c.plan_hash, c.next_goal_index, c.goals_reached,
-                              c.goals_dropped, c.dockings, c.deferred.size()));
+                              c.goals_dropped, c.postponements, c.dockings, c.deferred.size()));
   for (const auto& d : c.deferred) {
     ok = ok && put(std::snprintf(b + n, cap - n, " %" PRIu32 ":%" PRIu32, d.waypoint_index, d.postponements));
   }
@@ -127,9 +127,10 @@ CheckpointLoad CheckpointStore::load(PlanHash expected, Checkpoint& out, std::st
   int used = 0;
   if (std::sscanf(text.c_str() + std::strlen(kMagic),
                   "plan_hash %16" SCNx64 " next_goal %" SCNu32 " goals_reached %" SCNu32
-                  " goals_dropped %" SCNu32 " dockings %" SCNu32 " deferred %zu%n",
+                  " goals_dropped %" SCNu32 " postponements %" SCNu32 " dockings %" SCNu32
+                  " deferred %zu%n",
                   &c.plan_hash, &c.next_goal_index, &c.goals_reached, &c.goals_dropped,
-                  &c.dockings, &count, &used) != 6) {
+                  &c.postponements, &c.dockings, &count, &used) != 7) {
     return fail(CheckpointLoad::corrupt, "malformed fields");
   }
   const char* p = text.c_str() + std::strlen(kMagic) + used;

@@ -24,6 +24,7 @@ struct Checkpoint {
   std::uint32_t next_goal_index = 0;  // index into Route::waypoints
   std::uint32_t goals_reached = 0;
   std::uint32_t goals_dropped = 0;
+  std::uint32_t postponements = 0;  // total so far
   std::uint32_t dockings = 0;
   std::vector<DeferredGoal> deferred;  // goals postponed to the back of the queue, in order
   friend bool operator==(const Checkpoint&, const Checkpoint&) = default;

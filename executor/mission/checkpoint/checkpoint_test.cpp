@@ -24,6 +24,7 @@ Checkpoint sample() {
   c.next_goal_index = 417;
   c.goals_reached = 400;
   c.goals_dropped = 1;
+  c.postponements = 5;
   c.dockings = 2;
   c.deferred = {{120, 1}, {133, 2}};
   return c;

@@ -1,0 +1,650 @@
+#include "executor/app/executor.hpp"
+
+#include <time.h>
+
+#include <algorithm>
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include "executor/app/robot_config.hpp"
+#include "executor/mission/checkpoint/checkpoint.hpp"
+#include "formats/geo/local_frame.hpp"
+
+namespace swath::exec {
+
+const char* to_string(MissionState s) {
+  switch (s) {
+    case MissionState::idle: return "idle";
+    case MissionState::undocking: return "undocking";
+    case MissionState::to_route_start: return "to_route_start";
+    case MissionState::covering: return "covering";
+    case MissionState::recovering: return "recovering";
+    case MissionState::returning_to_dock: return "returning_to_dock";
+    case MissionState::docking: return "docking";
+    case MissionState::charging: return "charging";
+    case MissionState::finished: return "finished";
+    case MissionState::failed: return "failed";
+    case MissionState::safety_stop: return "safety_stop";
+  }
+  return "?";
+}
+
+namespace {
+
+using bt::Status;
+
+constexpr std::size_t kMaxLidarPoints = 200000;
+
+double cpu_time_us() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e6 + static_cast<double>(ts.tv_nsec) * 1e-3;
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot be read");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+Waypoint waypoint_at(const Pose2& p) {
+  Waypoint w;
+  w.p = p.position();
+  w.yaw_rad = p.yaw_rad;
+  w.kind = SegmentKind::transit;
+  return w;
+}
+
+// A staging approach must end close enough for the marker-guided stage (0.3 m, 15°).
+nav::GoalManagerParams staging_goal_params(nav::GoalManagerParams p) {
+  p.horizon = 1;
+  p.goal_tolerance_m = 0.25;
+  p.goal_tolerance_rad = 0.25;
+  return p;
+}
+
+}  // namespace
+
+struct Executor::Impl {
+  Impl(const Route& r, PlanHash h, const RobotConfig& c, fw::Transport& transport,
+       std::filesystem::path state_dir, MissionLogSink* sink);
+
+  // Inputs
+  void step(double t_s);
+  void integrate_odometry(double t_s);
+  void update_battery(double t_s);
+  void run_safety(double t_s);
+  void tick_mission(double t_s);
+  void maybe_checkpoint(double t_s, bool force);
+  void log_cycle(double t_s);
+  void set_state(MissionState s) { state_ = s; }
+  Pose2 dock_prior_in_odom() const {
+    return pose_compose(odom_, pose_relative(pose_, route.dock));
+  }
+  bool near_dock() const { return distance(pose_.position(), docked_pose(route.dock, cfg.docking.geometry).position()) < 0.6; }
+  bool charging() const {
+    return base.charger().contact &&
+           (base.charger().state == fw::proto::ChargeState::charging || base.charger().state == fw::proto::ChargeState::full);
+  }
+
+  // Leaves
+  std::unique_ptr<bt::Node> make_leaf(std::string_view name, const bt::Attributes& a, std::string& err);
+  Status docking_sequence(double t_s, bool starting, bool charge_to_resume);
+
+  Route route;
+  PlanHash plan_hash;
+  RobotConfig cfg;
+  LocalFrame frame;
+  loc::Localizer loc;
+  fw::BaseClient base;
+  nav::GlobalCostmap global;
+  nav::LocalCostmap local;
+  nav::GoalManager goals;
+  nav::Navigator nav;
+  std::vector<Waypoint> staging_wp;
+  nav::GoalManager staging_goals;
+  nav::Navigator staging_nav;
+  bt::Tree nav_tree;
+  bt::Tree mission_tree;
+  DockingController docking;
+  UndockController undock;
+  SafetyMonitor safety;
+  CheckpointStore store;
+  std::unique_ptr<MarkerDetector> detector;
+  MissionLogSink* log;
+  ExecutorStatus status;
+  std::string checkpoint_note;  // what happened to the checkpoint at start-up (logged once)
+
+  // Sensor state
+  std::vector<LidarPoint> scan;
+  std::size_t scan_n = 0;
+  bool scan_new = false;
+  double last_lidar_s = -1e300, last_gnss_s = -1e300, nearest_m = 1e300;
+  MarkerObservation marker;
+  bool marker_new = false;
+  Pose2 pose_, odom_;
+  double v_now = 0.0;
+  bool have_ticks = false;
+  std::int64_t last_l = 0, last_r = 0;
+  std::uint64_t last_samples = 0;
+  bool battery_ok = true;
+
+  // Mission state
+  MissionState state_ = MissionState::idle;
+  MissionState leaf_state_ = MissionState::idle;
+  bool done = false;
+  bool nav_failed = false;
+  bool stopped = false;
+  bool docking_active = false;
+  double cmd_v = 0.0, cmd_w = 0.0;
+  bool tool = false;
+  int dock_phase = 0;  // docking_sequence: 0 to staging, 1 marker approach, 2 charging
+  std::uint32_t recoveries = 0, dockings = 0;
+  double last_ckpt_s = -1e300;
+  std::uint32_t ckpt_reached = UINT32_MAX, ckpt_post = UINT32_MAX, ckpt_dropped = UINT32_MAX;
+  nav::GoalCheckpoint goal_ckpt;
+  Checkpoint ckpt;
+  std::uint16_t last_faults = 0xFFFF;
+  MissionState logged_state = MissionState::failed;
+  std::uint32_t logged_reached = UINT32_MAX, logged_deferred = UINT32_MAX, logged_dropped = UINT32_MAX;
+  DockPhase logged_dock = DockPhase::failed;
+  double next_pose_log_s = -1e300;
+  char json[768];
+};
+
+Executor::Impl::Impl(const Route& r, PlanHash h, const RobotConfig& c, fw::Transport& transport,
+                     std::filesystem::path state_dir, MissionLogSink* sink)
+    : route(r),
+      plan_hash(h),
+      cfg([&] {
+        RobotConfig x = c;
+        apply_route_robot(x, r.robot);
+        return x;
+      }()),
+      frame(r.origin),
+      loc(cfg.localization, frame),
+      base(transport, cfg.base),
+      global(route, cfg.global_costmap),
+      local(cfg.local_costmap),
+      goals(route.waypoints, cfg.goals),
+      nav(global, local, goals, cfg.navigator),
+      staging_wp{waypoint_at(route.staging)},
+      staging_goals(staging_wp, staging_goal_params(cfg.goals)),
+      staging_nav(global, local, staging_goals, cfg.navigator),
+      docking(cfg.docking),
+      undock(cfg.docking),
+      safety(cfg.safety, route.boundary),
+      store(state_dir, route.waypoints.size() + 16),
+      log(sink) {
+  scan.resize(kMaxLidarPoints);
+  goal_ckpt.deferred.reserve(route.waypoints.size());
+  ckpt.deferred.reserve(route.waypoints.size());
+  if (MarkerDetectorFactory f = marker_detector_factory()) detector = f(cfg.docking.camera, cfg.docking.geometry);
+
+  // Resume from a checkpoint of this route; refuse (and keep) one of another route.
+  Checkpoint saved;
+  std::string why;
+  switch (store.load(plan_hash, saved, &why)) {
+    case CheckpointLoad::loaded: {
+      nav::GoalCheckpoint g;
+      g.next_in_order = saved.next_goal_index;
+      g.reached = saved.goals_reached;
+      g.dropped = saved.goals_dropped;
+      g.postponements = saved.postponements;
+      for (const auto& d : saved.deferred) {
+        g.deferred.push_back({d.waypoint_index, static_cast<std::uint8_t>(std::min<std::uint32_t>(d.postponements, 255))});
+      }
+      if (goals.restore(g)) {
+        dockings = saved.dockings;
+        checkpoint_note = "resumed at goal " + std::to_string(saved.next_goal_index);
+      } else {
+        checkpoint_note = "checkpoint does not fit the route, starting from the first goal";
+      }
+      break;
+    }
+    case CheckpointLoad::other_route: checkpoint_note = "refused: " + why; break;
+    case CheckpointLoad::corrupt: checkpoint_note = "ignored: " + why; break;
+    case CheckpointLoad::none: checkpoint_note = "no checkpoint, starting from the first goal"; break;
+  }
+
+  auto factory = [this](std::string_view name, const bt::Attributes& a, std::string& err) {
+    return make_leaf(name, a, err);
+  };
+  auto nav_r = cfg.navigation_tree_file.empty()
+                   ? bt::parse_tree(bt::navigation_tree_text(cfg.recovery), factory)
+                   : bt::parse_tree(read_text(cfg.navigation_tree_file), factory);
+  if (!nav_r.ok()) throw std::runtime_error(cfg.navigation_tree_file + ": " + nav_r.error());
+  nav_tree = std::move(nav_r).value();
+  auto mission_r = cfg.mission_tree_file.empty() ? bt::parse_tree(bt::mission_tree_text(), factory)
+                                                 : bt::parse_tree(read_text(cfg.mission_tree_file), factory);
+  if (!mission_r.ok()) throw std::runtime_error(cfg.mission_tree_file + ": " + mission_r.error());
+  mission_tree = std::move(mission_r).value();
+
+  status.goals_total = static_cast<std::uint32_t>(route.waypoints.size());
+}
+
+std::unique_ptr<bt::Node> Executor::Impl::make_leaf(std::string_view name, const bt::Attributes& a,
+                                                    std::string& err) {
+  using bt::FunctionAction;
+  const std::string n(name);
+  auto num = [&](const char* key, double def) {
+    const auto v = a.number(key, def);
+    if (!v) err = n + ": attribute " + key + " is not a number";
+    return v.value_or(def);
+  };
+  if (name == "BatterySufficient") {
+    return std::make_unique<bt::Condition>(n, [this](double) { return battery_ok; });
+  }
+  if (name == "ExtractRouteGoals") {
+    return std::make_unique<FunctionAction>(n, [](double, bool) { return Status::success; });
+  }
+  if (name == "Undock") {
+    return std::make_unique<FunctionAction>(n, [this](double, bool starting) {
+      if (starting) {
+        if (!charging() && !near_dock()) return Status::success;  // not on the dock (e.g. after a reboot)
+        undock.start(dock_prior_in_odom());
+      }
+      leaf_state_ = MissionState::undocking;
+      docking_active = true;
+      VelocityCommand c;
+      const StepResult r = undock.update(odom_, c);
+      cmd_v = c.v_mps;
+      cmd_w = c.w_radps;
+      return r == StepResult::succeeded ? Status::success : Status::running;
+    });
+  }
+  if (name == "NavigateRoute") return std::make_unique<bt::Subtree>(n, *nav_tree.root());
+  if (name == "GetToRouteStart") {
+    return std::make_unique<FunctionAction>(
+        n,
+        [this, start_reached = std::uint32_t{0}](double t_s, bool starting) mutable {
+          if (goals.done()) return Status::success;
+          if (starting) {
+            goals.set_horizon(1);  // a single-goal horizon: straight to where coverage resumes
+            nav.reset(t_s, pose_);
+            start_reached = goals.goals_reached() + goals.goals_dropped();
+          }
+          leaf_state_ = MissionState::to_route_start;
+          const nav::NavOutput out = nav.step(t_s, pose_, v_now);
+          cmd_v = out.v_mps;
+          cmd_w = out.w_radps;
+          if (goals.goals_reached() + goals.goals_dropped() != start_reached || out.status == nav::NavStatus::route_complete) {
+            goals.set_horizon(cfg.goals.horizon);
+            return Status::success;
+          }
+          if (out.status == nav::NavStatus::running) return Status::running;
+          goals.set_horizon(cfg.goals.horizon);
+          return Status::failure;
+        },
+        [this] { goals.set_horizon(cfg.goals.horizon); });
+  }
+  if (name == "PlanAndFollow") {
+    return std::make_unique<FunctionAction>(n, [this](double t_s, bool starting) {
+      if (starting) nav.reset(t_s, pose_);
+      leaf_state_ = MissionState::covering;
+      const nav::NavOutput out = nav.step(t_s, pose_, v_now);
+      cmd_v = out.v_mps;
+      cmd_w = out.w_radps;
+      if (out.status == nav::NavStatus::route_complete) return Status::success;
+      if (out.status != nav::NavStatus::running) return Status::failure;
+      tool = goals.horizon_size() > 0 && goals.waypoint(goals.horizon_goal(0)).tool_on;
+      return Status::running;
+    });
+  }
+  if (name == "ClearCostmaps") {
+    return std::make_unique<FunctionAction>(n, [this](double, bool) {
+      ++recoveries;
+      local.clear();
+      global.clear();
+      return Status::success;
+    });
+  }
+  if (name == "Spin") {
+    const double angle = num("angle_rad", cfg.recovery.spin_rad);
+    return std::make_unique<FunctionAction>(
+        n, [this, angle, turned = 0.0, last_yaw = 0.0, t0 = 0.0](double t_s, bool starting) mutable {
+          if (starting) {
+            ++recoveries;
+            turned = 0.0;
+            last_yaw = odom_.yaw_rad;
+            t0 = t_s;
+          }
+          leaf_state_ = MissionState::recovering;
+          turned += std::abs(wrap_angle_rad(odom_.yaw_rad - last_yaw));
+          last_yaw = odom_.yaw_rad;
+          if (turned >= std::abs(angle)) return Status::success;
+          const double w = 0.5;
+          if (t_s - t0 > std::abs(angle) / w * 2.0 + 5.0) return Status::failure;  // blocked wheels
+          cmd_w = angle >= 0 ? w : -w;
+          return Status::running;
+        });
+  }
+  if (name == "Wait") {
+    const double duration = num("duration_s", cfg.recovery.wait_s);
+    return std::make_unique<FunctionAction>(n, [this, duration, t0 = 0.0](double t_s, bool starting) mutable {
+      if (starting) {
+        ++recoveries;
+        t0 = t_s;
+      }
+      leaf_state_ = MissionState::recovering;
+      return t_s - t0 >= duration ? Status::success : Status::running;
+    });
+  }
+  if (name == "BackUp") {
+    const double dist = num("distance_m", cfg.recovery.backup_m);
+    const double speed = num("speed_mps", cfg.recovery.backup_speed_mps);
+    return std::make_unique<FunctionAction>(n, [this, dist, speed, from = Pose2{}, t0 = 0.0](double t_s, bool starting) mutable {
+      if (starting) {
+        ++recoveries;
+        from = odom_;
+        t0 = t_s;
+      }
+      leaf_state_ = MissionState::recovering;
+      if (distance(from.position(), odom_.position()) >= dist) return Status::success;
+      if (t_s - t0 > dist / std::max(speed, 0.01) * 2.0 + 5.0) return Status::failure;
+      cmd_v = -std::abs(speed);
+      return Status::running;
+    });
+  }
+  if (name == "Dock" || name == "ReturnToDock") {
+    const bool charge = name == "ReturnToDock";
+    return std::make_unique<FunctionAction>(
+        n, [this, charge](double t_s, bool starting) { return docking_sequence(t_s, starting, charge); },
+        [this] { docking.stop(); });
+  }
+  if (err.empty()) err = "unknown leaf '" + n + "'";
+  return nullptr;
+}
+
+// Staging pose by the navigator, then the marker-guided approach; ReturnToDock then charges
+// to the resume level.
+Status Executor::Impl::docking_sequence(double t_s, bool starting, bool charge_to_resume) {
+  if (starting) {
+    dock_phase = charging() ? 2 : 0;
+    if (dock_phase == 0) {
+      staging_goals.restore(nav::GoalCheckpoint{});
+      staging_nav.reset(t_s, pose_);
+    }
+  }
+  if (dock_phase == 0) {
+    leaf_state_ = MissionState::returning_to_dock;
+    const nav::NavOutput out = staging_nav.step(t_s, pose_, v_now);
+    cmd_v = out.v_mps;
+    cmd_w = out.w_radps;
+    if (out.status == nav::NavStatus::route_complete) {
+      dock_phase = 1;
+      docking.start(t_s, dock_prior_in_odom());
+    } else if (out.status != nav::NavStatus::running) {
+      // Blocked on the way: try again from here (the navigator replans), bounded by progress.
+      staging_nav.reset(t_s, pose_);
+    }
+    return Status::running;
+  }
+  if (dock_phase == 1) {
+    leaf_state_ = MissionState::docking;
+    docking_active = true;
+    VelocityCommand c;
+    const StepResult r = docking.update(t_s, odom_, charging(), marker_new ? &marker : nullptr, c);
+    marker_new = false;
+    cmd_v = c.v_mps;
+    cmd_w = c.w_radps;
+    if (r == StepResult::failed) return Status::failure;
+    if (r == StepResult::running) return Status::running;
+    ++dockings;
+    dock_phase = 2;
+    // On the plate the pose is known: a good moment to pin the localizer.
+    loc.reset(t_s, docked_pose(route.dock, cfg.docking.geometry), 0.03, 0.03);
+  }
+  leaf_state_ = MissionState::charging;
+  docking_active = true;
+  if (!charge_to_resume) return Status::success;
+  return base.battery().soc >= cfg.battery.resume_soc ? Status::success : Status::running;
+}
+
+void Executor::Impl::integrate_odometry(double t_s) {
+  const fw::EncoderState& e = base.encoders();
+  if (e.samples == last_samples) return;
+  last_samples = e.samples;
+  loc.on_wheel_ticks(t_s, e.left_ticks, e.right_ticks);
+  if (have_ticks) {
+    const auto& lc = cfg.localization;
+    const double m_per_tick = 2.0 * M_PI * lc.wheel_radius_m / lc.ticks_per_rev;
+    const double dl = static_cast<double>(e.left_ticks - last_l) * m_per_tick;
+    const double dr = static_cast<double>(e.right_ticks - last_r) * m_per_tick;
+    const double d = 0.5 * (dl + dr), dth = (dr - dl) / lc.track_width_m;
+    odom_ = pose_compose(odom_, {d * std::cos(0.5 * dth), d * std::sin(0.5 * dth), dth});
+  }
+  have_ticks = true;
+  last_l = e.left_ticks;
+  last_r = e.right_ticks;
+}
+
+void Executor::Impl::update_battery(double t_s) {
+  if (!base.battery_fresh(t_s)) return;  // keep the last verdict while the stream is silent
+  const double soc = base.battery().soc;
+  if (soc < cfg.battery.low_soc) battery_ok = false;
+  if (soc >= cfg.battery.resume_soc) battery_ok = true;
+}
+
+void Executor::Impl::run_safety(double t_s) {
+  const loc::LocalizerHealth h = loc.health();
+  SafetyInputs in;
+  in.t_s = t_s;
+  in.pose = pose_;
+  in.pose_sigma_m = h.initialised ? std::max(h.sigma_x_m, h.sigma_y_m) : 1e9;
+  in.yaw_sigma_rad = h.initialised ? h.sigma_yaw_rad : 1e9;
+  in.last_gnss_s = last_gnss_s;
+  in.last_lidar_s = last_lidar_s;
+  in.last_base_s = base.status().rx_t_s >= 0 ? base.status().rx_t_s : -1e300;
+  // On and beside the dock the wall is within the stop zone by design.
+  in.nearest_obstacle_m = docking_active ? 1e300 : nearest_m;
+  in.estop = base.status().estop_input;
+  safety.update(in);
+}
+
+void Executor::Impl::tick_mission(double t_s) {
+  if (done) return;
+  leaf_state_ = state_;
+  docking_active = false;
+  const Status s = mission_tree.tick(t_s);
+  if (nav_tree.root()->status() == Status::failure) nav_failed = true;
+  if (s == Status::running) {
+    set_state(leaf_state_);
+    return;
+  }
+  if (s == Status::success && !goals.done() && !nav_failed) {
+    // Back from charging: the next tick starts the mission tree again, resuming coverage.
+    set_state(MissionState::charging);
+    return;
+  }
+  done = true;
+  const bool ok = s == Status::success && goals.done() && !nav_failed;
+  set_state(ok ? MissionState::finished : MissionState::failed);
+  if (ok) store.clear();
+  maybe_checkpoint(t_s, true);
+}
+
+void Executor::Impl::maybe_checkpoint(double t_s, bool force) {
+  if (done && state_ == MissionState::finished) return;
+  const bool changed = goals.goals_reached() != ckpt_reached || goals.postponements() != ckpt_post ||
+                       goals.goals_dropped() != ckpt_dropped;
+  if (!changed || (!force && t_s - last_ckpt_s < cfg.checkpoint_min_period_s)) return;
+  goals.checkpoint(goal_ckpt);
+  ckpt.plan_hash = plan_hash;
+  ckpt.next_goal_index = goal_ckpt.next_in_order;
+  ckpt.goals_reached = goal_ckpt.reached;
+  ckpt.goals_dropped = goal_ckpt.dropped;
+  ckpt.postponements = goal_ckpt.postponements;
+  ckpt.dockings = dockings;
+  ckpt.deferred.clear();
+  for (const auto& d : goal_ckpt.deferred) ckpt.deferred.push_back({d.waypoint, d.postponements});
+  if (store.save(ckpt)) {
+    last_ckpt_s = t_s;
+    ckpt_reached = goals.goals_reached();
+    ckpt_post = goals.postponements();
+    ckpt_dropped = goals.goals_dropped();
+  }
+}
+
+void Executor::Impl::log_cycle(double t_s) {
+  if (log == nullptr) return;
+  auto put = [&](const char* topic, int n) {
+    if (n > 0 && static_cast<std::size_t>(n) < sizeof json) log->write(topic, t_s, std::string_view(json, static_cast<std::size_t>(n)));
+  };
+  if (!checkpoint_note.empty()) {
+    put("/mission/checkpoint", std::snprintf(json, sizeof json, R"({"plan_hash":"%016)" PRIx64 R"(","note":"%.400s"})",
+                                             plan_hash, checkpoint_note.c_str()));
+    checkpoint_note.clear();
+  }
+  if (t_s >= next_pose_log_s) {
+    next_pose_log_s = t_s + cfg.log_pose_period_s;
+    put("/estimate/pose", std::snprintf(json, sizeof json,
+                                        R"({"x":%.4f,"y":%.4f,"yaw":%.5f,"sigma":%.4f,"yaw_sigma":%.5f,"degraded":%s})",
+                                        pose_.x_m, pose_.y_m, pose_.yaw_rad, status.pose_sigma_m, status.yaw_sigma_rad,
+                                        status.localization_degraded ? "true" : "false"));
+    put("/cmd_vel", std::snprintf(json, sizeof json, R"({"v":%.4f,"w":%.4f,"tool":%s})", status.cmd_v_mps,
+                                  status.cmd_w_radps, status.tool_on ? "true" : "false"));
+  }
+  if (state_ != logged_state || safety.faults() != last_faults) {
+    logged_state = state_;
+    last_faults = safety.faults();
+    char faults[160];
+    describe_faults(safety.faults(), faults, sizeof faults);
+    put("/mission/state", std::snprintf(json, sizeof json,
+                                        R"({"state":"%s","faults":"%s","soc":%.3f,"recoveries":%u,"dockings":%u})",
+                                        to_string(state_), faults, status.battery_soc, recoveries, dockings));
+  }
+  if (status.goals_reached != logged_reached || status.goals_deferred != logged_deferred ||
+      status.goals_dropped != logged_dropped) {
+    logged_reached = status.goals_reached;
+    logged_deferred = status.goals_deferred;
+    logged_dropped = status.goals_dropped;
+    put("/goals", std::snprintf(json, sizeof json,
+                                R"({"total":%u,"reached":%u,"deferred":%u,"dropped":%u,"next":%u})",
+                                status.goals_total, status.goals_reached, status.goals_deferred,
+                                status.goals_dropped, status.next_goal_index));
+  }
+  if (docking.phase() != logged_dock) {
+    logged_dock = docking.phase();
+    const Pose2 r = docking.robot_in_dock(odom_);
+    put("/docking", std::snprintf(json, sizeof json,
+                                  R"({"phase":"%s","attempts":%d,"detections":%d,"x":%.4f,"y":%.4f,"yaw":%.5f})",
+                                  to_string(docking.phase()), docking.attempts(), docking.detections(), r.x_m,
+                                  r.y_m, r.yaw_rad));
+  }
+}
+
+void Executor::Impl::step(double t_s) {
+  const double cpu0 = cpu_time_us();
+  base.step(t_s);
+  integrate_odometry(t_s);
+  // Docked at start-up: the pose is known before any GNSS fix.
+  if (!loc.health().initialised && base.charger_fresh(t_s) && base.charger().contact) {
+    loc.reset(t_s, docked_pose(route.dock, cfg.docking.geometry), 0.03, 0.03);
+  }
+  loc.predict_to(t_s);
+  pose_ = loc.pose();
+  v_now = loc.twist().v_mps;
+  update_battery(t_s);
+  if (scan_new) {
+    local.update(t_s, pose_, std::span<const LidarPoint>(scan.data(), scan_n));
+    scan_new = false;
+  } else {
+    local.move_to(pose_);
+  }
+
+  cmd_v = cmd_w = 0.0;
+  tool = false;
+  run_safety(t_s);
+  if (safety.stop() && !done) {
+    if (!stopped) mission_tree.halt();  // running actions stop; the tree restarts when clear
+    stopped = true;
+    set_state(MissionState::safety_stop);
+  } else {
+    stopped = false;
+    tick_mission(t_s);
+  }
+  if (done) {
+    cmd_v = cmd_w = 0.0;
+    tool = false;
+  }
+  const double half_track = 0.5 * cfg.localization.track_width_m;
+  base.set_wheel_speeds(cmd_v - cmd_w * half_track, cmd_v + cmd_w * half_track);
+  base.set_tool(tool);
+  maybe_checkpoint(t_s, false);
+
+  const loc::LocalizerHealth h = loc.health();
+  status.state = state_;
+  status.pose_estimate = pose_;
+  status.pose_sigma_m = std::max(h.sigma_x_m, h.sigma_y_m);
+  status.yaw_sigma_rad = h.sigma_yaw_rad;
+  status.localization_degraded = h.degraded;
+  status.goals_reached = goals.goals_reached();
+  status.goals_deferred = goals.postponements();
+  status.goals_dropped = goals.goals_dropped();
+  status.next_goal_index = goals.next_goal_index();
+  status.recoveries = recoveries;
+  status.dockings = dockings;
+  status.battery_soc = base.battery().soc;
+  status.camera_wanted = docking_active && (docking.phase() == DockPhase::searching ||
+                                            docking.phase() == DockPhase::approaching ||
+                                            docking.phase() == DockPhase::repositioning);
+  status.tool_on = tool;
+  status.cmd_v_mps = cmd_v;
+  status.cmd_w_radps = cmd_w;
+  log_cycle(t_s);
+  status.last_cycle_us = cpu_time_us() - cpu0;
+}
+
+Executor::Executor(const Route& route, PlanHash plan_hash, const RobotConfig& config, fw::Transport& base,
+                   std::filesystem::path state_dir, MissionLogSink* log)
+    : impl_(std::make_unique<Impl>(route, plan_hash, config, base, std::move(state_dir), log)) {}
+
+Executor::~Executor() = default;
+
+void Executor::on_gnss_bytes(double t_s, std::span<const std::uint8_t> bytes) {
+  if (bytes.empty()) return;
+  impl_->loc.on_gnss_bytes(t_s, bytes);
+  impl_->last_gnss_s = t_s;
+}
+
+void Executor::on_lidar(const LidarScan& scan) {
+  Impl& m = *impl_;
+  const std::size_t n = std::min(scan.points.size(), m.scan.size());
+  std::copy_n(scan.points.begin(), n, m.scan.begin());
+  m.scan_n = n;
+  m.scan_new = true;
+  m.last_lidar_s = scan.t_s;
+  double nearest = 1e300;
+  const auto& lc = m.cfg.local_costmap;
+  for (std::size_t i = 0; i < n; ++i) {
+    const LidarPoint& p = m.scan[i];
+    if (!p.hit || p.z_m < lc.min_obstacle_z_m || p.z_m > lc.max_obstacle_z_m) continue;
+    nearest = std::min(nearest, std::hypot(static_cast<double>(p.x_m), static_cast<double>(p.y_m)));
+  }
+  m.nearest_m = nearest;
+}
+
+void Executor::on_camera(const GrayImage& image) {
+  Impl& m = *impl_;
+  if (!m.detector || !m.status.camera_wanted) return;
+  MarkerObservation obs;
+  if (m.detector->detect(image.t_s, image.width, image.height, image.pixels, obs,
+                         m.docking.yaw_prior_in_dock(m.odom_))) {
+    m.marker = obs;
+    m.marker_new = true;
+  }
+}
+
+void Executor::step(double t_s) { impl_->step(t_s); }
+
+const ExecutorStatus& Executor::status() const { return impl_->status; }
+
+}  // namespace swath::exec
