@@ -78,7 +78,9 @@ class BaseClient {
   void set_wheel_speeds(double left_mps, double right_mps);
   void set_tool(bool on);
   // Ask the base to clear its latched fault (sent once, at the next step). The base refuses
-  // while the e-stop is pressed or the motor fault persists.
+  // while the e-stop is pressed or the motor fault persists, and the frame can be lost:
+  // check status().faulted a status period later and ask again if needed. After an
+  // executor restart of more than 200 ms the base is latched and needs this.
   void rearm();
   void set_host_state(proto::HostState s) { host_state_ = s; }
 
