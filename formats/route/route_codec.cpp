@@ -680,19 +680,8 @@ Result<DecodedRoute> decode_route(std::span<const std::uint8_t> b, const DecodeO
     return make_error("unknown must-understand flag(s) " +
                       hex32(d.must_understand_flags & ~kMustUnderstandKnown));
   }
-  if (section_count > (size - kHeaderBytes - std::min(size - kHeaderBytes, kFileCrcBytes)) /
-                          kTableEntryBytes) {
-    return make_error("section count " + std::to_string(section_count) +
-                      " exceeds the remaining " + std::to_string(size - kHeaderBytes) + " bytes");
-  }
-  const std::size_t table_end = kHeaderBytes + kTableEntryBytes * section_count;
-  if (body_length < table_end + kFileCrcBytes) {
-    return make_error("body length " + std::to_string(body_length) +
-                      " is shorter than header, section table and file CRC (" +
-                      std::to_string(table_end + kFileCrcBytes) + " bytes)");
-  }
   const bool is_signed = (d.may_ignore_flags & kMayIgnoreSigned) != 0;
-  const std::size_t expected = body_length + (is_signed ? kSignatureBytes : 0);
+  const std::size_t expected = std::size_t{body_length} + (is_signed ? kSignatureBytes : 0);
   if (size < expected) {
     return make_error("truncated at byte " + std::to_string(size) + ": the file should have " +
                       std::to_string(expected) + " bytes" +
@@ -701,6 +690,19 @@ Result<DecodedRoute> decode_route(std::span<const std::uint8_t> b, const DecodeO
   if (size > expected) {
     return make_error(std::to_string(size - expected) + " unexpected bytes after byte " +
                       std::to_string(expected));
+  }
+  const std::size_t room = body_length >= kHeaderBytes + kFileCrcBytes
+                               ? body_length - kHeaderBytes - kFileCrcBytes
+                               : 0;
+  if (section_count > room / kTableEntryBytes) {
+    return make_error("section count " + std::to_string(section_count) +
+                      " exceeds the remaining " + std::to_string(room) + " bytes");
+  }
+  const std::size_t table_end = kHeaderBytes + kTableEntryBytes * section_count;
+  if (body_length < table_end + kFileCrcBytes) {
+    return make_error("body length " + std::to_string(body_length) +
+                      " is shorter than header, section table and file CRC (" +
+                      std::to_string(table_end + kFileCrcBytes) + " bytes)");
   }
   // Section table: bounds, order, duplicates and CRCs before the content is parsed.
   struct Entry {

@@ -1,0 +1,142 @@
+// Runs the real binaries: `swath keygen`, `swath inspect`, `swath-exec install`.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "formats/route/route_codec.hpp"
+#include "formats/route/route_test_util.hpp"
+
+namespace swath {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string out;  // stdout and stderr
+};
+
+CommandResult run(const std::string& args) {
+  const std::string cmd = std::string(SWATH_BIN_DIR) + "/" + args + " 2>&1";
+  CommandResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  std::size_t n = 0;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::size_t lines(const std::string& s) { return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n')); }
+
+class RouteCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("route_cli_" + std::to_string(getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string write(const std::string& name, const std::vector<std::uint8_t>& bytes) {
+    const fs::path p = dir_ / name;
+    EXPECT_FALSE(write_route_file(p, bytes));
+    return p.string();
+  }
+  fs::path dir_;
+};
+
+TEST_F(RouteCli, InspectShowsTheRoute) {
+  const std::string path = write("r.swr", encode_route(testing::sample_route()).value());
+  const CommandResult text = run("swath inspect " + path);
+  ASSERT_EQ(text.exit_code, 0) << text.out;
+  EXPECT_NE(text.out.find("swath route v1.0"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("signature:  unsigned"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("waypoints:  60 on 2 swaths"), std::string::npos) << text.out;
+
+  const CommandResult js = run("swath inspect --json " + path);
+  ASSERT_EQ(js.exit_code, 0) << js.out;
+  const auto j = nlohmann::json::parse(js.out);
+  EXPECT_EQ(j["counts"]["waypoints"], 60);
+  EXPECT_EQ(j["counts"]["obstacles"], 2);
+  EXPECT_EQ(j["site_name"], testing::sample_route().site_name);
+  EXPECT_EQ(j["plan_hash"], plan_hash_hex(plan_hash(testing::sample_route()).value()));
+  EXPECT_NEAR(j["length_m"]["swath"].get<double>(), 10.0, 1e-6);
+  EXPECT_EQ(j["sections"].size(), 7U);
+  EXPECT_NEAR(j["robot"]["safety_margin_m"].get<double>(), 0.65, 1e-9);
+}
+
+TEST_F(RouteCli, InspectRefusesBadFilesWithOneLine) {
+  const auto good = encode_route(testing::sample_route()).value();
+  auto truncated = good;
+  truncated.resize(good.size() - 7);
+  auto damaged = good;
+  damaged[good.size() / 2] ^= 0x01;
+  auto newer = good;
+  newer[8] = 3;
+  const std::pair<std::string, std::string> cases[] = {
+      {write("t.swr", truncated), "truncated at byte"},
+      {write("d.swr", damaged), "bad CRC in section"},
+      {write("n.swr", newer), "newer major version 3"},
+      {write("f.swr", {'G', 'I', 'F', '8', '9', 'a', 0, 0}), "bad magic"},
+      {(dir_ / "missing.swr").string(), "cannot open"},
+  };
+  for (const auto& [path, what] : cases) {
+    const CommandResult r = run("swath inspect " + path);
+    EXPECT_EQ(r.exit_code, 2) << path << ": " << r.out;
+    EXPECT_EQ(lines(r.out), 1U) << r.out;
+    EXPECT_NE(r.out.find(what), std::string::npos) << r.out;
+    EXPECT_EQ(run("swath inspect --json " + path).exit_code, 2);
+  }
+}
+
+TEST_F(RouteCli, KeygenSignInstallVerify) {
+  const std::string prefix = (dir_ / "office").string();
+  const CommandResult k = run("swath keygen -o " + prefix);
+  ASSERT_EQ(k.exit_code, 0) << k.out;
+  struct stat st {};
+  ASSERT_EQ(stat((prefix + ".key").c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0600U);
+  EXPECT_NE(run("swath keygen -o " + prefix).exit_code, 0);  // never overwrites silently
+  const std::string other = (dir_ / "other").string();
+  ASSERT_EQ(run("swath keygen -o " + other).exit_code, 0);
+
+  const auto sk = load_secret_key(prefix + ".key");
+  ASSERT_TRUE(sk.ok()) << sk.error();
+  const std::string signed_path =
+      write("signed.swr", encode_route(testing::sample_route(), {*sk}).value());
+  const std::string plain_path = write("plain.swr", encode_route(testing::sample_route()).value());
+  const std::string store = (dir_ / "store").string();
+
+  const CommandResult inspected = run("swath inspect " + signed_path + " --trusted-key " + prefix + ".pub");
+  ASSERT_EQ(inspected.exit_code, 0) << inspected.out;
+  EXPECT_NE(inspected.out.find("signature:  valid"), std::string::npos) << inspected.out;
+  EXPECT_EQ(run("swath inspect " + signed_path + " --trusted-key " + other + ".pub").exit_code, 2);
+
+  const std::string trust = " --store " + store + " --trusted-key " + prefix + ".pub";
+  const CommandResult unsigned_install = run("swath-exec install " + plain_path + trust);
+  EXPECT_NE(unsigned_install.exit_code, 0);
+  EXPECT_NE(unsigned_install.out.find("unsigned"), std::string::npos) << unsigned_install.out;
+  const CommandResult foreign = run("swath-exec install " + signed_path + " --store " + store +
+                          " --trusted-key " + other + ".pub");
+  EXPECT_NE(foreign.exit_code, 0);
+  EXPECT_NE(foreign.out.find("does not verify"), std::string::npos) << foreign.out;
+  const CommandResult ok = run("swath-exec install " + signed_path + trust);
+  ASSERT_EQ(ok.exit_code, 0) << ok.out;
+  EXPECT_NE(ok.out.find("slot a"), std::string::npos) << ok.out;
+  EXPECT_NE(ok.out.find("signature valid"), std::string::npos) << ok.out;
+  // Without a trusted key the store takes unsigned routes.
+  const CommandResult open_store = run("swath-exec install " + plain_path + " --store " + store);
+  ASSERT_EQ(open_store.exit_code, 0) << open_store.out;
+  EXPECT_NE(open_store.out.find("slot b"), std::string::npos) << open_store.out;
+}
+
+}  // namespace
+}  // namespace swath
