@@ -3,7 +3,6 @@
 // it; without (a real robot's log), or with --smooth, the trajectory is first re-estimated by
 // the batch smoother. When truth is present the estimate's and the smoother's errors against it
 // are reported too.
-#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -17,21 +16,6 @@
 
 namespace swath::cli {
 namespace {
-
-// Position RMSE of `a` against `truth`, matching each pose to the truth sample nearest in time.
-double rmse_against(const std::vector<eval::TrajPoint>& a, const std::vector<eval::TrajPoint>& truth) {
-  if (a.empty() || truth.empty()) return NAN;
-  double sum = 0.0;
-  std::size_t j = 0, n = 0;
-  for (const auto& p : a) {
-    while (j + 1 < truth.size() && std::abs(truth[j + 1].t_s - p.t_s) <= std::abs(truth[j].t_s - p.t_s)) ++j;
-    if (std::abs(truth[j].t_s - p.t_s) > 0.06) continue;
-    const double e = distance(p.pose.position(), truth[j].pose.position());
-    sum += e * e;
-    ++n;
-  }
-  return n ? std::sqrt(sum / static_cast<double>(n)) : NAN;
-}
 
 nlohmann::json coverage_json(const eval::CoverageResult& c) {
   return {{"eta_c", c.eta_c},
@@ -49,7 +33,7 @@ void add_eval(CLI::App& app) {
   auto* cmd = app.add_subcommand("eval", "Coverage efficiency and executed sweep of a mission log (JSON)");
   static std::string route_path, log_path;
   static bool smooth = false;
-  static double track_m = 0.50, master_x_m = -0.30;
+  static double track_m = 0.60, master_x_m = -0.30;
   cmd->add_option("ROUTE", route_path, "the route.swr the mission drove")->required();
   cmd->add_option("LOG", log_path, "the mission log (mission.mcap)")->required();
   cmd->add_flag("--smooth", smooth, "re-estimate the trajectory with the batch smoother even if the log has ground truth");
@@ -68,7 +52,7 @@ void add_eval(CLI::App& app) {
     }
     if (!log.estimate.empty()) {
       out["estimate"] = coverage_json(eval::coverage_efficiency(route->route, log.estimate));
-      if (have_truth) out["estimate"]["pose_rmse_m"] = rmse_against(log.estimate, log.truth);
+      if (have_truth) out["estimate"]["pose_rmse_m"] = eval::pose_rmse_m(log.estimate, log.truth);
     }
     if (!have_truth || smooth) {
       eval::SmootherOptions o;
@@ -79,7 +63,7 @@ void add_eval(CLI::App& app) {
       out["smoothed"]["distance_scale"] = s.distance_scale;
       out["smoothed"]["rotation_scale"] = s.rotation_scale;
       out["smoothed"]["iterations"] = s.iterations;
-      if (have_truth) out["smoothed"]["pose_rmse_m"] = rmse_against(s.trajectory, log.truth);
+      if (have_truth) out["smoothed"]["pose_rmse_m"] = eval::pose_rmse_m(s.trajectory, log.truth);
     }
     // The headline: truth when there is truth, otherwise the smoother's.
     const nlohmann::json& main = have_truth ? out["truth"] : out["smoothed"];

@@ -16,7 +16,7 @@
 namespace swath::eval {
 
 struct SmootherOptions {
-  double track_m = 0.50;          // the configured track width the odometry used
+  double track_m = 0.60;          // the configured track width the odometry used (robot.toml)
   double master_x_m = -0.30;      // master antenna in the body frame
   int iterations = 10;
   double robust_c = 3.0;          // Cauchy scale in sigmas

@@ -73,4 +73,18 @@ CoverageResult coverage_efficiency(const Route& route, std::span<const TrajPoint
   return r;
 }
 
+double pose_rmse_m(std::span<const TrajPoint> a, std::span<const TrajPoint> truth, double max_dt_s) {
+  double sum = 0.0;
+  std::size_t j = 0, n = 0;
+  for (const TrajPoint& p : a) {
+    if (truth.empty()) break;
+    while (j + 1 < truth.size() && std::abs(truth[j + 1].t_s - p.t_s) <= std::abs(truth[j].t_s - p.t_s)) ++j;
+    if (std::abs(truth[j].t_s - p.t_s) > max_dt_s) continue;
+    const double e = distance(p.pose.position(), truth[j].pose.position());
+    sum += e * e;
+    ++n;
+  }
+  return n ? std::sqrt(sum / static_cast<double>(n)) : NAN;
+}
+
 }  // namespace swath::eval

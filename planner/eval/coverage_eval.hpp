@@ -42,6 +42,10 @@ CoverageSets coverage_sets(const Route& route, std::span<const TrajPoint> trajec
 void write_coverage_png(const std::filesystem::path& file, const Route& route,
                         std::span<const TrajPoint> trajectory, int max_side_px = 2000);
 
+// Position RMSE of `a` against `truth`, each pose matched to the truth sample nearest in time
+// (within max_dt_s; unmatched poses are skipped). NaN when nothing matches.
+double pose_rmse_m(std::span<const TrajPoint> a, std::span<const TrajPoint> truth, double max_dt_s = 0.06);
+
 // The swath direction the raster rows follow (the longest swath segment's heading).
 double dominant_swath_angle_rad(const Route& route);
 
