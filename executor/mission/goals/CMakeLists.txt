@@ -4,5 +4,7 @@ swath_library(swath_navigator LAYER executor SOURCES navigator.cpp
 swath_test(goal_manager_test SOURCES goal_manager_test.cpp LINKS swath_goals LABELS unit TIMEOUT 60)
 # Test and benchmark kit (unicycle, ray-cast LiDAR, boustrophedon routes); not linked by the robot.
 swath_library(swath_nav_testkit LAYER executor SOURCES kinematic_world.cpp)
+swath_test(navigator_test SOURCES navigator_test.cpp LINKS swath_navigator swath_nav_testkit
+           LABELS unit TIMEOUT 60)
 swath_test(navigator_loop_test SOURCES navigator_loop_test.cpp LINKS swath_navigator swath_nav_testkit
            LABELS slow TIMEOUT 900)
