@@ -7,3 +7,5 @@ swath_test(localization_test SOURCES localizer_test.cpp
   LINKS swath_localization LABELS unit TIMEOUT 120)
 swath_test(localization_nees_test SOURCES localizer_nees_test.cpp
   LINKS swath_localization LABELS unit TIMEOUT 120)
+swath_test(localization_alloc_test SOURCES localizer_alloc_test.cpp
+  LINKS swath_localization LABELS unit TIMEOUT 60)

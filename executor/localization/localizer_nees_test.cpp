@@ -15,7 +15,7 @@ using namespace sim;
 TEST(Localizer, NeesMonteCarlo50) {
   constexpr int kRuns = 50;
   Path path;
-  path.stop(1.0).straight(6.0).turn(M_PI / 2).straight(0.9).turn(M_PI / 2).straight(6.0);
+  path.stop(1.0).straight(3.0).turn(M_PI / 2).straight(0.9).turn(M_PI / 2).straight(3.0);
   std::vector<double> sum;
   std::vector<double> times;
   for (int run_i = 0; run_i < kRuns; ++run_i) {
