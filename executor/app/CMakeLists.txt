@@ -5,3 +5,8 @@ swath_library(swath_robot_config LAYER executor SOURCES robot_config.cpp
 swath_test(robot_config_test SOURCES robot_config_test.cpp LINKS swath_robot_config LABELS unit TIMEOUT 30)
 swath_library(swath_executor LAYER executor SOURCES executor.cpp
   LINKS PUBLIC swath_robot_config swath_checkpoint swath_dock_marker_api swath_geo)
+# Executor-level missions on a simulated robot (links the simulator's vehicle, GNSS emitter and
+# camera renderer, defined later in the tree).
+swath_test(executor_test SOURCES executor_test.cpp
+  LINKS swath_executor swath_dock_marker swath_nav_testkit swath_sim_vehicle swath_sim_sensors
+        swath_sim_camera swath_sim_scenario swath_firmware_bridge LABELS slow TIMEOUT 900)

@@ -121,6 +121,7 @@ struct Executor::Impl {
   MissionLogSink* log;
   ExecutorStatus status;
   std::string checkpoint_note;  // what happened to the checkpoint at start-up (logged once)
+  bool checkpoint_enabled = true;
 
   // Sensor state
   std::vector<LidarPoint> scan;
@@ -148,6 +149,7 @@ struct Executor::Impl {
   int dock_phase = 0;  // docking_sequence: 0 to staging, 1 marker approach, 2 charging
   std::uint32_t recoveries = 0, dockings = 0;
   double last_ckpt_s = -1e300;
+  double last_rearm_s = -1e300;
   std::uint32_t ckpt_reached = UINT32_MAX, ckpt_post = UINT32_MAX, ckpt_dropped = UINT32_MAX;
   nav::GoalCheckpoint goal_ckpt;
   Checkpoint ckpt;
@@ -209,7 +211,11 @@ Executor::Impl::Impl(const Route& r, PlanHash h, const RobotConfig& c, fw::Trans
       }
       break;
     }
-    case CheckpointLoad::other_route: checkpoint_note = "refused: " + why; break;
+    case CheckpointLoad::other_route:
+      // Never overwrite it: resuming stays off until that checkpoint is removed (a new install).
+      checkpoint_note = "refused: " + why + "; progress of this run is not checkpointed";
+      checkpoint_enabled = false;
+      break;
     case CheckpointLoad::corrupt: checkpoint_note = "ignored: " + why; break;
     case CheckpointLoad::none: checkpoint_note = "no checkpoint, starting from the first goal"; break;
   }
@@ -445,8 +451,15 @@ void Executor::Impl::run_safety(double t_s) {
   in.last_base_s = base.status().rx_t_s >= 0 ? base.status().rx_t_s : -1e300;
   // On and beside the dock the wall is within the stop zone by design.
   in.nearest_obstacle_m = docking_active ? 1e300 : nearest_m;
-  in.estop = base.status().estop_input;
+  // A latched base fault (e-stop, motor) disables the drive: the mission must not carry on.
+  in.estop = base.status().estop_input || base.status().faulted;
   safety.update(in);
+  // The operator released the e-stop: re-arm the base (at most once a second).
+  if (cfg.safety.rearm_after_estop && base.status().faulted && !base.status().estop_input &&
+      base.status_fresh(t_s) && t_s - last_rearm_s >= 1.0) {
+    base.rearm();
+    last_rearm_s = t_s;
+  }
 }
 
 void Executor::Impl::tick_mission(double t_s) {
@@ -467,12 +480,12 @@ void Executor::Impl::tick_mission(double t_s) {
   done = true;
   const bool ok = s == Status::success && goals.done() && !nav_failed;
   set_state(ok ? MissionState::finished : MissionState::failed);
-  if (ok) store.clear();
+  if (ok && checkpoint_enabled) store.clear();
   maybe_checkpoint(t_s, true);
 }
 
 void Executor::Impl::maybe_checkpoint(double t_s, bool force) {
-  if (done && state_ == MissionState::finished) return;
+  if (!checkpoint_enabled || (done && state_ == MissionState::finished)) return;
   const bool changed = goals.goals_reached() != ckpt_reached || goals.postponements() != ckpt_post ||
                        goals.goals_dropped() != ckpt_dropped;
   if (!changed || (!force && t_s - last_ckpt_s < cfg.checkpoint_min_period_s)) return;

@@ -108,6 +108,7 @@ std::vector<Key> keys(RobotConfig& c) {
       {"safety.stop_zone_enabled", &s.stop_zone_enabled},
       {"safety.stop_zone_m", &s.stop_zone_m},
       {"safety.estop_enabled", &s.estop_enabled},
+      {"safety.rearm_after_estop", &s.rearm_after_estop},
       {"safety.clear_hold_s", &s.clear_hold_s},
       {"battery.low_soc", &c.battery.low_soc},
       {"battery.resume_soc", &c.battery.resume_soc},

@@ -22,6 +22,7 @@ struct SafetyParams {
   bool stop_zone_enabled = true;
   double stop_zone_m = 0.90;          // nearest LiDAR hit from the reference point
   bool estop_enabled = true;          // the base's e-stop (a hardware stop also acts on its own)
+  bool rearm_after_estop = true;      // re-arm the base once the e-stop is released
   double clear_hold_s = 1.0;
 };
 
