@@ -1,0 +1,1 @@
+swath_bench(route_codec_bench SOURCES route_codec_bench.cpp LINKS swath_route swath_route_testing)
