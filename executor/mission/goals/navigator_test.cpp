@@ -15,6 +15,11 @@ namespace {
 std::atomic<long> g_allocations{0};
 }  // namespace
 
+// The replacement pairs malloc/free on purpose; GCC cannot see that once both are inlined.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
+
 void* operator new(std::size_t n) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(n ? n : 1)) return p;
