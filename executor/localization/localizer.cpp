@@ -52,6 +52,7 @@ void Localizer::on_gst(const gnss::Gst& g) {
   gst_sigma_east_m_ = g.sigma_lon_m;
   gst_sigma_north_m_ = g.sigma_lat_m;
   gst_t_s_ = t_s_;
+  gst_quality_ = last_gga_quality_;
 }
 
 Eigen::Vector2d Localizer::position_sigma_m(const gnss::Gga& g) const {
@@ -64,7 +65,7 @@ Eigen::Vector2d Localizer::position_sigma_m(const gnss::Gga& g) const {
     case gnss::FixQuality::single: def = config_.sigma_single_m; floor = config_.floor_single_m; break;
     default: return {0.0, 0.0};  // no fix, dead reckoning, manual, simulation
   }
-  if (t_s_ - gst_t_s_ <= config_.gst_max_age_s) {
+  if (t_s_ - gst_t_s_ <= config_.gst_max_age_s && g.quality == gst_quality_) {
     return {std::max(gst_sigma_east_m_, floor), std::max(gst_sigma_north_m_, floor)};
   }
   return {def, def};
@@ -72,6 +73,7 @@ Eigen::Vector2d Localizer::position_sigma_m(const gnss::Gga& g) const {
 
 void Localizer::on_gga(const gnss::Gga& g) {
   const Eigen::Vector2d sigma = position_sigma_m(g);
+  last_gga_quality_ = g.quality;
   if (!(sigma.x() > 0.0)) {
     ++health_.gnss_position.invalid;
     return;

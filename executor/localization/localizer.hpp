@@ -135,8 +135,12 @@ class Localizer : private gnss::GnssSink {
   bool have_position_ = false;
   bool have_yaw_ = false;
 
-  // GST of the current epoch (it follows its GGA, so the latest one is used).
+  // Latest GST. It follows its own epoch's GGA, so it describes the previous fix: it is used
+  // only while the fix quality is still the one it was reported for (a float-era sigma must
+  // not weigh down the first fixed epoch).
   double gst_sigma_east_m_ = 0.0, gst_sigma_north_m_ = 0.0, gst_t_s_ = -1e9;
+  gnss::FixQuality gst_quality_ = gnss::FixQuality::none;
+  gnss::FixQuality last_gga_quality_ = gnss::FixQuality::none;
 
   // Odometry differentiation and the integrated odometry heading for the fallback.
   bool have_ticks_ = false;

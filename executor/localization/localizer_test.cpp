@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <sstream>
+
 #include "executor/localization/localizer_test_sim.hpp"
 
 namespace swath::loc {
@@ -227,6 +230,95 @@ TEST(Localizer, InvalidDualAntennaHeadingsAreRefused) {
   EXPECT_NEAR(loc.pose().yaw_rad, 45.0 * kDeg, 1e-6);  // 45 deg from north = 45 deg ENU
   EXPECT_TRUE(loc.health().degraded);                  // no position yet
   EXPECT_TRUE(loc.health().degraded_reasons & kNotInitialised);
+}
+
+
+// A real survey log (seq04: 30 s of RTK float without heading) replayed as bytes at its own
+// 10 Hz clock, no odometry: every heading the receiver marks unusable is refused, the float
+// epochs still count as positions, and while the heading is known the estimate tracks the
+// lever-arm-compensated fixes.
+TEST(Localizer, ReplaysRealSurveyLog) {
+  std::ifstream in(std::string(SWATH_SOURCE_DIR) + "/sites/seq04/perimeter.nmea", std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string log = ss.str();
+  ASSERT_FALSE(log.empty());
+  std::size_t insufficient = 0, lines = 0;
+  for (std::size_t p = log.find("INSUFFICIENT_OBS"); p != std::string::npos;
+       p = log.find("INSUFFICIENT_OBS", p + 1)) {
+    ++insufficient;
+  }
+  // Origin: the first fix of the log.
+  const LocalFrame frame(GeoPoint{45.0 + 28.68596989 / 60.0, 9.0 + 14.03372831 / 60.0, 167.5});
+  Localizer loc(LocalizerConfig{}, frame);
+  struct LastFix : gnss::GnssSink {
+    gnss::Gga gga;
+    bool fresh = false;
+    void on_gga(const gnss::Gga& g) override {
+      gga = g;
+      fresh = true;
+    }
+  } fix;
+  gnss::GnssParser parser;
+  const LocalizerConfig lc;
+  double t = 0, worst_gap_m = 0;
+  std::size_t start = 0;
+  while (start < log.size()) {
+    const std::size_t end = log.find('\n', start);
+    const std::string line = log.substr(start, end == std::string::npos ? end : end - start + 1);
+    start = end == std::string::npos ? log.size() : end + 1;
+    if (line.rfind("$GNGGA", 0) == 0) t += 0.1;  // one epoch per GGA
+    feed(loc, t, line);
+    ++lines;
+    const Pose2 p = loc.pose();
+    ASSERT_TRUE(std::isfinite(p.x_m) && std::isfinite(p.y_m) && std::isfinite(p.yaw_rad));
+    parser.feed({reinterpret_cast<const std::uint8_t*>(line.data()), line.size()}, fix);
+    // Compensation needs the heading: without odometry, the 30 s without dual-antenna yaw
+    // leave it propagating on its last yaw rate, so those epochs are not judged here.
+    if (fix.fresh && fix.gga.quality == gnss::FixQuality::rtk_fixed &&
+        loc.health().dual_antenna_yaw_in_use) {
+      const Point2 ant = frame.to_local(fix.gga.lat_deg, fix.gga.lon_deg);
+      const Point2 ref{ant.x - std::cos(p.yaw_rad) * lc.master_antenna_x_m,
+                       ant.y - std::sin(p.yaw_rad) * lc.master_antenna_x_m};
+      worst_gap_m = std::max(worst_gap_m, distance(ref, p.position()));
+    }
+    fix.fresh = false;
+  }
+  const LocalizerHealth h = loc.health();
+  std::printf("[figure] seq04 log replay: %zu lines, positions %u accepted / %u rejected / %u "
+              "invalid, dual-antenna yaw %u accepted / %u rejected / %u invalid; worst distance "
+              "from a compensated RTK-fixed fix %.3f m\n",
+              lines, h.gnss_position.accepted, h.gnss_position.rejected, h.gnss_position.invalid,
+              h.dual_antenna_yaw.accepted, h.dual_antenna_yaw.rejected, h.dual_antenna_yaw.invalid,
+              worst_gap_m);
+  EXPECT_LE(worst_gap_m, 0.05);
+  EXPECT_EQ(h.dual_antenna_yaw.invalid, insufficient);
+  EXPECT_GT(h.dual_antenna_yaw.accepted, 2000u);
+  EXPECT_EQ(h.gnss_position.invalid, 0u);
+  EXPECT_GT(h.gnss_position.accepted, 5000u);
+  EXPECT_EQ(h.parser.bad_checksum + h.parser.malformed + h.parser.overlong, 0u);
+  EXPECT_TRUE(h.initialised);
+}
+
+
+// GST follows its GGA, so the latest GST describes the previous epoch: after a float epoch
+// with sigma 0.18 m, the first fixed epoch must not be weighed with that sigma.
+TEST(Localizer, GstSigmaIsNotCarriedAcrossAFixChange) {
+  const LocalFrame frame(kOrigin);
+  Localizer loc(LocalizerConfig{}, frame);
+  loc.reset(0.0, {0.3, 0.0, 0.0}, 0.5, 0.001);
+  const GeoPoint antenna = frame.to_geo(Point2{0.0, 0.0});
+  feed(loc, 0.1, gga(0.1, antenna, 5) + gst(0.1, 0.18));
+  const double sigma_after_float = loc.health().sigma_x_m;
+  feed(loc, 0.2, gga(0.2, antenna, 4));
+  const double sigma_after_fixed = loc.health().sigma_x_m;
+  feed(loc, 0.3, gst(0.3, 0.012) + gga(0.4, antenna, 4));  // a GST of a fixed epoch applies
+  std::printf("[figure] sigma_x after float+GST %.3f m, after the first fixed epoch %.3f m, "
+              "after a fixed GST %.4f m\n", sigma_after_float, sigma_after_fixed,
+              loc.health().sigma_x_m);
+  EXPECT_GT(sigma_after_float, 0.15);
+  EXPECT_LT(sigma_after_fixed, 0.03);
+  EXPECT_LT(loc.health().sigma_x_m, 0.02);
 }
 
 }  // namespace
