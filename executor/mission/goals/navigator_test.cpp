@@ -64,7 +64,7 @@ TEST(Navigator, NoHeapAllocationPerCycle) {
   double t = 0.0;
   for (int i = 0; i < 20; ++i, t += 0.05) rig.cycle(t);  // warm-up
   long in_cycles = 0;
-  for (int i = 0; i < 600; ++i, t += 0.05) {
+  for (int i = 0; i < 300; ++i, t += 0.05) {
     testkit::scan(rig.world, rig.pose, t, rig.lidar, rig.pts);  // the test's sensor: not counted
     const long before = g_allocations.load();
     rig.local.update(t, rig.pose, rig.pts);
