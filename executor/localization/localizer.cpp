@@ -115,7 +115,7 @@ void Localizer::on_gga(const gnss::Gga& g) {
     if (t_s_ - streak_start_t_s_ > config_.gnss_reject_reset_s) {
       gate = std::numeric_limits<double>::infinity();
       forced = true;
-    } else {
+    } else if (config_.gnss_streak_gate) {
       gate_cov = &streak_gate_cov_;
     }
   }

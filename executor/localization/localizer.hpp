@@ -52,6 +52,7 @@ struct LocalizerConfig {
   // otherwise widen the gate to a persistent multipath jump within a second); a streak longer
   // than this accepts GNSS again (ArduPilot resets to GPS after 7 s).
   double gnss_reject_reset_s = 5.0;
+  bool gnss_streak_gate = true;       // false: plain Eq. 9 with the live S on every epoch
   double dual_antenna_timeout_s = 1.0;  // no accepted dual-antenna yaw for this long -> fallback
 
   // Degraded: the mission executive stops or holds on it.

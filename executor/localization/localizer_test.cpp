@@ -127,8 +127,10 @@ TEST(Localizer, GnssOutage30sStaysHonest) {
   EXPECT_FALSE(degraded_after);
 }
 
-TEST(Localizer, MultipathJumpAndSpike) {
-  Localizer loc(LocalizerConfig{}, LocalFrame(kOrigin));
+std::vector<Sample> run_multipath(bool streak_gate) {
+  LocalizerConfig lc;
+  lc.gnss_streak_gate = streak_gate;
+  Localizer loc(lc, LocalFrame(kOrigin));
   SensorConfig sc;
   sc.wheel_slip_sigma = 0.02;
   // 1.0 m jump east for 2 s reported as fixed with 1.5 cm sigma; later one 3 m epoch.
@@ -137,13 +139,24 @@ TEST(Localizer, MultipathJumpAndSpike) {
     if (std::abs(t - 30.0) < 0.01) return 3.0;
     return 0.0;
   };
-  const auto samples = run(boustrophedon(3, 12.0), sc, loc);
-  double max_dev_jump = 0, max_dev_spike = 0, max_dev_nominal = 0;
+  return run(boustrophedon(3, 12.0), sc, loc);
+}
+
+double max_error(const std::vector<Sample>& samples, double t0, double t1) {
+  double m = 0;
+  for (const auto& s : samples) {
+    if (s.t_s > t0 && s.t_s < t1) m = std::max(m, pos_err(s));
+  }
+  return m;
+}
+
+TEST(Localizer, MultipathJumpAndSpike) {
+  const auto samples = run_multipath(true);
+  const double max_dev_jump = max_error(samples, 20.0, 24.0);
+  const double max_dev_spike = max_error(samples, 29.9, 31.0);
+  const double max_dev_nominal = max_error(samples, 5.0, 19.0);
   std::uint32_t rejected_before_spike = 0, rejected_after_spike = 0;
   for (const auto& s : samples) {
-    if (s.t_s > 20.0 && s.t_s < 24.0) max_dev_jump = std::max(max_dev_jump, pos_err(s));
-    if (s.t_s > 29.9 && s.t_s < 31.0) max_dev_spike = std::max(max_dev_spike, pos_err(s));
-    if (s.t_s > 5.0 && s.t_s < 19.0) max_dev_nominal = std::max(max_dev_nominal, pos_err(s));
     if (s.t_s < 29.95) rejected_before_spike = s.health.gnss_position.rejected;
     if (s.t_s < 30.5) rejected_after_spike = s.health.gnss_position.rejected;
   }
@@ -156,6 +169,11 @@ TEST(Localizer, MultipathJumpAndSpike) {
   EXPECT_EQ(rejected_after_spike - rejected_before_spike, 1u);
   EXPECT_LE(max_dev_spike, 0.05);
   EXPECT_EQ(samples.back().health.gnss_resets, 0u);
+  // Control: plain Eq. 9 on every epoch. Table 1's Q_p widens the gate by 7 cm per epoch of
+  // rejection, so the jump gets in within a second.
+  const double plain = max_error(run_multipath(false), 20.0, 24.0);
+  std::printf("[figure] same jump with plain per-epoch gating: max deviation %.3f m\n", plain);
+  EXPECT_GT(plain, 0.5);
 }
 
 // A position the filter keeps rejecting (here: the filter was reset 2 m off) is accepted again
