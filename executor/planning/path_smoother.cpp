@@ -75,19 +75,6 @@ void resample(std::span<const Point2> in, double spacing_m, std::vector<Point2>&
   }
 }
 
-std::size_t nearest_index(std::span<const Point2> path, Point2 p) {
-  std::size_t best = 0;
-  double best_d = 1e300;
-  for (std::size_t i = 0; i < path.size(); ++i) {
-    const double d = distance(path[i], p);
-    if (d < best_d) {
-      best_d = d;
-      best = i;
-    }
-  }
-  return best;
-}
-
 bool truncate_ahead(std::span<const Point2> in, Point2 from, double length_m, std::vector<Point2>& out) {
   out.clear();
   if (in.empty()) return true;

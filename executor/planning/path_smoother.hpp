@@ -38,9 +38,6 @@ class PathSmoother {
 // at most out.capacity() points.
 void resample(std::span<const Point2> in, double spacing_m, std::vector<Point2>& out);
 
-// Index of the path vertex nearest to p.
-std::size_t nearest_index(std::span<const Point2> path, Point2 p);
-
 // The part of `in` from the point nearest to `from` up to `length_m` of arc length ahead
 // (the end interpolated) into `out`. Returns true if the whole rest of `in` fitted.
 bool truncate_ahead(std::span<const Point2> in, Point2 from, double length_m,

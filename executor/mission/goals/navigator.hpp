@@ -80,7 +80,6 @@ class Navigator {
   std::vector<Point2> smoothed_;
   double last_plan_t_s_ = -1e9;
   PlanStatus last_plan_status_ = PlanStatus::ok;
-  std::uint32_t planned_front_ = UINT32_MAX;
   bool final_in_plan_ = false;
   bool partial_plan_ = false;
 };
