@@ -35,7 +35,9 @@ Point2 Costmap2D::cell_centre(Cell c) const {
 }
 
 Inflator::Inflator(double resolution_m, const InflationParams& params) : params_(params) {
-  const int r = static_cast<int>(std::ceil(params.inflation_radius_m / resolution_m));
+  // The inscribed zone is stamped even if someone sets the inflation radius below it.
+  const double reach_m = std::max(params.inflation_radius_m, params.inscribed_radius_m);
+  const int r = static_cast<int>(std::ceil(reach_m / resolution_m));
   for (int dy = -r; dy <= r; ++dy) {
     for (int dx = -r; dx <= r; ++dx) {
       const std::uint8_t c = inflation_cost(std::hypot(dx, dy) * resolution_m, params);

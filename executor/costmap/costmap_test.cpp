@@ -67,6 +67,16 @@ TEST(Inflator, StampMatchesDistanceToNearestLethalCell) {
   }
 }
 
+TEST(Inflator, InscribedZoneKeptWhenInflationRadiusIsSmaller) {
+  InflationParams p{1.0, 0.5, 10.0};
+  Costmap2D obst(60, 60, 0.05, {0.0, 0.0}, kCostFree);
+  obst.set_cost({30, 30}, kCostLethal);
+  Costmap2D out(60, 60, 0.05, {0.0, 0.0}, kCostFree);
+  Inflator(0.05, p).inflate(obst, out);
+  EXPECT_EQ(out.cost({30 + 19, 30}), kCostInscribed);  // 0.95 m
+  EXPECT_EQ(out.cost({30 + 21, 30}), kCostFree);       // 1.05 m
+}
+
 Route square_route() {
   Route r;
   r.boundary = {{0, 0}, {10, 0}, {10, 10}, {0, 10}};
