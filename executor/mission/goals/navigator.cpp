@@ -86,9 +86,11 @@ PlanStatus Navigator::replan(const Pose2& robot) {
     const double d = distance(from, g);
     const double reach = distance(robot.position(), g);
     if (reach > params_.max_goal_distance_m) {
-      // Outside the planning window: head for the point on the way to it at the window's edge.
+      // Outside the planning window: head for the point on the way to it at the window's edge,
+      // or the farthest one short of it the robot can stand on (the line may cross an obstacle).
       const Point2 dir = (1.0 / d) * (g - from);
-      const double room = std::max(0.0, params_.max_goal_distance_m - distance(robot.position(), from));
+      double room = std::max(0.0, params_.max_goal_distance_m - distance(robot.position(), from));
+      while (room > 0.2 && impassable(combined_.cost_at(from + room * dir))) room -= 0.25;
       if (room > 0.2) goal_points_.push_back(from + room * dir);
       break;
     }

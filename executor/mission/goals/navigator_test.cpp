@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstdlib>
 #include <new>
 #include <vector>
@@ -108,6 +110,26 @@ TEST(Navigator, GoalInsideAKnownObstacleIsPostponedNotDrivenInto) {
   EXPECT_GT(rig.goals.postponements(), 0u);
   EXPECT_GE(min_gap, 0.6 - 0.05);  // the footprint stayed (within a cell) off the obstacle
   EXPECT_GT(rig.pose.x_m, 5.0);
+}
+
+TEST(Navigator, FarGoalBehindAKnownObstacleIsApproachedAroundIt) {
+  // Two goals 12 m apart with a known obstacle across the straight line, near the window edge.
+  Route r;
+  r.boundary = {{-2, -4}, {14, -4}, {14, 4}, {-2, 4}};
+  r.obstacles.push_back({{4.0, -1.0}, {5.0, -1.0}, {5.0, 1.0}, {4.0, 1.0}});
+  r.waypoints = {{{0, 0}, 0.0}, {{12, 0}, 0.0}};
+  Rig rig(r);
+  double t = 0.0;
+  NavOutput out;
+  for (int i = 0; i < 2000 && out.status != NavStatus::route_complete; ++i, t += 0.05) {
+    out = rig.cycle(t);
+    ASSERT_EQ(out.status == NavStatus::route_complete || out.status == NavStatus::running, true)
+        << to_string(out.status) << " at " << rig.pose.x_m << "," << rig.pose.y_m;
+    const double dx = std::max({4.0 - rig.pose.x_m, 0.0, rig.pose.x_m - 5.0});
+    const double dy = std::max(std::abs(rig.pose.y_m) - 1.0, 0.0);
+    ASSERT_GE(std::hypot(dx, dy), 0.6 - 0.05) << rig.pose.x_m << "," << rig.pose.y_m;
+  }
+  EXPECT_EQ(out.status, NavStatus::route_complete);
 }
 
 TEST(Navigator, NoProgressWhenStuckBehindAWall) {
