@@ -9,3 +9,4 @@ swath_test(localization_nees_test SOURCES localizer_nees_test.cpp
   LINKS swath_localization LABELS unit TIMEOUT 120)
 swath_test(localization_alloc_test SOURCES localizer_alloc_test.cpp
   LINKS swath_localization LABELS unit TIMEOUT 60)
+swath_fuzz(localizer_fuzz SOURCES localizer_fuzz.cpp LINKS swath_localization)
