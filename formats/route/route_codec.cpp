@@ -52,12 +52,31 @@ const char* section_name(std::uint16_t id) {
 }
 
 constexpr std::int64_t kMaxCoordMm = 1'000'000'000;  // +-1000 km from the origin
-constexpr std::int64_t kMaxYawE4 = 40'000;           // +-4 rad, room for (-pi, pi] rounding
+// Headings are stored in 1e-4 rad modulo kYawTurnE4 in [-kMaxYawE4, kMaxYawE4]: both rounded
+// ends of (-pi, pi] stay representable, so a heading decodes to the value it was given.
+constexpr std::int64_t kMaxYawE4 = 31'416;
+constexpr std::int64_t kYawTurnE4 = 2 * kMaxYawE4 + 1;
 constexpr std::uint64_t kMaxParamMm = 1'000'000;     // 1 km (or 1 km/s): beyond any robot
 constexpr std::int64_t kMaxAltMm = 100'000'000;      // +-100 km
 // A waypoint token of one byte may stand for up to this many predicted waypoints, which is
 // what lets the decoder bound the waypoint count by the payload size.
 constexpr std::uint64_t kMaxPredictedRun = 63;
+// One-byte tokens for residuals that are all in {-1, 0, 1}: what millimetre rounding leaves on
+// a straight run at any angle.
+constexpr std::uint64_t kSmallTokenFirst = 17;
+constexpr std::uint64_t kSmallTokenCount = 27;  // index 13 (all zero) is not used
+
+std::int64_t wrap_yaw_e4(std::int64_t v) {
+  std::int64_t m = (v + kMaxYawE4) % kYawTurnE4;
+  if (m < 0) m += kYawTurnE4;
+  return m - kMaxYawE4;
+}
+
+// The heading a waypoint is expected to have: the previous one turned by the previous turn
+// (straight runs and constant-rate arcs cost nothing).
+std::int64_t predicted_yaw_e4(std::int64_t previous, std::int64_t before_previous) {
+  return wrap_yaw_e4(previous + wrap_yaw_e4(previous - before_previous));
+}
 
 // ---------------------------------------------------------------------------------------
 // Writing
@@ -104,7 +123,7 @@ struct Quantiser {
   }
   std::int64_t mm(double m, const std::string& what) { return scaled(m, 1000.0, kMaxCoordMm, what); }
   std::int64_t yaw(double rad, const std::string& what) {
-    return scaled(rad, 1e4, kMaxYawE4, what);
+    return wrap_yaw_e4(scaled(rad, 1e4, 1'000'000'000, what));
   }
   std::uint64_t param_mm(double m, const std::string& what) {
     if (!(m >= 0.0)) {
@@ -135,11 +154,6 @@ void put_pose(Writer& w, Quantiser& q, const Pose2& pose, const std::string& wha
   w.svarint(q.yaw(pose.yaw_rad, what + " yaw_rad"));
 }
 
-std::int64_t predicted_yaw_e4(std::int64_t dx, std::int64_t dy, std::int64_t previous) {
-  if (dx == 0 && dy == 0) return previous;
-  return std::llround(std::atan2(static_cast<double>(dy), static_cast<double>(dx)) * 1e4);
-}
-
 std::uint8_t attribute_byte(const Waypoint& w) {
   return static_cast<std::uint8_t>(static_cast<unsigned>(w.kind) | (w.tool_on ? 4U : 0U) |
                                    (w.needs_routing ? 8U : 0U));
@@ -166,7 +180,7 @@ void put_waypoints(Writer& w, Quantiser& q, const std::vector<Waypoint>& wps) {
     w.varint(wps[first].swath_id);
   }
   // Positions and headings as residuals against a constant-velocity prediction.
-  std::int64_t px = 0, py = 0, dx = 0, dy = 0, pyaw = 0;
+  std::int64_t px = 0, py = 0, dx = 0, dy = 0, pyaw = 0, ppyaw = 0;
   std::uint64_t pending = 0;  // predicted waypoints not yet written
   auto flush = [&] {
     while (pending > 0) {
@@ -182,9 +196,12 @@ void put_waypoints(Writer& w, Quantiser& q, const std::vector<Waypoint>& wps) {
     const std::int64_t yaw = q.yaw(wps[i].yaw_rad, what + " yaw_rad");
     const std::int64_t rx = x - (px + dx);
     const std::int64_t ry = y - (py + dy);
-    const std::int64_t ryaw = yaw - predicted_yaw_e4(x - px, y - py, pyaw);
+    const std::int64_t ryaw = wrap_yaw_e4(yaw - predicted_yaw_e4(pyaw, ppyaw));
     if (rx == 0 && ry == 0 && ryaw == 0) {
       ++pending;
+    } else if (std::llabs(rx) <= 1 && std::llabs(ry) <= 1 && std::llabs(ryaw) <= 1) {
+      flush();
+      w.varint(kSmallTokenFirst + 2 * static_cast<std::uint64_t>((rx + 1) * 9 + (ry + 1) * 3 + ryaw + 1));
     } else {
       flush();
       const unsigned mask = (rx != 0 ? 1U : 0U) | (ry != 0 ? 2U : 0U) | (ryaw != 0 ? 4U : 0U);
@@ -197,6 +214,7 @@ void put_waypoints(Writer& w, Quantiser& q, const std::vector<Waypoint>& wps) {
     dy = y - py;
     px = x;
     py = y;
+    ppyaw = pyaw;
     pyaw = yaw;
   }
   flush();
@@ -414,7 +432,7 @@ void read_waypoints(Reader& r, Route& route, const DecodeOptions& options) {
            " waypoints");
     return;
   }
-  std::int64_t px = 0, py = 0, dx = 0, dy = 0, pyaw = 0;
+  std::int64_t px = 0, py = 0, dx = 0, dy = 0, pyaw = 0, ppyaw = 0;
   std::size_t i = 0;
   while (i < n && r.ok()) {
     const std::size_t token_at = r.pos();
@@ -430,6 +448,16 @@ void read_waypoints(Reader& r, Route& route, const DecodeOptions& options) {
                " waypoints left, at most " + std::to_string(kMaxPredictedRun) + " per run)");
         return;
       }
+    } else if (token >= kSmallTokenFirst) {
+      const std::uint64_t index = (token - kSmallTokenFirst) / 2;
+      if (index >= kSmallTokenCount || index == 13) {
+        r.fail("waypoint token " + std::to_string(token) + " at byte " +
+               std::to_string(token_at) + " is invalid");
+        return;
+      }
+      rx = static_cast<std::int64_t>(index / 9) - 1;
+      ry = static_cast<std::int64_t>(index / 3 % 3) - 1;
+      ryaw = static_cast<std::int64_t>(index % 3) - 1;
     } else {
       const std::uint64_t mask = token >> 1;
       if (mask == 0 || mask > 7) {
@@ -445,7 +473,7 @@ void read_waypoints(Reader& r, Route& route, const DecodeOptions& options) {
       };
       if (mask & 1) rx = residual(4 * kMaxCoordMm, "x");
       if (mask & 2) ry = residual(4 * kMaxCoordMm, "y");
-      if (mask & 4) ryaw = residual(4 * kMaxYawE4, "yaw");
+      if (mask & 4) ryaw = residual(kMaxYawE4, "yaw");
       if (!r.ok()) return;
     }
     for (std::uint64_t j = 0; j < repeat; ++j, ++i) {
@@ -456,18 +484,14 @@ void read_waypoints(Reader& r, Route& route, const DecodeOptions& options) {
                std::to_string(token_at) + ")");
         return;
       }
-      const std::int64_t yaw = predicted_yaw_e4(x - px, y - py, pyaw) + ryaw;
-      if (std::llabs(yaw) > kMaxYawE4) {
-        r.fail("waypoint " + std::to_string(i) + " heading out of range (token at byte " +
-               std::to_string(token_at) + ")");
-        return;
-      }
+      const std::int64_t yaw = wrap_yaw_e4(predicted_yaw_e4(pyaw, ppyaw) + ryaw);
       wps[i].p = {static_cast<double>(x) / 1000.0, static_cast<double>(y) / 1000.0};
       wps[i].yaw_rad = static_cast<double>(yaw) * 1e-4;
       dx = x - px;
       dy = y - py;
       px = x;
       py = y;
+      ppyaw = pyaw;
       pyaw = yaw;
     }
   }

@@ -195,6 +195,45 @@ TEST(RouteCodec, BoustrophedonMeetsTheThreeBytesPerWaypointGoal) {
   EXPECT_EQ(encode_ok(d->route), b);
 }
 
+// Planners rotate swaths to the field: millimetre rounding then jitters every step by one unit,
+// which the one-byte small-residual tokens absorb.
+TEST(RouteCodec, RotatedBoustrophedonsStayWithinTheGoal) {
+  for (const double deg : {1.0, 30.0, 47.3, 91.7, 180.0, 263.0}) {
+    Route r = testing::boustrophedon_route(2'000.0, 0.5, 50.0, 0.9);
+    const double a = deg * M_PI / 180.0;
+    for (Waypoint& w : r.waypoints) {
+      w.p = {std::cos(a) * w.p.x - std::sin(a) * w.p.y + 12.3456,
+             std::sin(a) * w.p.x + std::cos(a) * w.p.y - 7.891};
+      w.yaw_rad = std::remainder(w.yaw_rad + a, 2 * M_PI);
+    }
+    const Bytes b = encode_ok(r);
+    auto d = decode_route(b);
+    ASSERT_TRUE(d.ok()) << d.error();
+    const double bytes_per_wp =
+        static_cast<double>(d->sections.back().bytes) / static_cast<double>(r.waypoints.size());
+    EXPECT_LE(bytes_per_wp, 1.5) << deg << " deg";
+    expect_route_near(r, d->route);
+    EXPECT_EQ(encode_ok(d->route), b);
+  }
+}
+
+TEST(RouteCodec, HeadingsAreStoredModuloAFullTurn) {
+  Route r;
+  r.waypoints.resize(4);
+  r.waypoints[0].yaw_rad = 3 * M_PI / 2;
+  r.waypoints[1].yaw_rad = -M_PI + 1e-6;  // both rounded ends of (-pi, pi] survive
+  r.waypoints[2].yaw_rad = M_PI;
+  r.waypoints[3].yaw_rad = -7.0;
+  r.dock.yaw_rad = 2 * M_PI + 0.25;
+  auto d = decode_route(encode_ok(r));
+  ASSERT_TRUE(d.ok()) << d.error();
+  EXPECT_NEAR(d->route.waypoints[0].yaw_rad, -M_PI / 2, 2e-4);
+  EXPECT_NEAR(d->route.waypoints[1].yaw_rad, -3.1416, 1e-9);
+  EXPECT_NEAR(d->route.waypoints[2].yaw_rad, 3.1416, 1e-9);
+  EXPECT_NEAR(d->route.waypoints[3].yaw_rad, -7.0 + 2 * M_PI, 2e-4);
+  EXPECT_NEAR(d->route.dock.yaw_rad, 0.25, 2e-4);
+}
+
 TEST(RouteCodec, SignedRouteVerifiesOnlyWithTheRightKey) {
   const Route r = testing::sample_route();
   const auto kp = fixed_keypair(1);
