@@ -6,6 +6,7 @@ namespace swath::nav {
 
 GoalManager::GoalManager(std::span<const Waypoint> waypoints, const GoalManagerParams& params)
     : waypoints_(waypoints), params_(params) {
+  params_.horizon = std::clamp(params_.horizon, 1, kMaxHorizon);
   ring_.resize(std::max<std::size_t>(waypoints.size(), 1));
   postponed_.assign(waypoints.size(), 0);
   is_deferred_.assign(waypoints.size(), 0);
@@ -86,9 +87,9 @@ GoalUpdate GoalManager::defer_blocked(double t_s, const GoalCostLookup& cost) {
   // postponed one wait for the next planning cycle, and a lone blocked goal is not cycled
   // through its whole budget at once.
   const int k = horizon_size();
-  std::uint32_t seen[64];
+  std::uint32_t seen[kMaxHorizon];
   int n_seen = 0;
-  for (int i = 0; i < k && i < 64; ++i) seen[n_seen++] = at(static_cast<std::size_t>(i));
+  for (int i = 0; i < k; ++i) seen[n_seen++] = at(static_cast<std::size_t>(i));
   int slot = 0;
   for (int j = 0; j < n_seen; ++j) {
     if (static_cast<std::size_t>(slot) >= count_ || at(static_cast<std::size_t>(slot)) != seen[j]) break;

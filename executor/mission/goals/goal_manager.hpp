@@ -7,6 +7,7 @@
 // Preallocated at construction; update() neither allocates nor throws.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -16,8 +17,10 @@
 
 namespace swath::nav {
 
+inline constexpr int kMaxHorizon = 64;
+
 struct GoalManagerParams {
-  int horizon = 4;                // K
+  int horizon = 4;                // K, 1..kMaxHorizon
   double prune_radius_m = 0.85;   // between d_max (0.5) and the swath spacing (0.9)
   std::uint8_t max_goal_cost = 10;  // c_max: Nav2 cost scale
   int max_postponements = 3;      // r_max
@@ -82,7 +85,7 @@ class GoalManager {
   bool done() const { return count_ == 0; }
   // Waypoint index of the front goal (Route::waypoints.size() when done), for checkpoints.
   std::uint32_t next_goal_index() const;
-  void set_horizon(int k) { params_.horizon = k < 1 ? 1 : k; }
+  void set_horizon(int k) { params_.horizon = std::clamp(k, 1, kMaxHorizon); }
   const GoalManagerParams& params() const { return params_; }
 
   std::uint32_t goals_total() const { return static_cast<std::uint32_t>(waypoints_.size()); }
