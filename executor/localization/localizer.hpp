@@ -58,7 +58,11 @@ struct LocalizerConfig {
   // Degraded: the mission executive stops or holds on it.
   double max_position_gap_s = 1.0;
   double max_position_sigma_m = 0.25;
-  double max_yaw_sigma_rad = 0.5;     // Table 1's Q_yaw alone grows sigma by 0.17 rad/sqrt(s)
+  // Table 1's Q_yaw grows the yaw sigma by 0.17 rad/sqrt(s) without a heading source: in the
+  // course fallback a 180 deg in-place turn plus refilling the window (~10 s) reaches ~0.6 rad
+  // while the true error stays at degrees. 0.7 rad trips after ~16 s without any heading. A
+  // stop on this flag cannot recover by itself in fallback mode: the course heading needs motion.
+  double max_yaw_sigma_rad = 0.7;
   double initial_yaw_sigma_rad = M_PI;  // before any heading source
 };
 

@@ -72,21 +72,26 @@ TEST(Localizer, CourseFallbackWhileDualAntennaMissing60s) {
   const Rmse r = rmse(samples, 20.0, 80.0);
   std::uint32_t course_before = 0;
   int course_updates = 0, course_while_not_driving = 0;
-  double max_err_deg = 0;
+  double max_err_deg = 0, max_sigma_deg = 0, degraded_s = 0;
   for (const auto& s : samples) {
     if (s.health.course_yaw.accepted > course_before) {
       ++course_updates;
       if (std::abs(s.truth_v) < 0.1) ++course_while_not_driving;
     }
     course_before = s.health.course_yaw.accepted;
-    if (s.t_s >= 20 && s.t_s <= 80) max_err_deg = std::max(max_err_deg, std::abs(yaw_err(s)) / kDeg);
+    if (s.t_s >= 20 && s.t_s <= 80) {
+      max_err_deg = std::max(max_err_deg, std::abs(yaw_err(s)) / kDeg);
+      max_sigma_deg = std::max(max_sigma_deg, s.health.sigma_yaw_rad / kDeg);
+      degraded_s += s.health.degraded ? 0.02 : 0.0;
+    }
   }
   const Rmse tail = rmse(samples, 180.0, 1e9);
   std::printf("[figure] dual-antenna yaw missing 60 s (boustrophedon, 0.4 m/s): fallback heading"
               " RMSE %.3f deg (max %.3f), position RMSE %.4f m, %d course updates, %d while"
-              " standing or turning in place; stop+turn-in-place tail RMSE %.3f deg\n",
+              " standing or turning in place; stop+turn-in-place tail RMSE %.3f deg; reported"
+              " yaw sigma up to %.1f deg, degraded for %.1f s of the 60\n",
               r.yaw_rad / kDeg, max_err_deg, r.pos_m, course_updates, course_while_not_driving,
-              tail.yaw_rad / kDeg);
+              tail.yaw_rad / kDeg, max_sigma_deg, degraded_s);
   EXPECT_LE(r.yaw_rad / kDeg, 2.0);
   EXPECT_GT(course_updates, 20);
   EXPECT_EQ(course_while_not_driving, 0);
