@@ -58,6 +58,7 @@ Navigator::Navigator(const GlobalCostmap& global, const LocalCostmap& local, Goa
 void Navigator::reset(double t_s, const Pose2& robot) {
   last_plan_t_s_ = -1e9;
   last_plan_status_ = PlanStatus::ok;
+  final_xy_reached_ = UINT32_MAX;
   plan_.clear();
   controller_.reset();
   goals_.reset_progress(t_s, robot);
@@ -157,10 +158,13 @@ NavOutput Navigator::step(double t_s, const Pose2& robot, double v_now_mps) {
   }
 
   ControlCommand cmd;
-  const Waypoint& front = goals_.waypoint(goals_.horizon_goal(0));
-  if (goals_.remaining() == 1 && distance(front.p, robot.position()) <= goals_.params().goal_tolerance_m) {
-    // Within the final goal's position tolerance: only the heading is left (stateful, so the
-    // robot does not drive back and forth around the goal, #3081).
+  const std::uint32_t front_index = goals_.horizon_goal(0);
+  const Waypoint& front = goals_.waypoint(front_index);
+  if (goals_.remaining() == 1 &&
+      (final_xy_reached_ == front_index || distance(front.p, robot.position()) <= goals_.params().goal_tolerance_m)) {
+    // Within the final goal's position tolerance: only the heading is left. Latched, so the
+    // robot does not drive back and forth around the goal (#3081) if turning moves it a bit.
+    final_xy_reached_ = front_index;
     cmd = controller_.rotate_to(t_s, robot, front.yaw_rad);
   } else {
     truncate_ahead(plan_, robot.position(), params_.truncate_ahead_m, truncated_);

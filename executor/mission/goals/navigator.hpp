@@ -82,6 +82,7 @@ class Navigator {
   PlanStatus last_plan_status_ = PlanStatus::ok;
   bool final_in_plan_ = false;
   bool partial_plan_ = false;
+  std::uint32_t final_xy_reached_ = UINT32_MAX;  // final goal whose position tolerance was met
 };
 
 }  // namespace swath::nav

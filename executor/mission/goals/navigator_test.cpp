@@ -91,6 +91,35 @@ TEST(Navigator, RouteCompleteAtTheEnd) {
   EXPECT_EQ(out.v_mps, 0.0);
 }
 
+TEST(Navigator, FinalGoalHeadingTurnedInPlaceWithoutOscillation) {
+  Route r = testkit::boustrophedon({0, 0}, 3.0, 1, 0.9, 0.5, 1.5);
+  r.waypoints.back().yaw_rad = M_PI / 2;  // face north at the end, 90° off the approach
+  Rig rig(r);
+  NavOutput out;
+  double t = 0.0;
+  Point2 entered{};
+  bool inside = false;
+  double moved_after = 0.0;
+  int direction_changes = 0;
+  double last_w = 0.0;
+  for (int i = 0; i < 600 && out.status != NavStatus::route_complete; ++i, t += 0.05) {
+    out = rig.cycle(t);
+    if (!inside && distance(rig.pose.position(), r.waypoints.back().p) <= 0.5) {
+      inside = true;
+      entered = rig.pose.position();
+    }
+    if (inside) {
+      moved_after = std::max(moved_after, distance(rig.pose.position(), entered));
+      if (out.w_radps * last_w < 0.0) ++direction_changes;
+      if (out.w_radps != 0.0) last_w = out.w_radps;
+    }
+  }
+  ASSERT_EQ(out.status, NavStatus::route_complete);
+  EXPECT_LE(std::abs(wrap_angle_rad(rig.pose.yaw_rad - M_PI / 2)), 0.5);
+  EXPECT_LT(moved_after, 0.15);  // braking distance only: no driving around the goal
+  EXPECT_EQ(direction_changes, 0);
+}
+
 TEST(Navigator, GoalInsideAKnownObstacleIsPostponedNotDrivenInto) {
   Route r = testkit::boustrophedon({0, 0}, 6.0, 1, 0.9, 0.5, 1.5);
   // A known obstacle over x = 3 on the swath: its goals lie in the static map's inscribed zone.
