@@ -3,8 +3,11 @@ swath_library(swath_robot_config LAYER executor SOURCES robot_config.cpp
   LINKS PUBLIC swath_localization swath_costmap swath_navigator swath_goals swath_bt swath_docking
         swath_safety swath_firmware_bridge PRIVATE tomlplusplus::tomlplusplus)
 swath_test(robot_config_test SOURCES robot_config_test.cpp LINKS swath_robot_config LABELS unit TIMEOUT 30)
+# The device adapters ride along as PUBLIC links so swath-exec (executor/cli links
+# swath_executor) gets them; the Executor itself does no I/O.
 swath_library(swath_executor LAYER executor SOURCES executor.cpp
-  LINKS PUBLIC swath_robot_config swath_checkpoint swath_dock_marker_api swath_geo)
+  LINKS PUBLIC swath_robot_config swath_checkpoint swath_dock_marker_api swath_geo
+        swath_lidar_udp swath_camera_v4l2 swath_gnss_serial)
 # Executor-level missions on a simulated robot (links the simulator's vehicle, GNSS emitter and
 # camera renderer, defined later in the tree).
 swath_test(executor_test SOURCES executor_test.cpp

@@ -658,6 +658,17 @@ void Executor::on_camera(const GrayImage& image) {
 
 void Executor::step(double t_s) { impl_->step(t_s); }
 
+void Executor::shutdown(double t_s) {
+  Impl& m = *impl_;
+  if (!m.done) m.mission_tree.halt();
+  m.base.set_wheel_speeds(0.0, 0.0);
+  m.base.set_tool(false);
+  m.base.set_host_state(fw::proto::HostState::stopping);
+  m.base.step(t_s);
+  m.status.cmd_v_mps = m.status.cmd_w_radps = 0.0;
+  m.status.tool_on = false;
+}
+
 const ExecutorStatus& Executor::status() const { return impl_->status; }
 
 }  // namespace swath::exec

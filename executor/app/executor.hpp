@@ -83,6 +83,9 @@ class Executor {
   // The 20 Hz cycle: drain base frames, localize, run the behaviour tree, plan, control,
   // send the wheel and tool commands.
   void step(double t_s);
+  // Orderly stop (SIGINT/SIGTERM): halts the mission, commands zero wheel speeds and the tool
+  // off, and sends them now. Call it for a few cycles before exiting; step() is not needed.
+  void shutdown(double t_s);
   const ExecutorStatus& status() const;
 
  private:

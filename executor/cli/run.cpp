@@ -1,14 +1,221 @@
-// Placeholder until the run command lands; it says so instead of pretending to work.
-#include <stdexcept>
+// `swath-exec run --store DIR --config robot.toml`: the executor on real I/O. One thread, a
+// poll() loop: GNSS bytes from the serial port, LiDAR datagrams (UDP), rear-camera frames
+// (V4L2) as they arrive, Executor::step at 20 Hz on the monotonic clock; the base over
+// SocketCAN (or a SEQPACKET socket for the two-process simulator); the mission log as MCAP;
+// one console status line. SIGINT/SIGTERM stop the wheels and the tool before exiting.
+#include <poll.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
 
+#include <cerrno>
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "executor/app/executor.hpp"
+#include "executor/app/robot_config.hpp"
 #include "executor/cli/commands.hpp"
+#include "executor/io/camera_v4l2/camera_v4l2.hpp"
+#include "executor/io/gnss_serial/gnss_serial.hpp"
+#include "executor/io/lidar_udp/lidar_udp.hpp"
+#include "executor/io/route_store/route_store.hpp"
+#include "executor/mission/safety/safety_monitor.hpp"
+#include "firmware_bridge/protocol.hpp"
+#include "firmware_bridge/seqpacket_transport.hpp"
+#include "firmware_bridge/socketcan_transport.hpp"
+#include "formats/mcap/mcap.hpp"
 
 namespace swath::exec::cli {
 
+namespace {
+
+volatile sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+struct RunArgs {
+  std::string store, config, state_dir, can_iface = "can0", can_socket, gnss_device, camera_device, log_file;
+  int can_fd = -1;
+  int gnss_baud = 115200;
+  int lidar_port = 0;  // 0 = no LiDAR
+  double duration_s = 0.0;
+  bool quiet = false;
+};
+
+class McapLog final : public MissionLogSink {
+ public:
+  explicit McapLog(mcap::Writer& w) : w_(w) {}
+  void write(std::string_view topic, double t_s, std::string_view json) override { w_.write_json(topic, t_s, json); }
+
+ private:
+  mcap::Writer& w_;
+};
+
+double now_s() { return static_cast<double>(fw::monotonic_now_us()) * 1e-6; }
+
+std::unique_ptr<fw::Transport> open_base(const RunArgs& a) {
+  if (a.can_fd >= 0) return std::make_unique<fw::SeqpacketTransport>(a.can_fd);
+  if (!a.can_socket.empty()) {
+    const int fd = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0);
+    sockaddr_un addr{};
+    addr.sun_family = AF_UNIX;
+    if (fd < 0 || a.can_socket.size() >= sizeof addr.sun_path) {
+      throw std::runtime_error("--can-socket " + a.can_socket + ": cannot create the socket");
+    }
+    std::memcpy(addr.sun_path, a.can_socket.c_str(), a.can_socket.size() + 1);
+    if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+      const std::string e = std::strerror(errno);
+      ::close(fd);
+      throw std::runtime_error("--can-socket " + a.can_socket + ": connect: " + e);
+    }
+    return std::make_unique<fw::SeqpacketTransport>(fd);
+  }
+  std::string err;
+  auto t = fw::SocketCanTransport::open(a.can_iface, {}, &err);
+  if (!t) throw std::runtime_error("--can " + a.can_iface + ": " + err);
+  return t;
+}
+
+void print_status(const ExecutorStatus& s, double t_s, bool final_line) {
+  std::fprintf(stderr,
+               "\r%8.1f s  %-17s goals %u/%u (deferred %u, dropped %u)  soc %.2f  pose %.2f %.2f %.0f°  "
+               "sigma %.2f m  v %.2f w %.2f%s",
+               t_s, to_string(s.state), s.goals_reached, s.goals_total, s.goals_deferred, s.goals_dropped,
+               s.battery_soc, s.pose_estimate.x_m, s.pose_estimate.y_m, s.pose_estimate.yaw_rad * 180.0 / M_PI,
+               s.pose_sigma_m, s.cmd_v_mps, s.cmd_w_radps, s.tool_on ? " tool" : "");
+  if (final_line) std::fputc('\n', stderr);
+  std::fflush(stderr);
+}
+
+void run(const RunArgs& a) {
+  auto config = load_robot_config(a.config);
+  if (!config) throw std::runtime_error(config.error());
+  RouteStore store(a.store);
+  auto route = store.load_active_route();
+  if (!route) throw std::runtime_error(a.store + ": " + route.error());
+  const std::filesystem::path state_dir = a.state_dir.empty() ? std::filesystem::path(a.store) / "state"
+                                                              : std::filesystem::path(a.state_dir);
+  std::filesystem::create_directories(state_dir);
+
+  std::unique_ptr<fw::Transport> base = open_base(a);
+  std::optional<io::GnssSerial> gnss;
+  if (!a.gnss_device.empty()) {
+    auto g = io::GnssSerial::open(a.gnss_device, a.gnss_baud);
+    if (!g) throw std::runtime_error(g.error());
+    gnss.emplace(std::move(*g));
+  }
+  std::optional<io::LidarUdpReceiver> lidar;
+  const auto& lm = config->lidar;
+  io::LidarAssembler assembler({lm.x_m, lm.y_m, lm.z_m, lm.yaw_rad}, 200000);
+  if (a.lidar_port > 0) {
+    auto l = io::LidarUdpReceiver::open(static_cast<std::uint16_t>(a.lidar_port));
+    if (!l) throw std::runtime_error(l.error());
+    lidar.emplace(std::move(*l));
+  }
+  std::optional<io::V4l2Camera> camera;
+  if (!a.camera_device.empty()) {
+    const auto& in = config->docking.camera.intrinsics;
+    auto c = io::V4l2Camera::open(a.camera_device, in.width, in.height);
+    if (!c) throw std::runtime_error(c.error());
+    camera.emplace(std::move(*c));
+  }
+  if (!marker_detector_factory()) {
+    std::fprintf(stderr, "swath-exec: warning: this build has no dock-marker detector; docking will not find the dock\n");
+  }
+  mcap::Writer writer;
+  std::unique_ptr<McapLog> sink;
+  if (!a.log_file.empty()) {
+    if (!writer.open(a.log_file, {.profile = "", .library = "swath-exec"})) {
+      throw std::runtime_error(a.log_file + ": " + writer.error());
+    }
+    sink = std::make_unique<McapLog>(writer);
+  }
+
+  Executor executor(route->route, route->plan_hash, *config, *base, state_dir, sink.get());
+  std::fprintf(stderr, "swath-exec: route %s (plan hash %016" PRIx64 ", %zu waypoints), state in %s\n",
+               route->route.site_name.c_str(), route->plan_hash, route->route.waypoints.size(),
+               state_dir.c_str());
+
+  struct sigaction sa{};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  const double t0 = now_s();
+  const double period = 0.05;
+  double next_step = t0, next_status = t0;
+  std::vector<std::uint8_t> gnss_buf(4096);
+  pollfd fds[3];
+  for (;;) {
+    if (g_stop) break;
+    const double t = now_s();
+    if (a.duration_s > 0 && t - t0 >= a.duration_s) break;
+    if (t >= next_step) {
+      executor.step(t - t0);
+      next_step += period;
+      if (next_step < t) next_step = t + period;  // overran: do not try to catch up
+      const auto st = executor.status().state;
+      if (st == MissionState::finished || st == MissionState::failed) break;
+      if (!a.quiet && t >= next_status) {
+        print_status(executor.status(), t - t0, false);
+        next_status = t + 1.0;
+      }
+    }
+    int n = 0, gi = -1, li = -1, ci = -1;
+    if (gnss) { gi = n; fds[n++] = {gnss->fd(), POLLIN, 0}; }
+    if (lidar) { li = n; fds[n++] = {lidar->fd(), POLLIN, 0}; }
+    if (camera) { ci = n; fds[n++] = {camera->fd(), POLLIN, 0}; }
+    const int wait_ms = std::max(0, static_cast<int>(std::ceil((next_step - now_s()) * 1000.0)));
+    if (::poll(fds, static_cast<nfds_t>(n), wait_ms) <= 0) continue;
+    const double ts = now_s() - t0;
+    if (gi >= 0 && (fds[gi].revents & POLLIN)) {
+      const auto bytes = gnss->read_some(gnss_buf, 0);
+      if (!bytes.empty()) executor.on_gnss_bytes(ts, bytes);
+    }
+    if (li >= 0 && (fds[li].revents & POLLIN) && lidar->drain(assembler)) {
+      executor.on_lidar(LidarScan{ts, assembler.scan()});
+    }
+    if (ci >= 0 && (fds[ci].revents & POLLIN) && camera->grab() && executor.status().camera_wanted) {
+      executor.on_camera(GrayImage{ts, camera->width(), camera->height(), camera->grey()});
+    }
+  }
+  // Wheels first: zero commands for a few base cycles, then the log.
+  for (int i = 0; i < 10; ++i) {
+    executor.shutdown(now_s() - t0);
+    ::usleep(20000);
+  }
+  if (!a.quiet) print_status(executor.status(), now_s() - t0, true);
+  if (sink) writer.close();
+  std::fprintf(stderr, "swath-exec: stopped (%s)\n", g_stop ? "signal" : to_string(executor.status().state));
+}
+
+}  // namespace
+
 void add_run(CLI::App& app) {
-  app.add_subcommand("run", "(run: not implemented yet)")->callback([] {
-    throw std::runtime_error("'run' is not implemented yet in this build");
-  });
+  auto args = std::make_shared<RunArgs>();
+  auto* sub = app.add_subcommand("run", "run the mission of the active route on the robot's devices");
+  sub->add_option("--store", args->store, "the route store directory")->required();
+  sub->add_option("--config", args->config, "robot.toml")->required();
+  sub->add_option("--state", args->state_dir, "checkpoint directory (default STORE/state)");
+  sub->add_option("--can", args->can_iface, "SocketCAN interface of the base (default can0)");
+  sub->add_option("--can-socket", args->can_socket, "connect to a SOCK_SEQPACKET socket path instead of CAN");
+  sub->add_option("--can-seqpacket-fd", args->can_fd, "an inherited SOCK_SEQPACKET fd instead of CAN");
+  sub->add_option("--gnss", args->gnss_device, "GNSS receiver serial port (e.g. /dev/ttyUSB0, a pty)");
+  sub->add_option("--gnss-baud", args->gnss_baud, "GNSS baud rate (default 115200)");
+  sub->add_option("--lidar-port", args->lidar_port, "UDP port of the LiDAR datagrams (executor/io/lidar_udp)");
+  sub->add_option("--camera", args->camera_device, "rear camera V4L2 device (e.g. /dev/video0)");
+  sub->add_option("--log", args->log_file, "mission log (MCAP)");
+  sub->add_option("--duration", args->duration_s, "stop after this many seconds (0 = until the mission ends)");
+  sub->add_flag("--quiet", args->quiet, "no console status line");
+  sub->callback([args] { run(*args); });
 }
 
 }  // namespace swath::exec::cli
