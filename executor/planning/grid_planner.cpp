@@ -36,6 +36,7 @@ double GridPlanner::step_factor(std::uint8_t cost) const {
 namespace {
 constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
 constexpr int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+constexpr double kEscapeFactor = 20.0;
 constexpr float kLen[8] = {1.f, 1.f, 1.f, 1.f, 1.41421356f, 1.41421356f, 1.41421356f, 1.41421356f};
 
 float octile(Cell a, Cell b) {
@@ -61,6 +62,11 @@ PlanStatus GridPlanner::plan_leg(const Costmap2D& grid, Cell start, Cell goal) {
   closed_[s] = 0;
   heap_.push_back({octile(start, goal), s});
   expansions_ = 0;
+  // A robot that starts inside the inscribed zone (an obstacle came to it, or it was pushed)
+  // may leave through inscribed cells, at a steep price so it takes the shortest way out;
+  // lethal cells stay closed.
+  const bool escape = impassable(cells[static_cast<std::size_t>(s)]);
+  auto closed_cell = [escape](std::uint8_t c) { return escape ? c >= kCostLethal : impassable(c); };
   while (!heap_.empty()) {
     std::pop_heap(heap_.begin(), heap_.end(), cmp);
     const HeapEntry top = heap_.back();
@@ -81,13 +87,14 @@ PlanStatus GridPlanner::plan_leg(const Costmap2D& grid, Cell start, Cell goal) {
       if (!grid.in_bounds(n)) continue;
       const int ni = grid.index(n);
       const std::uint8_t c = cells[static_cast<std::size_t>(ni)];
-      if (impassable(c)) continue;
+      if (closed_cell(c)) continue;
       if (k >= 4) {
-        // No corner cutting between two impassable cells.
-        if (impassable(cells[static_cast<std::size_t>(y * w + n.x)]) &&
-            impassable(cells[static_cast<std::size_t>(n.y * w + x)])) continue;
+        // No corner cutting between two closed cells.
+        if (closed_cell(cells[static_cast<std::size_t>(y * w + n.x)]) &&
+            closed_cell(cells[static_cast<std::size_t>(n.y * w + x)])) continue;
       }
-      const float ng = g_[i] + kLen[k] * static_cast<float>(step_factor(c));
+      const double factor = impassable(c) ? kEscapeFactor : step_factor(c);
+      const float ng = g_[i] + kLen[k] * static_cast<float>(factor);
       if (stamp_[ni] != generation_) {
         stamp_[ni] = generation_;
         closed_[ni] = 0;

@@ -133,7 +133,7 @@ TEST(GridPlanner, RefusesImpassableGoalAndReportsLegsPlanned) {
   EXPECT_EQ(planner.plan(m, {0.1, 0.1}, std::span(&outside, 1), path), PlanStatus::goal_outside);
 }
 
-TEST(GridPlanner, StartMayBeInHighCostButNotDeeper) {
+TEST(GridPlanner, StartInsideTheInscribedZoneEscapesByTheShortestWayButNeverThroughLethal) {
   Costmap2D m(40, 40, 0.05, {0.0, 0.0}, 0);
   for (int y = 0; y < 40; ++y)
     for (int x = 0; x < 5; ++x) m.set_cost({x, y}, kCostInscribed);
@@ -142,6 +142,17 @@ TEST(GridPlanner, StartMayBeInHighCostButNotDeeper) {
   path.reserve(256);
   const Point2 goal{1.5, 1.0};
   EXPECT_EQ(planner.plan(m, m.cell_centre({4, 20}), std::span(&goal, 1), path), PlanStatus::ok);
+  ASSERT_EQ(planner.plan(m, m.cell_centre({1, 20}), std::span(&goal, 1), path), PlanStatus::ok);
+  // Out of the band first (straight east, 4 cells), not diagonally through it towards the goal.
+  int inscribed_vertices = 0;
+  for (const Point2& q : path) {
+    if (m.cost_at(q) != kCostInscribed) continue;
+    ++inscribed_vertices;
+    EXPECT_EQ(m.world_to_cell(q).y, 20);
+  }
+  EXPECT_LE(inscribed_vertices, 4);
+  // A lethal wall between the band and the rest: no way out.
+  for (int y = 0; y < 40; ++y) m.set_cost({5, y}, kCostLethal);
   EXPECT_EQ(planner.plan(m, m.cell_centre({1, 20}), std::span(&goal, 1), path), PlanStatus::no_path);
 }
 
