@@ -90,6 +90,33 @@ void BM_NavCycle(benchmark::State& state) { run_cycles(state, 0.2); }
 // Worst case: a plan in every cycle.
 void BM_NavCycleReplanEveryCycle(benchmark::State& state) { run_cycles(state, 0.0); }
 
+// The planner alone over a 5 m horizon in the 10 m local window: four goals 5 m ahead with a
+// 1 m × 1 m obstacle across the straight line, so the search has to go around it.
+void BM_Plan5mHorizon(benchmark::State& state) {
+  const InflationParams infl;
+  Costmap2D obstacles(200, 200, 0.05, {-5.0, -5.0}, kCostFree);
+  for (int y = 90; y < 110; ++y)
+    for (int x = 140; x < 160; ++x) obstacles.set_cost({x, y}, kCostLethal);
+  Costmap2D grid(200, 200, 0.05, {-5.0, -5.0}, kCostFree);
+  Inflator(0.05, infl).inflate(obstacles, grid);
+  GridPlanner planner(200 * 200);
+  std::vector<Point2> path;
+  path.reserve(4096);
+  // The obstacle spans x 2..3, y −0.5..0.5; the goals keep the footprint clear of it.
+  const std::vector<Point2> goals = {{1.25, 0.0}, {3.75, 0.0}, {4.4, 0.0}, {4.9, 0.0}};
+  PlanStatus st = PlanStatus::ok;
+  for (auto _ : state) {
+    st = planner.plan(grid, {0.0, 0.0}, goals, path);
+    benchmark::DoNotOptimize(path.data());
+  }
+  if (st != PlanStatus::ok) state.SkipWithError(to_string(st));
+  double length_m = 0.0;
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) length_m += distance(path[i], path[i + 1]);
+  state.counters["path_m"] = length_m;
+  state.counters["points"] = static_cast<double>(path.size());
+}
+
+BENCHMARK(BM_Plan5mHorizon)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_NavCycle)->UseManualTime()->Iterations(6000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_NavCycleReplanEveryCycle)->UseManualTime()->Iterations(6000)->Unit(benchmark::kMicrosecond);
 
