@@ -99,28 +99,40 @@ std::vector<PixelObstacle> extract_obstacles(const GreyImage& image, int thresho
   if (w <= 0 || h <= 0 || image.pixels.size() != static_cast<std::size_t>(w) * h) {
     throw std::invalid_argument("extract_obstacles: image size does not match its pixels");
   }
-  auto fg = [&](int x, int y) {
-    return x >= 0 && y >= 0 && x < w && y < h &&
-           image.pixels[static_cast<std::size_t>(y) * w + x] < threshold;
-  };
+  // Padded dark mask, so neighbour reads need no bounds checks (the plans are up to ~20 M px).
+  const int pw = w + 2;
+  std::vector<std::uint8_t> mask(static_cast<std::size_t>(pw) * (h + 2), 0);
+  for (int y = 0; y < h; ++y) {
+    const std::uint8_t* src = image.pixels.data() + static_cast<std::size_t>(y) * w;
+    std::uint8_t* dst = mask.data() + static_cast<std::size_t>(y + 1) * pw + 1;
+    for (int x = 0; x < w; ++x) dst[x] = src[x] < threshold ? 1 : 0;
+  }
   // Crack edges with the dark pixel on the right of travel (screen coordinates); low nibble:
   // outgoing directions present, high nibble: already traced.
   const int vw = w + 1;
   std::vector<std::uint8_t> bits(static_cast<std::size_t>(vw) * (h + 1), 0);
   auto vid = [vw](int x, int y) { return static_cast<std::size_t>(y) * vw + x; };
   for (int y = 0; y < h; ++y) {
+    const std::uint8_t* up = mask.data() + static_cast<std::size_t>(y) * pw + 1;
+    const std::uint8_t* row = up + pw;
+    const std::uint8_t* down = row + pw;
+    std::uint8_t* top = bits.data() + vid(0, y);
+    std::uint8_t* bottom = bits.data() + vid(0, y + 1);
     for (int x = 0; x < w; ++x) {
-      if (!fg(x, y)) continue;
-      if (!fg(x, y - 1)) bits[vid(x, y)] |= 1;          // top side, going E
-      if (!fg(x + 1, y)) bits[vid(x + 1, y)] |= 2;      // right side, going S
-      if (!fg(x, y + 1)) bits[vid(x + 1, y + 1)] |= 4;  // bottom side, going W
-      if (!fg(x - 1, y)) bits[vid(x, y + 1)] |= 8;      // left side, going N
+      if (!row[x]) continue;
+      if (!up[x]) top[x] |= 1;            // top side, going E
+      if (!row[x + 1]) top[x + 1] |= 2;   // right side, going S
+      if (!down[x]) bottom[x + 1] |= 4;   // bottom side, going W
+      if (!row[x - 1]) bottom[x] |= 8;    // left side, going N
     }
   }
+  mask = {};
   std::vector<PixelObstacle> outers;
   std::vector<Ring> holes;
   for (int y0 = 0; y0 <= h; ++y0) {
     for (int x0 = 0; x0 <= w; ++x0) {
+      const std::uint8_t first = bits[vid(x0, y0)];
+      if ((first & 0x0F & ~(first >> 4)) == 0) continue;  // nothing left to trace here
       for (int d0 = 0; d0 < 4; ++d0) {
         const std::uint8_t b0 = bits[vid(x0, y0)];
         if (!(b0 & (1 << d0)) || (b0 & (16 << d0))) continue;

@@ -56,8 +56,10 @@ struct PrepareReport {
   double field_area_m2 = 0.0;
   double obstacle_area_m2 = 0.0;     // mapped obstacles clipped to the boundary, unbuffered
   double admissible_area_m2 = 0.0;
-  double admissible_unclustered_area_m2 = 0.0;  // A computed from the obstacles themselves
-  double absorbed_area_m2 = 0.0;     // admissible area the clustering removed
+  // Ground the clusters take beyond the obstacles they replace (the merged gaps plus the
+  // clusters' conservative raster margin of about 2 cells): area(U clusters) - area(U obstacles).
+  double absorbed_area_m2 = 0.0;
+  double cluster_cell_m = 0.0;       // clustering raster cell
   double cluster_kernel_across_m = 0.0;
   double cluster_kernel_along_m = 0.0;
   double driving_yaw_rad = 0.0;

@@ -80,6 +80,30 @@ bool edges_cross(const Ring& r, const Ring& s) {
   return false;
 }
 
+bool any_bbox_overlap(const std::vector<Ring>& rings) {
+  struct Box {
+    double x0, x1, y0, y1;
+  };
+  std::vector<Box> boxes;
+  for (const Ring& r : rings) {
+    Box b{1e300, -1e300, 1e300, -1e300};
+    for (const Point2& p : r) {
+      b.x0 = std::min(b.x0, p.x);
+      b.x1 = std::max(b.x1, p.x);
+      b.y0 = std::min(b.y0, p.y);
+      b.y1 = std::max(b.y1, p.y);
+    }
+    boxes.push_back(b);
+  }
+  std::sort(boxes.begin(), boxes.end(), [](const Box& a, const Box& b) { return a.x0 < b.x0; });
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    for (std::size_t j = i + 1; j < boxes.size() && boxes[j].x0 <= boxes[i].x1; ++j) {
+      if (boxes[j].y0 <= boxes[i].y1 && boxes[i].y0 <= boxes[j].y1) return true;
+    }
+  }
+  return false;
+}
+
 bool is_convex(const Ring& r) {
   const std::size_t n = r.size();
   for (std::size_t i = 0; i < n; ++i) {
@@ -167,10 +191,11 @@ ClipResult clip_obstacles(const Ring& boundary, const std::vector<Ring>& obstacl
       kept.push_back(ph.outer_boundary());
     }
   }
-  // Union area: overlapping obstacles are counted once.
+  // Union area: overlapping obstacles are counted once. The exact union only runs when some
+  // bounding boxes overlap (sweep over x), which pile fields never do.
   double sum = 0;
   for (const Ring& r : out.inside) sum += std::abs(signed_area_m2(r));
-  if (!kept.empty()) {
+  if (!kept.empty() && any_bbox_overlap(out.inside)) {
     PolygonSet u;
     u.join(kept.begin(), kept.end());
     std::vector<PolygonH> pieces;

@@ -1,0 +1,4 @@
+swath_library(swath_prepare LAYER planner SOURCES prepare.cpp
+  LINKS PUBLIC swath_geo swath_site nlohmann_json::nlohmann_json
+  PRIVATE swath_perimeter swath_georef swath_region swath_clustering swath_render)
+swath_test(prepare_test SOURCES prepare_test.cpp LINKS swath_prepare swath_site LABELS planner slow TIMEOUT 120)
