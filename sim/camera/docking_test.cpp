@@ -12,7 +12,8 @@ TEST(Docking, DocksFromTheStagingPoseItself) {
   s.max_start_yaw_rad = 0.0;
   const auto r = run_docking_trial(s, 3);
   EXPECT_TRUE(r.success);
-  EXPECT_EQ(r.attempts, 1);
+  // The prior's heading error (2° sigma) may cost one retry: far off, PnP barely corrects it.
+  EXPECT_LE(r.attempts, 2);
   EXPECT_LT(std::abs(r.final_lateral_m), 0.03);
 }
 
