@@ -10,6 +10,6 @@ swath_library(swath_executor LAYER executor SOURCES executor.cpp
         swath_lidar_udp swath_camera_v4l2 swath_gnss_serial)
 # Executor-level missions on a simulated robot (links the simulator's vehicle, GNSS emitter and
 # camera renderer, defined later in the tree).
-swath_test(executor_test SOURCES executor_test.cpp
+swath_test(executor_test SOURCES executor_test.cpp ../mission/bt/alloc_counter.cpp
   LINKS swath_executor swath_dock_marker swath_nav_testkit swath_sim_vehicle swath_sim_sensors
         swath_sim_camera swath_sim_scenario swath_firmware_bridge LABELS slow TIMEOUT 900)

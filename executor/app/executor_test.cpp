@@ -7,6 +7,7 @@
 #include <algorithm>
 
 #include "executor/app/executor_test_rig.hpp"
+#include "executor/mission/bt/alloc_counter.hpp"
 #include "executor/mission/checkpoint/checkpoint.hpp"
 
 namespace swath::exec {
@@ -33,6 +34,21 @@ TEST(Executor, ACompleteMissionFromDockToDock) {
     EXPECT_TRUE(saw(rig, st)) << to_string(st);
   }
   EXPECT_FALSE(std::filesystem::exists(rig.state_dir / CheckpointStore::kFileName));  // cleared when done
+}
+
+TEST(Executor, CoveringAllocatesNothingPerCycle) {
+  Rig rig(small_route());
+  ASSERT_TRUE(rig.run([&] { return rig.status().state == MissionState::covering; }, 300));
+  rig.run([] { return false; }, 2.0);  // past the first plans, buffers at their working size
+  rig.log.record = false;
+  rig.allocations = &swath::testing::allocations;
+  const long tick0 = rig.tick;
+  const std::uint32_t reached0 = rig.status().goals_reached;
+  rig.run([&] { return rig.status().state != MissionState::covering; }, 20.0);
+  EXPECT_GE(rig.tick - tick0, 100) << "left covering after " << rig.tick - tick0 << " cycles, in "
+                                   << to_string(rig.status().state);
+  EXPECT_GE(rig.status().goals_reached, reached0 + 5);
+  EXPECT_EQ(rig.step_allocations, 0) << "heap allocations in step/on_gnss_bytes/on_lidar while covering";
 }
 
 TEST(Executor, LowBatteryDocksChargesAndResumesWithoutSkippingAGoal) {

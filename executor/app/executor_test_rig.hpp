@@ -33,8 +33,9 @@ inline Route small_route() {
 
 struct Recorder : MissionLogSink {
   std::vector<std::pair<std::string, std::string>> records;
+  bool record = true;  // off while a test counts the executor's allocations
   void write(std::string_view topic, double, std::string_view json) override {
-    if (topic != "/estimate/pose" && topic != "/cmd_vel") records.emplace_back(topic, json);
+    if (record && topic != "/estimate/pose" && topic != "/cmd_vel") records.emplace_back(topic, json);
   }
 };
 
@@ -73,7 +74,9 @@ class Rig {
     while (t < end) {
       for (int i = 0; i < 5; ++i) physics();
       if (tick % 2 == 0) sensors();
+      const long before = allocations ? allocations() : 0;
       executor->step(t);
+      if (allocations) step_allocations += allocations() - before;
       ++tick;
       states.push_back(executor->status().state);
       if (each) each();
@@ -102,6 +105,8 @@ class Rig {
   std::unique_ptr<Executor> executor;
   Recorder log;
   std::vector<MissionState> states;
+  long (*allocations)() = nullptr;  // set to count heap allocations inside the executor's calls
+  long step_allocations = 0;
 
  private:
   void physics() {
@@ -113,6 +118,7 @@ class Rig {
   void sensors() {
     bytes.clear();
     gnss->emit(t, vehicle->pose(), vehicle->speed_mps(), scenario, bytes);
+    const long before = allocations ? allocations() : 0;
     executor->on_gnss_bytes(t, std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
     // An open field: every beam without a return.
     for (std::size_t i = 0; i < beams.size(); ++i) {
@@ -120,6 +126,7 @@ class Rig {
       beams[i] = {static_cast<float>(10.0 * std::cos(a)), static_cast<float>(10.0 * std::sin(a)), 0.5f, false};
     }
     executor->on_lidar(LidarScan{t, beams});
+    if (allocations) step_allocations += allocations() - before;
     if (executor->status().camera_wanted) {
       const auto& px = camera->render(vehicle->pose());
       executor->on_camera(GrayImage{t, camera->width(), camera->height(), px});
