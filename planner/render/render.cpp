@@ -162,6 +162,33 @@ void svg_pose(std::ostringstream& s, const Pose2& pose, const View& v, Rgb c, do
 
 }  // namespace
 
+namespace {
+
+// Legend: only the layers present, in drawing order.
+template <typename Polylines>
+std::vector<std::pair<std::string, Rgb>> legend_entries(const std::vector<PolygonWithHoles>& admissible,
+                                                        const Ring& boundary, const std::vector<Ring>& obstacles,
+                                                        const std::vector<Ring>& clusters, const Polylines& polylines,
+                                                        bool has_dock) {
+  std::vector<std::pair<std::string, Rgb>> legend;
+  if (!admissible.empty()) legend.emplace_back("admissible", kAdmissible);
+  if (!boundary.empty()) legend.emplace_back("boundary", kBoundary);
+  if (!obstacles.empty()) legend.emplace_back("obstacle", kObstacle);
+  if (!clusters.empty()) legend.emplace_back("cluster", kCluster);
+  for (SegmentKind k : {SegmentKind::swath, SegmentKind::link, SegmentKind::headland, SegmentKind::transit}) {
+    if (std::any_of(polylines.begin(), polylines.end(), [k](const auto& l) { return l.kind == k; })) {
+      legend.emplace_back(kind_name(k), kind_colour(k));
+    }
+  }
+  if (has_dock) {
+    legend.emplace_back("dock", kDock);
+    legend.emplace_back("staging", kStaging);
+  }
+  return legend;
+}
+
+}  // namespace
+
 std::string Scene::to_svg() const {
   const Bounds b = bounds();
   const double width_m = b.max_x - b.min_x;
@@ -225,23 +252,7 @@ std::string Scene::to_svg() const {
   s << "<path d='M" << nx << ",10 L" << nx - 7 << ",32 L" << nx + 7
     << ",32 Z' fill='black'/><text x='" << nx - 5
     << "' y='46' font-family='sans-serif' font-size='12'>N</text>\n";
-  // Legend: only the layers present.
-  std::vector<std::pair<std::string, Rgb>> legend;
-  if (!admissible_.empty()) legend.emplace_back("admissible", kAdmissible);
-  if (!boundary_.empty()) legend.emplace_back("boundary", kBoundary);
-  if (!obstacles_.empty()) legend.emplace_back("obstacle", kObstacle);
-  if (!clusters_.empty()) legend.emplace_back("cluster", kCluster);
-  for (SegmentKind k : {SegmentKind::swath, SegmentKind::link, SegmentKind::headland,
-                        SegmentKind::transit}) {
-    if (std::any_of(polylines_.begin(), polylines_.end(),
-                    [k](const Polyline& l) { return l.kind == k; })) {
-      legend.emplace_back(kind_name(k), kind_colour(k));
-    }
-  }
-  if (has_dock_) {
-    legend.emplace_back("dock", kDock);
-    legend.emplace_back("staging", kStaging);
-  }
+  const auto legend = legend_entries(admissible_, boundary_, obstacles_, clusters_, polylines_, has_dock_);
   double lx = v.margin_px + bar_m * scale + 30.0;
   for (const auto& [name, colour] : legend) {
     s << "<rect x='" << lx << "' y='" << bar_y - 10 << "' width='12' height='12' fill='"
@@ -336,6 +347,12 @@ void Scene::write_png(const std::filesystem::path& file, int max_side_px) const 
            {static_cast<int>(margin + bar_m * scale), bar_y}, cv::Scalar(0, 0, 0), 3);
   cv::putText(img, fmt_length(bar_m), {static_cast<int>(margin), bar_y - 8},
               cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  int lx = static_cast<int>(margin + bar_m * scale) + 30;
+  for (const auto& [name, colour] : legend_entries(admissible_, boundary_, obstacles_, clusters_, polylines_, has_dock_)) {
+    cv::rectangle(img, cv::Rect(lx, bar_y - 11, 12, 12), bgr(colour), cv::FILLED);
+    cv::putText(img, name, {lx + 16, bar_y}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    lx += 28 + 9 * static_cast<int>(name.size());
+  }
   const int nx = w - 25;
   std::vector<cv::Point> arrow{{nx, 10}, {nx - 7, 32}, {nx + 7, 32}};
   cv::fillPoly(img, std::vector<std::vector<cv::Point>>{arrow}, cv::Scalar(0, 0, 0), cv::LINE_AA);
