@@ -1,0 +1,152 @@
+// `swath-exec run` as its own process against a simulated robot: the base-firmware emulator on
+// a SEQPACKET pair (fd inherited by the child), a kinematic vehicle, GNSS bytes on a pty and
+// LiDAR datagrams over UDP, in real time. For the footprint bench and the shutdown test.
+#pragma once
+
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <pty.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <functional>
+#include <string>
+#include <thread>
+
+#include "executor/app/executor_test_rig.hpp"
+#include "executor/io/lidar_udp/lidar_udp.hpp"
+#include "executor/io/route_store/route_store.hpp"
+#include "formats/route/route_codec.hpp"
+
+namespace swath::exec::testing {
+
+inline double proc_status_kb(pid_t pid, const char* key) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind(key, 0) == 0) return std::atof(line.c_str() + std::strlen(key));
+  }
+  return 0.0;
+}
+
+class ExecProcess {
+ public:
+  // Installs small_route() into a fresh store and starts `binary run ...` for `duration_s`.
+  ExecProcess(const std::string& binary, double duration_s) : route(small_route()) {
+    char tmpl[] = "/tmp/swath-exec-proc-XXXXXX";
+    dir = ::mkdtemp(tmpl);
+    auto bytes = encode_route(route);
+    if (!bytes) { error = "encode_route: " + bytes.error(); return; }
+    RouteStore store(dir + "/store");
+    if (auto r = store.install(*bytes); !r) { error = "install: " + r.error(); return; }
+    std::ofstream(dir + "/robot.toml") << "[battery]\nlow_soc = 0.25\n";
+    int fds[2];
+    fw::SeqpacketTransport::make_fd_pair(fds);
+    int slave = -1;
+    char pty_name[256];
+    ::openpty(&master_, &slave, pty_name, nullptr, nullptr);
+    port_ = 40000 + ::getpid() % 20000;
+    pid = ::fork();
+    if (pid == 0) {
+      ::close(fds[0]);
+      ::fcntl(fds[1], F_SETFD, 0);
+      const std::string fd = std::to_string(fds[1]), dur = std::to_string(duration_s), p = std::to_string(port_);
+      ::execl(binary.c_str(), binary.c_str(), "run", "--store", (dir + "/store").c_str(), "--config",
+              (dir + "/robot.toml").c_str(), "--can-seqpacket-fd", fd.c_str(), "--gnss", pty_name,
+              "--lidar-port", p.c_str(), "--duration", dur.c_str(), "--quiet", static_cast<char*>(nullptr));
+      std::_Exit(127);
+    }
+    ::close(fds[1]);
+    ::close(slave);
+    link = std::make_unique<fw::SeqpacketTransport>(fds[0]);
+    base = std::make_unique<fw::BaseEmulator>(*link, fw::BaseEmulatorConfig{});
+    vehicle = std::make_unique<sim::DiffDrive>(docked_pose(route.dock, cfg.docking.geometry),
+                                               cfg.localization.track_width_m, sc.vehicle, 3);
+    gnss = std::make_unique<sim::GnssEmitter>(LocalFrame(route.origin), sc.gnss, sim::Antennas{}, 5);
+    udp_ = ::socket(AF_INET, SOCK_DGRAM, 0);
+    for (std::size_t i = 0; i < beams_.size(); ++i) {
+      const double a = 2 * M_PI * static_cast<double>(i) / static_cast<double>(beams_.size());
+      beams_[i] = {static_cast<float>(10 * std::cos(a)), static_cast<float>(10 * std::sin(a)), 0.0f, false};
+    }
+    start_ = std::chrono::steady_clock::now();
+  }
+  ~ExecProcess() {
+    if (pid > 0 && !exited) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, nullptr, 0);
+    }
+    if (udp_ >= 0) ::close(udp_);
+    if (master_ >= 0) ::close(master_);
+    std::filesystem::remove_all(dir);
+  }
+
+  // Runs the simulated robot in real time until `stop` holds, the child exits or `max_s`.
+  // `stop` is checked every 10 ms of simulated (= real) time.
+  void run(double max_s, const std::function<bool()>& stop = {}) {
+    const long end = k_ + static_cast<long>(max_s * 100);
+    for (; k_ < end; ++k_) {
+      t = 0.01 * static_cast<double>(k_);
+      std::this_thread::sleep_until(start_ + std::chrono::microseconds(10000 * k_));
+      base->step(t);
+      vehicle->step(0.01, base->left_speed_mps(), base->right_speed_mps());
+      const Pose2 rel = pose_relative(docked_pose(route.dock, cfg.docking.geometry), vehicle->pose());
+      base->set_charger_contact(std::abs(rel.x_m) < 0.03 && std::abs(rel.y_m) < 0.03 && std::abs(rel.yaw_rad) < 0.087);
+      if (k_ % 10 == 0) {
+        nmea_.clear();
+        gnss->emit(t, vehicle->pose(), vehicle->speed_mps(), sc, nmea_);
+        if (::write(master_, nmea_.data(), nmea_.size()) < 0) {}  // the child may be gone
+        dgram_.clear();
+        io::encode_lidar_datagram(++scan_id_, static_cast<std::uint64_t>(t * 1e6), 0, true, beams_, dgram_);
+        sockaddr_in to{};
+        to.sin_family = AF_INET;
+        to.sin_port = htons(static_cast<std::uint16_t>(port_));
+        to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+        ::sendto(udp_, dgram_.data(), dgram_.size(), 0, reinterpret_cast<sockaddr*>(&to), sizeof to);
+      }
+      if (k_ % 50 == 0 && !exited) {
+        peak_rss_kb = std::max(peak_rss_kb, proc_status_kb(pid, "VmHWM:"));
+        if (::waitpid(pid, &exit_status, WNOHANG) == pid) exited = true;
+      }
+      if (stop && stop()) {
+        ++k_;
+        return;
+      }
+    }
+  }
+  void wait() {
+    if (!exited) ::waitpid(pid, &exit_status, 0);
+    exited = true;
+  }
+
+  Route route;
+  RobotConfig cfg;
+  sim::Scenario sc;
+  std::string dir, error;
+  pid_t pid = -1;
+  bool exited = false;
+  int exit_status = 0;
+  double t = 0.0, peak_rss_kb = 0.0;
+  std::unique_ptr<fw::SeqpacketTransport> link;
+  std::unique_ptr<fw::BaseEmulator> base;
+  std::unique_ptr<sim::DiffDrive> vehicle;
+  std::unique_ptr<sim::GnssEmitter> gnss;
+
+ private:
+  int master_ = -1, udp_ = -1, port_ = 0;
+  long k_ = 0;
+  std::uint32_t scan_id_ = 0;
+  std::string nmea_;
+  std::vector<std::uint8_t> dgram_;
+  std::vector<LidarPoint> beams_ = std::vector<LidarPoint>(360);
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace swath::exec::testing
