@@ -33,6 +33,30 @@ double ray_box(const Box& b, Point2 o, Point2 d) {
   return t0;
 }
 
+double segment_distance(Point2 a, Point2 b, Point2 p) {
+  const Point2 d = b - a;
+  const double l2 = dot(d, d);
+  const double t = l2 > 0.0 ? std::clamp(dot(p - a, d) / l2, 0.0, 1.0) : 0.0;
+  return distance(a + t * d, p);
+}
+
+bool inside(const Ring& r, Point2 p) {
+  bool in = false;
+  for (std::size_t i = 0, j = r.size() - 1; i < r.size(); j = i++) {
+    if ((r[i].y > p.y) != (r[j].y > p.y) &&
+        p.x < (r[j].x - r[i].x) * (p.y - r[i].y) / (r[j].y - r[i].y) + r[i].x) in = !in;
+  }
+  return in;
+}
+
+double ray_segment(Point2 a, Point2 b, Point2 o, Point2 d) {
+  const Point2 e = b - a;
+  const double den = cross(d, e);
+  if (std::abs(den) < 1e-12) return 1e30;
+  const double t = cross(a - o, e) / den, u = cross(a - o, d) / den;
+  return (t >= 0.0 && u >= 0.0 && u <= 1.0) ? t : 1e30;
+}
+
 double ray_disc(Point2 c, double r, Point2 o, Point2 d) {
   const Point2 m = o - c;
   const double b = dot(m, d), cc = dot(m, m) - r * r;
@@ -48,6 +72,11 @@ double World::clearance(Point2 p, double t_s) const {
   for (std::size_t i = 0; i < boxes.size(); ++i)
     if (box_on(i, t_s)) best = std::min(best, box_distance(boxes[i], p));
   for (const Disc& d : discs) best = std::min(best, distance(p, d.centre(t_s)) - d.radius_m);
+  for (const Ring& r : polygons) {
+    double e = 1e30;
+    for (std::size_t i = 0; i < r.size(); ++i) e = std::min(e, segment_distance(r[i], r[(i + 1) % r.size()], p));
+    best = std::min(best, inside(r, p) ? -e : e);
+  }
   return best;
 }
 
@@ -57,6 +86,8 @@ double World::cast(Point2 from, double yaw_rad, double max_range_m, double t_s) 
   for (std::size_t i = 0; i < boxes.size(); ++i)
     if (box_on(i, t_s)) best = std::min(best, ray_box(boxes[i], from, d));
   for (const Disc& c : discs) best = std::min(best, ray_disc(c.centre(t_s), c.radius_m, from, d));
+  for (const Ring& r : polygons)
+    for (std::size_t i = 0; i < r.size(); ++i) best = std::min(best, ray_segment(r[i], r[(i + 1) % r.size()], from, d));
   return best;
 }
 

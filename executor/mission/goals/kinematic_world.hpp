@@ -26,6 +26,7 @@ struct Disc {
 struct World {
   std::vector<Box> boxes;
   std::vector<Disc> discs;
+  std::vector<Ring> polygons;  // e.g. a route's known obstacles as mapped
   // Boxes present only while active(t) (e.g. removed after a while).
   std::vector<std::function<bool(double)>> box_active;
 

@@ -38,6 +38,21 @@ class NavigatorGoalCost final : public GoalCostLookup {
 
 constexpr int kMaxPathPoints = 4096;
 
+// Each coarse cell takes the lowest cost of its block: optimistic on purpose, a gap the
+// coarse map closes would hide the way the local planner can still find.
+Costmap2D min_pooled(const Costmap2D& fine, int f) {
+  f = std::max(f, 1);
+  const int w = (fine.width() + f - 1) / f, h = (fine.height() + f - 1) / f;
+  Costmap2D c(w, h, fine.resolution_m() * f, fine.origin(), kCostLethal);
+  for (int y = 0; y < fine.height(); ++y) {
+    for (int x = 0; x < fine.width(); ++x) {
+      const Cell cc{x / f, y / f};
+      c.set_cost(cc, std::min(c.cost(cc), fine.cost({x, y})));
+    }
+  }
+  return c;
+}
+
 }  // namespace
 
 Navigator::Navigator(const GlobalCostmap& global, const LocalCostmap& local, GoalManager& goals,
@@ -46,6 +61,8 @@ Navigator::Navigator(const GlobalCostmap& global, const LocalCostmap& local, Goa
       planner_(local.costmap().width() * local.costmap().height(), params.planner),
       smoother_(kMaxPathPoints, params.smoother),
       controller_(params.controller, local.params().inflation),
+      coarse_(min_pooled(global.costmap(), params.coarse_factor)),
+      coarse_planner_(coarse_.width() * coarse_.height(), params.planner),
       combined_(local.costmap().width(), local.costmap().height(), local.costmap().resolution_m(),
                 local.costmap().origin(), kCostFree) {
   goal_points_.reserve(64);
@@ -53,12 +70,69 @@ Navigator::Navigator(const GlobalCostmap& global, const LocalCostmap& local, Goa
   previous_plan_.reserve(kMaxPathPoints);
   truncated_.reserve(kMaxPathPoints);
   smoothed_.reserve(kMaxPathPoints);
+  far_path_.reserve(kMaxPathPoints);
+}
+
+bool Navigator::far_target(const Pose2& robot, Point2 from, Point2 goal, std::uint32_t goal_index,
+                           Point2& target) {
+  const Point2 me = robot.position();
+  auto off_path = [&]() {
+    double best = 1e300;
+    for (std::size_t i = 0; i + 1 < far_path_.size(); ++i) {
+      const Point2 a = far_path_[i], d = far_path_[i + 1] - a;
+      const double l2 = dot(d, d);
+      const double t = l2 > 0.0 ? std::clamp(dot(me - a, d) / l2, 0.0, 1.0) : 0.0;
+      best = std::min(best, distance(a + t * d, me));
+    }
+    return best;
+  };
+  if (goal_index != far_goal_ || far_path_.size() < 2 || off_path() > 2.0) {
+    far_goal_ = goal_index;
+    if (coarse_planner_.plan(coarse_, from, std::span(&goal, 1), far_path_) != PlanStatus::ok) {
+      far_path_.clear();
+      return false;
+    }
+  }
+  // Walk the far path from its point nearest to the robot; the target is the last point still
+  // within reach, pulled back until the robot can stand on it.
+  std::size_t seg = 0;
+  double best = 1e300;
+  for (std::size_t i = 0; i + 1 < far_path_.size(); ++i) {
+    const double d = distance(far_path_[i], me) + distance(far_path_[i + 1], me);
+    if (d < best) {
+      best = d;
+      seg = i;
+    }
+  }
+  const double step = 0.1;
+  bool have = false;
+  Point2 last_ok{};
+  for (std::size_t i = seg; i + 1 < far_path_.size(); ++i) {
+    const Point2 a = far_path_[i], b = far_path_[i + 1];
+    const double len = distance(a, b);
+    bool beyond = false;
+    for (double u = 0.0; u <= len; u += step) {
+      const Point2 q = len > 0.0 ? a + (u / len) * (b - a) : a;
+      if (distance(q, me) > params_.max_goal_distance_m) {
+        beyond = true;
+        break;
+      }
+      if (!impassable(combined_.cost_at(q)) && distance(q, me) > 0.2) {
+        last_ok = q;
+        have = true;
+      }
+    }
+    if (beyond) break;
+  }
+  if (have) target = last_ok;
+  return have;
 }
 
 void Navigator::reset(double t_s, const Pose2& robot) {
   last_plan_t_s_ = -1e9;
   last_plan_status_ = PlanStatus::ok;
   final_xy_reached_ = UINT32_MAX;
+  far_goal_ = UINT32_MAX;
   plan_.clear();
   controller_.reset();
   goals_.reset_progress(t_s, robot);
@@ -87,8 +161,14 @@ PlanStatus Navigator::replan(const Pose2& robot) {
     const double d = distance(from, g);
     const double reach = distance(robot.position(), g);
     if (reach > params_.max_goal_distance_m) {
-      // Outside the planning window: head for the point on the way to it at the window's edge,
-      // or the farthest one short of it the robot can stand on (the line may cross an obstacle).
+      // Outside the planning window: follow the coarse route to it up to the window's edge;
+      // without one, head for the point on the straight line there, or the farthest one short
+      // of it the robot can stand on.
+      Point2 target;
+      if (far_target(robot, from, g, goals_.horizon_goal(slot), target)) {
+        goal_points_.push_back(target);
+        break;
+      }
       const Point2 dir = (1.0 / d) * (g - from);
       double room = std::max(0.0, params_.max_goal_distance_m - distance(robot.position(), from));
       while (room > 0.2 && impassable(combined_.cost_at(from + room * dir))) room -= 0.25;

@@ -23,6 +23,7 @@ struct NavigatorParams {
   // Goals farther than this from the robot (outside the local window) are approached through
   // an intermediate target on the straight line, this far out.
   double max_goal_distance_m = 4.5;
+  int coarse_factor = 4;  // cells of the global costmap per coarse cell side, for far goals
   GridPlannerParams planner;
   PathSmootherParams smoother;
   RppParams controller;
@@ -64,6 +65,7 @@ class Navigator {
  private:
   bool path_blocked() const;
   PlanStatus replan(const Pose2& robot);
+  bool far_target(const Pose2& robot, Point2 from, Point2 goal, std::uint32_t goal_index, Point2& target);
 
   const GlobalCostmap& global_;
   const LocalCostmap& local_;
@@ -72,6 +74,12 @@ class Navigator {
   GridPlanner planner_;
   PathSmoother smoother_;
   RegulatedPurePursuit controller_;
+  // Goals beyond the local window (long `needs_routing` links) are routed on the static map,
+  // min-pooled to coarse cells (guidance only: the local planner enforces clearance).
+  Costmap2D coarse_;
+  GridPlanner coarse_planner_;
+  std::vector<Point2> far_path_;
+  std::uint32_t far_goal_ = UINT32_MAX;
   Costmap2D combined_;
   std::vector<Point2> goal_points_;
   std::vector<Point2> plan_;

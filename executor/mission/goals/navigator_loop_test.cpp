@@ -11,6 +11,7 @@
 
 #include "executor/mission/goals/kinematic_world.hpp"
 #include "executor/mission/goals/navigator.hpp"
+#include "formats/route/route_codec.hpp"
 
 namespace swath::nav {
 namespace {
@@ -152,6 +153,27 @@ TEST(NavigatorLoop, BoustrophedonFollowedWithinFiveCentimetres) {
   EXPECT_GT(s.xte_n, 10000);
   // No waypoint skipped: the robot passed within the pruning radius of every one.
   for (std::size_t i = 0; i < route.waypoints.size(); ++i) EXPECT_LE(s.wp_min_dist[i], 0.85) << i;
+}
+
+// The office planner's own seq05 route (`swath plan sites/seq05`), with its known obstacles in
+// the world for the LiDAR. Needs a planned route: SWATH_NAV_ROUTE=path/to/route.swr.
+TEST(NavigatorLoop, Seq05PlannedRouteFollowed) {
+  const char* path = std::getenv("SWATH_NAV_ROUTE");
+  if (!path) GTEST_SKIP() << "set SWATH_NAV_ROUTE to a route.swr from `swath plan sites/seq05`";
+  auto decoded = read_route_file(path);
+  ASSERT_TRUE(decoded.ok());
+  const Route& route = decoded->route;
+  World world;
+  world.polygons = route.obstacles;
+  const RunStats s = run(route, world, 8000.0);
+  report("seq05 planned route", s);
+  ASSERT_TRUE(s.complete);
+  EXPECT_EQ(s.dropped, 0u);
+  EXPECT_LE(s.xte_rms(), 0.05);
+  EXPECT_GT(s.min_gap_m, 0.0);
+  std::size_t skipped = 0;
+  for (std::size_t i = 0; i < route.waypoints.size(); ++i) skipped += s.wp_min_dist[i] > 0.85;
+  EXPECT_EQ(skipped, 0u);
 }
 
 TEST(NavigatorLoop, StaticBoxOnASwathIsPassedAroundAndItsGoalsDropped) {
