@@ -1,0 +1,69 @@
+// The lockstep runner: the simulator owns time and steps the unchanged executor. Physics at
+// 100 Hz (base-firmware emulator over a SEQPACKET CAN pair with fault injection, true vehicle
+// motion), GNSS bytes at 10 Hz, LiDAR scans at 10 Hz, rear-camera frames at 10 Hz while the
+// executor wants them, executor.step at 20 Hz. Deterministic for a scenario seed. Writes
+// OUT/mission.mcap (truth, sensors, the executor's records, sim stats), OUT/can.log (candump)
+// and OUT/sim_raw.json.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include "formats/route/route_codec.hpp"
+#include "sim/runner/time_optimal.hpp"
+#include "sim/scenario/scenario.hpp"
+
+namespace swath::exec {
+struct RobotConfig;
+}
+
+namespace swath::sim {
+
+struct LockstepOptions {
+  Scenario scenario;
+  std::filesystem::path out_dir;
+  double physics_dt_s = 0.01;
+  double exec_period_s = 0.05;
+  double time_limit_s = 0.0;   // 0: the scenario's, else derived from the route
+  bool write_mcap = true;
+  bool write_can_log = true;
+  bool progress = false;       // one line per simulated minute on stderr
+};
+
+struct SimStats {
+  bool mission_success = false;
+  std::string final_state;
+  std::string end_reason;
+  double duration_s = 0.0;          // first to last motion
+  double sim_time_s = 0.0;          // whole simulated time
+  double route_length_m = 0.0;
+  double executed_length_m = 0.0;   // true path length driven
+  double time_optimal_s = 0.0;
+  std::uint32_t goals_total = 0, goals_reached = 0, goals_deferred = 0, goals_dropped = 0;
+  std::uint32_t recoveries = 0, dockings = 0, battery_returns = 0, reboots = 0;
+  double min_obstacle_clearance_m = 0.0;  // footprint edge to the nearest mapped or unknown obstacle
+  // Pedestrians walk their paths regardless of the robot, so one may walk into a stopped robot;
+  // what the robot must never do is drive while touching one.
+  double min_pedestrian_clearance_m = 0.0;
+  std::uint32_t pedestrian_contacts_moving = 0;
+  std::uint32_t geofence_breaches = 0;    // times the reference point left the boundary
+  double min_boundary_margin_m = 0.0;
+  double pose_rmse_m = 0.0, heading_rmse_deg = 0.0, max_pose_error_m = 0.0;
+  double sim_wall_s = 0.0, realtime_factor = 0.0;
+  // The same on this process's CPU time: on a loaded machine the wall clock also counts others.
+  double sim_cpu_s = 0.0, realtime_factor_cpu = 0.0;
+  double exec_cycle_mean_us = 0.0, exec_cycle_max_us = 0.0;
+  double min_soc = 1.0;
+  double gnss_fixed_fraction = 0.0;
+  std::uint64_t can_frames = 0;
+};
+
+// Throws std::runtime_error when an output cannot be written.
+SimStats run_lockstep(const DecodedRoute& route, const exec::RobotConfig& config,
+                      const LockstepOptions& options);
+
+// sim_raw.json content.
+std::string to_json(const SimStats& s);
+
+}  // namespace swath::sim
