@@ -1,8 +1,11 @@
 // `.swr` size and speed on a synthetic 10 km boustrophedon: waypoints every 0.5 m along
-// 50 m swaths joined by half-circle headland turns; the argument is the swath spacing in cm.
+// 50 m swaths joined by half-circle headland turns. Arguments: swath spacing (cm), and the
+// swaths' direction (degrees from east; off-axis swaths leave millimetre rounding jitter).
 // Counters: bytes_per_waypoint (waypoints section), file_bytes_per_waypoint (whole file),
 // waypoints/s; decode also reports MB/s of file bytes.
 #include <benchmark/benchmark.h>
+
+#include <cmath>
 
 #include "formats/route/route_codec.hpp"
 #include "formats/route/route_test_util.hpp"
@@ -10,7 +13,10 @@
 namespace {
 
 swath::Route route_for(const benchmark::State& state) {
-  return swath::testing::boustrophedon_route(10'000.0, 0.5, 50.0, state.range(0) / 100.0);
+  swath::Route r =
+      swath::testing::boustrophedon_route(10'000.0, 0.5, 50.0, state.range(0) / 100.0);
+  swath::testing::rotate_waypoints(r, state.range(1) * M_PI / 180.0, {12.3456, -7.891});
+  return r;
 }
 
 void size_counters(benchmark::State& state, const swath::Route& r,
@@ -47,7 +53,7 @@ void BM_RouteDecode(benchmark::State& state) {
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * bytes.size()));
 }
 
-BENCHMARK(BM_RouteEncode)->Arg(50)->Arg(90)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RouteDecode)->Arg(50)->Arg(90)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RouteEncode)->Args({50, 0})->Args({90, 0})->Args({90, 47})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RouteDecode)->Args({50, 0})->Args({90, 0})->Args({90, 47})->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -200,12 +200,7 @@ TEST(RouteCodec, BoustrophedonMeetsTheThreeBytesPerWaypointGoal) {
 TEST(RouteCodec, RotatedBoustrophedonsStayWithinTheGoal) {
   for (const double deg : {1.0, 30.0, 47.3, 91.7, 180.0, 263.0}) {
     Route r = testing::boustrophedon_route(2'000.0, 0.5, 50.0, 0.9);
-    const double a = deg * M_PI / 180.0;
-    for (Waypoint& w : r.waypoints) {
-      w.p = {std::cos(a) * w.p.x - std::sin(a) * w.p.y + 12.3456,
-             std::sin(a) * w.p.x + std::cos(a) * w.p.y - 7.891};
-      w.yaw_rad = std::remainder(w.yaw_rad + a, 2 * M_PI);
-    }
+    testing::rotate_waypoints(r, deg * M_PI / 180.0, {12.3456, -7.891});
     const Bytes b = encode_ok(r);
     auto d = decode_route(b);
     ASSERT_TRUE(d.ok()) << d.error();

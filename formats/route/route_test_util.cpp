@@ -75,4 +75,13 @@ Route boustrophedon_route(double length_m, double step_m, double swath_m, double
   return r;
 }
 
+void rotate_waypoints(Route& route, double angle_rad, Point2 offset) {
+  const double c = std::cos(angle_rad);
+  const double s = std::sin(angle_rad);
+  for (Waypoint& w : route.waypoints) {
+    w.p = {c * w.p.x - s * w.p.y + offset.x, s * w.p.x + c * w.p.y + offset.y};
+    w.yaw_rad = std::remainder(w.yaw_rad + angle_rad, 2 * M_PI);
+  }
+}
+
 }  // namespace swath::testing

@@ -14,4 +14,8 @@ Route sample_route();
 // at the same step; heading along the path, tool on on the swaths.
 Route boustrophedon_route(double length_m, double step_m, double swath_m, double spacing_m);
 
+// Rotates every waypoint (position and heading) by `angle_rad` about the origin, then shifts
+// it by `offset`: a planner's swaths run along the field, not along east.
+void rotate_waypoints(Route& route, double angle_rad, Point2 offset);
+
 }  // namespace swath::testing
