@@ -18,5 +18,5 @@ swath_test(swath_exec_run_test SOURCES swath_exec_run_test.cpp
         swath_sim_sensors swath_sim_camera swath_sim_scenario swath_firmware_bridge swath_lidar_udp util
   LABELS slow TIMEOUT 120)
 if(TARGET swath_exec_run_test)
-  add_dependencies(swath_exec_run_test swath-exec)
+  add_dependencies(swath_exec_run_test swath-exec swath_dock_marker_module)
 endif()

@@ -23,6 +23,7 @@
 #include "executor/app/executor.hpp"
 #include "executor/app/robot_config.hpp"
 #include "executor/cli/commands.hpp"
+#include "executor/dock_marker/detector_module.hpp"
 #include "executor/io/camera_v4l2/camera_v4l2.hpp"
 #include "executor/io/gnss_serial/gnss_serial.hpp"
 #include "executor/io/lidar_udp/lidar_udp.hpp"
@@ -41,7 +42,8 @@ volatile sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
 struct RunArgs {
-  std::string store, config, state_dir, can_iface = "can0", can_socket, gnss_device, camera_device, log_file;
+  std::string store, config, state_dir, can_iface = "can0", can_socket, gnss_device, camera_device, log_file,
+      dock_detector;
   int can_fd = -1;
   int gnss_baud = 115200;
   int lidar_port = 0;  // 0 = no LiDAR
@@ -126,8 +128,16 @@ void run(const RunArgs& a) {
     if (!c) throw std::runtime_error(c.error());
     camera.emplace(std::move(*c));
   }
-  if (!marker_detector_factory()) {
-    std::fprintf(stderr, "swath-exec: warning: this build has no dock-marker detector; docking will not find the dock\n");
+  // The OpenCV marker detector is a module beside the binary (or --dock-detector).
+  std::string module = a.dock_detector;
+  if (module.empty()) {
+    char self[4096];
+    const ssize_t n = ::readlink("/proc/self/exe", self, sizeof self - 1);
+    const std::string exe(self, n > 0 ? static_cast<std::size_t>(n) : 0);
+    module = exe.substr(0, exe.rfind('/') + 1) + "libswath_dock_marker_module.so";
+  }
+  if (const std::string err = load_detector_module(module); !err.empty()) {
+    std::fprintf(stderr, "swath-exec: warning: no dock-marker detector (%s); docking will not find the dock\n", err.c_str());
   }
   mcap::Writer writer;
   std::unique_ptr<McapLog> sink;
@@ -213,6 +223,8 @@ void add_run(CLI::App& app) {
   sub->add_option("--lidar-port", args->lidar_port, "UDP port of the LiDAR datagrams (executor/io/lidar_udp)");
   sub->add_option("--camera", args->camera_device, "rear camera V4L2 device (e.g. /dev/video0)");
   sub->add_option("--log", args->log_file, "mission log (MCAP)");
+  sub->add_option("--dock-detector", args->dock_detector,
+                  "dock-marker detector module (default: libswath_dock_marker_module.so beside the binary)");
   sub->add_option("--duration", args->duration_s, "stop after this many seconds (0 = until the mission ends)");
   sub->add_flag("--quiet", args->quiet, "no console status line");
   sub->callback([args] { run(*args); });

@@ -109,6 +109,4 @@ std::unique_ptr<exec::MarkerDetector> make_aruco_detector(const exec::RearCamera
   return std::make_unique<ArucoDockDetector>(camera, dock);
 }
 
-void install_aruco_detector() { exec::set_marker_detector_factory(&make_aruco_detector); }
-
 }  // namespace swath::dock

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "executor/dock_marker/aruco_detector.hpp"
+#include "executor/dock_marker/detector_module.hpp"
 #include "sim/camera/rear_camera_renderer.hpp"
 
 namespace swath {
@@ -90,6 +91,26 @@ TEST(DockMarker, RejectsABufferOfTheWrongSize) {
   MarkerObservation obs;
   EXPECT_FALSE(rig.detector.detect(0, 640, 480, px, obs, NAN));
   EXPECT_FALSE(rig.detector.detect(0, 0, 0, {}, obs, NAN));
+}
+
+}  // namespace
+}  // namespace swath
+
+namespace swath {
+namespace {
+
+TEST(DockMarkerModule, LoadsAndDetectsLikeTheLinkedDetector) {
+  EXPECT_NE(exec::load_detector_module("/nonexistent/module.so").find("/nonexistent/module.so"), std::string::npos);
+  ASSERT_EQ(exec::load_detector_module(SWATH_BIN_DIR "/libswath_dock_marker_module.so"), "");
+  Rig rig;
+  auto detector = exec::marker_detector_factory()(rig.cam, rig.dock);
+  ASSERT_TRUE(detector);
+  const auto& px = rig.renderer.render(exec::pose_compose(rig.dock_world, {0.45, -0.02, 0.05}));
+  MarkerObservation obs;
+  ASSERT_TRUE(detector->detect(0, rig.renderer.width(), rig.renderer.height(), px, obs, 0.05));
+  EXPECT_NEAR(obs.robot_in_dock.x_m, 0.45, 0.01);
+  EXPECT_NEAR(obs.robot_in_dock.y_m, -0.02, 0.01);
+  exec::set_marker_detector_factory(nullptr);
 }
 
 }  // namespace
