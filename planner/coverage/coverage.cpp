@@ -1,8 +1,9 @@
 #include "planner/coverage/coverage.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <array>
+#include <cmath>
+#include <limits>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -57,14 +58,30 @@ Item cell_item(const SwathLayout& layout, const Cell& cell, Order order) {
   return item;
 }
 
+// A loop may be entered anywhere: start points every ~2 m along it (at most 64), each variant
+// driving the whole loop back to its start.
 Item loop_item(const Loop& loop) {
+  const Ring& r = loop.ring;
+  const std::size_t n = r.size();
+  double perimeter = 0.0;
+  for (std::size_t k = 0; k < n; ++k) perimeter += distance(r[k], r[(k + 1) % n]);
+  const std::size_t starts = std::clamp<std::size_t>(static_cast<std::size_t>(perimeter / 2.0), 4, 64);
   Item item;
-  const std::size_t n = loop.ring.size();
-  const std::size_t starts = std::min<std::size_t>(8, n);
+  std::size_t edge = 0;
+  double edge_start = 0.0;  // arc length at r[edge]
   for (std::size_t s = 0; s < starts; ++s) {
-    const std::size_t k0 = s * n / starts;
-    Piece p{{}, SegmentKind::headland};
-    for (std::size_t k = 0; k <= n; ++k) p.points.push_back(loop.ring[(k0 + k) % n]);
+    const double at = perimeter * static_cast<double>(s) / static_cast<double>(starts);
+    while (edge + 1 < n && edge_start + distance(r[edge], r[edge + 1]) <= at) {
+      edge_start += distance(r[edge], r[edge + 1]);
+      ++edge;
+    }
+    const Point2 a = r[edge], b = r[(edge + 1) % n];
+    const double len = distance(a, b);
+    const double t = len > 0.0 ? std::clamp((at - edge_start) / len, 0.0, 1.0) : 0.0;
+    const Point2 start = a + t * (b - a);
+    Piece p{{start}, SegmentKind::headland};
+    for (std::size_t k = 1; k <= n; ++k) p.points.push_back(r[(edge + k) % n]);
+    if (distance(p.points.back(), start) > 1e-9) p.points.push_back(start);
     item.variants.push_back({std::move(p)});
   }
   return item;
@@ -94,6 +111,80 @@ class TransitionCost {
   const GridRouter& router_;
   std::map<Key, double> memo_;
 };
+
+// Headland loops are driven where the route passes by: each is inserted into the piece
+// sequence at the gap (between any two pieces, swaths of one cell included) and with the start
+// point that lengthen the route least.
+void insert_loop(std::vector<Piece>& sequence, const Item& loop, Point2 home, const OrderParams& weights,
+                 const CostFn& cost) {
+  const std::size_t gaps = sequence.size() + 1;
+  // Euclidean lower bound of every (gap, start) first; exact costs (which may need a path
+  // search) only for candidates that can still beat the best found.
+  struct Cand {
+    double lower;
+    std::size_t gap, variant;
+    double base;
+  };
+  // Only the gaps nearest the loop can be cheap: keep the 48 whose ends come closest to its
+  // bounding box (pv15 has hundreds of loops and thousands of gaps).
+  Point2 lo = loop.variants.front().front().points.front(), hi = lo;
+  for (Point2 p : loop.variants.front().front().points) {
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y)};
+  }
+  auto box_dist = [&](Point2 p) {
+    return std::hypot(std::max({lo.x - p.x, 0.0, p.x - hi.x}), std::max({lo.y - p.y, 0.0, p.y - hi.y}));
+  };
+  std::vector<std::pair<double, std::size_t>> near;
+  for (std::size_t g = 0; g < gaps; ++g) {
+    const Point2 prev = g == 0 ? home : sequence[g - 1].points.back();
+    const Point2 next = g == sequence.size() ? home : sequence[g].points.front();
+    near.push_back({std::min(box_dist(prev), box_dist(next)), g});
+  }
+  const std::size_t keep = std::min<std::size_t>(48, near.size());
+  std::partial_sort(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(keep), near.end());
+  near.resize(keep);
+  std::vector<Cand> cands;
+  for (const auto& [d, g] : near) {
+    const Point2 prev = g == 0 ? home : sequence[g - 1].points.back();
+    const Point2 next = g == sequence.size() ? home : sequence[g].points.front();
+    // The legs touching home are transits and weigh as in the ordering.
+    const double w_in = g == 0 ? weights.start_weight : 1.0;
+    const double w_out = g == sequence.size() ? weights.end_weight : 1.0;
+    const double base = (g == 0 ? weights.start_weight : w_out) * cost(prev, next);
+    double lower = std::numeric_limits<double>::infinity();
+    std::size_t best_v = 0;
+    for (std::size_t v = 0; v < loop.variants.size(); ++v) {
+      const Point2 s = loop.variants[v].front().points.front();
+      const double l = w_in * distance(prev, s) + w_out * distance(s, next);
+      if (l < lower) {
+        lower = l;
+        best_v = v;
+      }
+    }
+    cands.push_back({lower - base, g, best_v, base});
+  }
+  std::sort(cands.begin(), cands.end(), [](const Cand& a, const Cand& b) {
+    return a.lower < b.lower || (a.lower == b.lower && a.gap < b.gap);
+  });
+  std::size_t best_gap = 0, best_variant = 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (const Cand& c : cands) {
+    if (c.lower >= best) break;
+    const Point2 prev = c.gap == 0 ? home : sequence[c.gap - 1].points.back();
+    const Point2 next = c.gap == sequence.size() ? home : sequence[c.gap].points.front();
+    const double w_in = c.gap == 0 ? weights.start_weight : 1.0;
+    const double w_out = c.gap == sequence.size() ? weights.end_weight : 1.0;
+    const Point2 s = loop.variants[c.variant].front().points.front();
+    const double delta = w_in * cost(prev, s) + w_out * cost(s, next) - c.base;
+    if (delta < best) {
+      best = delta;
+      best_gap = c.gap;
+      best_variant = c.variant;
+    }
+  }
+  sequence.insert(sequence.begin() + static_cast<std::ptrdiff_t>(best_gap), loop.variants[best_variant].front());
+}
 
 bool same_run(const Waypoint& a, const Waypoint& b) {
   return a.kind == b.kind && a.swath_id == b.swath_id && a.needs_routing == b.needs_routing &&
@@ -128,6 +219,9 @@ std::vector<Waypoint> resample_route(const std::vector<Waypoint>& route, const R
       if (distance(r.back(), pts.back()) > 0.0) {
         if (r.size() > 1) {
           r.back() = pts.back();
+          // Moving the end may stretch the last step past d_max: split it.
+          const Point2 before = r[r.size() - 2];
+          if (distance(before, r.back()) > params.d_max_m) r.insert(r.end() - 1, 0.5 * (before + r.back()));
         } else {
           r.push_back(pts.back());
         }
@@ -156,9 +250,11 @@ CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, co
   // With headland passes the band within w of ∂A is cut by them; without, the tool edge runs
   // along ∂A.
   const double inset = params.headland_passes ? w : 0.5 * w;
-  // Swath ends may stop short of that by as much as the turn-in-place disks (radius w/2, one
-  // every d_s at the swath ends) still close: sqrt((w/2)^2 - (d_s/2)^2).
-  const double end_trim = params.headland_passes ? std::sqrt(std::max(0.0, 0.25 * (w * w - ds * ds))) : 0.0;
+  // Swath ends may stop short of the headland band: the tool-on link along the ends (at
+  // distance w + trim from ∂A, sweeping from w/2 + trim) must still overlap the band (up to w)
+  // by the designed overlap w - d_s, so trim = d_s - w/2; the few corners between links that
+  // this leaves are what keeps the planned sweep just under A (>= 98 %, tested).
+  const double end_trim = params.headland_passes ? std::max(0.0, ds - 0.5 * w) : 0.0;
 
   CoverageResult result;
   result.swath_angle_rad = params.angle_rad ? *params.angle_rad
@@ -177,37 +273,17 @@ CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, co
 
   std::vector<Item> items;
   for (const Cell& c : cells) items.push_back(cell_item(layout, c, params.order));
+  std::vector<Item> loop_items;
 
-  std::vector<Piece> prefix;  // the outer headland loop nearest the staging pose, driven first
   if (params.headland_passes) {
     const double cell = std::clamp(std::sqrt(area / 3.0e6), 0.05, 0.25);
-    std::vector<Loop> loops = offset_loops(admissible, 0.5 * w, cell);
+    const std::vector<Loop> loops = offset_loops(admissible, 0.5 * w, cell);
     result.headland_loops = static_cast<int>(loops.size());
-    std::size_t first = loops.size();
-    double best = std::numeric_limits<double>::infinity();
-    std::size_t best_vertex = 0;
-    for (std::size_t i = 0; i < loops.size(); ++i) {
-      if (loops[i].around_hole) continue;
-      for (std::size_t k = 0; k < loops[i].ring.size(); ++k) {
-        const double d = distance(loops[i].ring[k], staging.position());
-        if (d < best) {
-          best = d;
-          first = i;
-          best_vertex = k;
-        }
-      }
-    }
-    for (std::size_t i = 0; i < loops.size(); ++i) {
-      if (i != first) items.push_back(loop_item(loops[i]));
-    }
-    if (first < loops.size()) {
-      Piece p{{}, SegmentKind::headland};
-      const Ring& r = loops[first].ring;
-      for (std::size_t k = 0; k <= r.size(); ++k) p.points.push_back(r[(best_vertex + k) % r.size()]);
-      prefix.push_back(std::move(p));
-    }
+    for (const Loop& loop : loops) loop_items.push_back(loop_item(loop));
   }
-  if (items.empty() && prefix.empty()) {
+  // Without swaths (a ring, a strip) the loops are the route.
+  if (items.empty()) std::swap(items, loop_items);
+  if (items.empty()) {
     throw std::invalid_argument("coverage: the admissible region leaves no room for a swath or a headland pass "
                                 "(narrower than the working width " + std::to_string(w) + " m?)");
   }
@@ -216,13 +292,19 @@ CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, co
   TransitionCost cost(index, router);
   const CostFn cost_fn = [&](Point2 a, Point2 b) { return cost(a, b); };
   const Point2 home = staging.position();
-  const Point2 start = prefix.empty() ? home : prefix.back().points.back();
-  const std::vector<Visit> tour = order_items(items, start, home, cost_fn);
+  // The transits to and from the dock weigh half the coverage route: a route should not buy a
+  // nearer start or end with a cross-field link, yet start and end near the dock when the
+  // geometry allows.
+  OrderParams order_params;
+  order_params.start_weight = 0.5;
+  order_params.end_weight = 0.5;
+  const std::vector<Visit> tour = order_items(items, home, home, cost_fn, order_params);
 
-  std::vector<Piece> sequence = prefix;
+  std::vector<Piece> sequence;
   for (const Visit& v : tour) {
     for (Piece& p : pieces_of(items[v.item], v)) sequence.push_back(std::move(p));
   }
+  for (const Item& loop : loop_items) insert_loop(sequence, loop, home, order_params, cost_fn);
 
   // Assemble: transit, pieces joined by straight links, transit home.
   std::vector<Waypoint> route;

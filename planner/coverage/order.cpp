@@ -25,14 +25,15 @@ std::vector<Piece> pieces_of(const Item& item, const Visit& v) {
 }
 
 double tour_cost(const std::vector<Item>& items, const std::vector<Visit>& tour, Point2 start,
-                 Point2 end, const CostFn& cost) {
+                 Point2 end, const CostFn& cost, const OrderParams& params) {
   double total = 0.0;
   Point2 cur = start;
-  for (const Visit& v : tour) {
-    total += cost(cur, entry_of(items[v.item], v));
+  for (std::size_t k = 0; k < tour.size(); ++k) {
+    const Visit& v = tour[k];
+    total += (k == 0 ? params.start_weight : 1.0) * cost(cur, entry_of(items[v.item], v));
     cur = exit_of(items[v.item], v);
   }
-  return total + cost(cur, end);
+  return total + params.end_weight * cost(cur, end);
 }
 
 std::vector<Visit> order_items(const std::vector<Item>& items, Point2 start, Point2 end,
@@ -88,10 +89,12 @@ std::vector<Visit> order_items(const std::vector<Item>& items, Point2 start, Poi
       for (std::size_t j = i; j < n; ++j) {
         const Point2 before = i == 0 ? start : exit(i - 1);
         const Point2 after = j + 1 == n ? end : entry(j + 1);
-        const double old_c = cost(before, entry(i)) + cost(exit(j), after);
+        const double ws = i == 0 ? params.start_weight : 1.0;
+        const double we = j + 1 == n ? params.end_weight : 1.0;
+        const double old_c = ws * cost(before, entry(i)) + we * cost(exit(j), after);
         // Exact costs may need a path search: skip moves the Euclidean bound already rules out.
-        if (distance(before, exit(j)) + distance(entry(i), after) >= old_c - 1e-6) continue;
-        const double new_c = cost(before, exit(j)) + cost(entry(i), after);
+        if (ws * distance(before, exit(j)) + we * distance(entry(i), after) >= old_c - 1e-6) continue;
+        const double new_c = ws * cost(before, exit(j)) + we * cost(entry(i), after);
         if (new_c < old_c - 1e-6) {
           std::reverse(tour.begin() + static_cast<std::ptrdiff_t>(i), tour.begin() + static_cast<std::ptrdiff_t>(j) + 1);
           for (std::size_t k = i; k <= j; ++k) tour[k].reversed = !tour[k].reversed;
@@ -103,14 +106,16 @@ std::vector<Visit> order_items(const std::vector<Item>& items, Point2 start, Poi
     for (std::size_t k = 0; k < n; ++k) {
       const Point2 before = k == 0 ? start : exit(k - 1);
       const Point2 after = k + 1 == n ? end : entry(k + 1);
+      const double ws = k == 0 ? params.start_weight : 1.0;
+      const double we = k + 1 == n ? params.end_weight : 1.0;
       const Visit orig = tour[k];
-      double best = cost(before, entry(k)) + cost(exit(k), after);
+      double best = ws * cost(before, entry(k)) + we * cost(exit(k), after);
       Visit best_v = orig;
       for (std::size_t v = 0; v < items[orig.item].variants.size(); ++v) {
         for (bool rev : {false, true}) {
           tour[k] = {orig.item, v, rev};
-          if (distance(before, entry(k)) + distance(exit(k), after) >= best - 1e-6) continue;
-          const double c = cost(before, entry(k)) + cost(exit(k), after);
+          if (ws * distance(before, entry(k)) + we * distance(exit(k), after) >= best - 1e-6) continue;
+          const double c = ws * cost(before, entry(k)) + we * cost(exit(k), after);
           if (c < best - 1e-6) {
             best = c;
             best_v = tour[k];

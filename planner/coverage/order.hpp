@@ -41,11 +41,14 @@ using CostFn = std::function<double(Point2, Point2)>;
 struct OrderParams {
   std::size_t two_opt_max_items = 80;
   int max_passes = 30;
+  // Weights of the legs from the start and back to the end (transits, not coverage).
+  double start_weight = 1.0;
+  double end_weight = 1.0;
 };
 
 std::vector<Visit> order_items(const std::vector<Item>& items, Point2 start, Point2 end,
                                const CostFn& cost, const OrderParams& params = {});
 double tour_cost(const std::vector<Item>& items, const std::vector<Visit>& tour, Point2 start,
-                 Point2 end, const CostFn& cost);
+                 Point2 end, const CostFn& cost, const OrderParams& params = {});
 
 }  // namespace swath::coverage

@@ -134,6 +134,30 @@ class LineClipper {
   std::vector<std::vector<std::uint32_t>> buckets_;
 };
 
+std::vector<Interval> merge_intervals(std::vector<Interval> v) {
+  std::sort(v.begin(), v.end(), [](const Interval& a, const Interval& b) { return a.u0 < b.u0; });
+  std::vector<Interval> out;
+  for (const Interval& in : v) {
+    if (!out.empty() && in.u0 <= out.back().u1) {
+      out.back().u1 = std::max(out.back().u1, in.u1);
+    } else {
+      out.push_back(in);
+    }
+  }
+  return out;
+}
+
+std::vector<Interval> intersect_intervals(const std::vector<Interval>& a, const std::vector<Interval>& b) {
+  std::vector<Interval> out;
+  std::size_t i = 0, j = 0;
+  while (i < a.size() && j < b.size()) {
+    const double lo = std::max(a[i].u0, b[j].u0), hi = std::min(a[i].u1, b[j].u1);
+    if (hi > lo) out.push_back({lo, hi});
+    (a[i].u1 < b[j].u1) ? ++i : ++j;
+  }
+  return out;
+}
+
 double overlap(const Interval& a, const Interval& b) { return std::min(a.u1, b.u1) - std::max(a.u0, b.u0); }
 
 double region_area(const std::vector<PolygonWithHoles>& region) {
@@ -180,9 +204,36 @@ SwathLayout layout_swaths(const std::vector<PolygonWithHoles>& region, double an
     const double excess = (n - 1) * spacing_m - (span - width_m);
     for (int k = 0; k < n; ++k) vs.push_back(v_lo + 0.5 * width_m - 0.5 * excess + k * spacing_m);
   }
+  // A line is responsible for its strip |v' - v| <= d_s / 2. Where an edge of A is nearly
+  // parallel to the swaths, the line's own clip stops metres before its strip's does and
+  // would leave a long wedge between the headland and the next line: there the line is
+  // extended to the strip's clip (kept min_inset inside A). Short extensions (a slanted end)
+  // are left to the turn disks and links.
+  const double min_inset = std::min(inset_m, 0.5 * width_m + 0.05);
+  const double wedge_m = 2.0;
+  const LineClipper guard(region, angle_rad, min_inset);
   for (double v : vs) {
+    std::vector<Interval> strip;
+    for (int k = -2; k <= 2; ++k) {
+      for (const Interval& in : clip.clip(v + 0.25 * k * spacing_m)) strip.push_back(in);
+    }
+    const std::vector<Interval> own = clip.clip(v);
+    std::vector<Interval> wanted;
+    for (const Interval& m : merge_intervals(std::move(strip))) {
+      std::vector<Interval> inside;
+      for (const Interval& o : own) {
+        if (o.u0 >= m.u0 && o.u1 <= m.u1) inside.push_back(o);
+      }
+      if (inside.empty()) {
+        if (m.u1 - m.u0 >= wedge_m) wanted.push_back(m);
+        continue;
+      }
+      if (inside.front().u0 - m.u0 >= wedge_m) inside.front().u0 = m.u0;
+      if (m.u1 - inside.back().u1 >= wedge_m) inside.back().u1 = m.u1;
+      wanted.insert(wanted.end(), inside.begin(), inside.end());
+    }
     SwathLine line{v, {}};
-    for (const Interval& in : clip.clip(v)) {
+    for (const Interval& in : intersect_intervals(wanted, guard.clip(v))) {
       if (in.u1 - in.u0 >= min_length_m) line.intervals.push_back(in);
     }
     layout.lines.push_back(std::move(line));
