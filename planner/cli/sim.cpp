@@ -91,6 +91,11 @@ void add_sim(CLI::App& app) {
     const eval::MissionLog log = eval::read_mission_log(out_dir / "mission.mcap");
     const eval::CoverageResult truth = eval::coverage_efficiency(route->route, log.truth);
     const eval::CoverageResult est = eval::coverage_efficiency(route->route, log.estimate);
+    // The planner's route length (what Table 2 reports) when this run planned the site; the
+    // simulator's own figure (every waypoint, transits included) stays beside it.
+    sim["route_waypoint_length_m"] = sim["route_length_m"];
+    if (fs::exists(out_dir / "plan.json") && is_site)
+      sim["route_length_m"] = read_json(out_dir / "plan.json").at("route_length_m");
     sim["site"] = is_site ? fs::absolute(in).filename().string() : route->route.site_name;
     sim["route"] = route_path.string();
     sim["scenario"] = scenario;

@@ -1,5 +1,6 @@
 #include "sim/runner/time_optimal.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace swath::sim {
@@ -19,24 +20,16 @@ double route_length_m(std::span<const Waypoint> route) {
 }
 
 double time_optimal_s(std::span<const Waypoint> route, const MotionLimits& l) {
-  double total = 0.0, run = 0.0;
-  double prev_heading = NAN;
+  double turn_rad = 0.0, prev_heading = NAN;
   for (std::size_t i = 1; i < route.size(); ++i) {
     const Point2 d = route[i].p - route[i - 1].p;
     if (norm(d) < 1e-9) continue;
     const double heading = std::atan2(d.y, d.x);
-    if (!std::isnan(prev_heading)) {
-      const double turn = std::abs(wrap_angle_rad(heading - prev_heading));
-      if (turn > l.stop_turn_rad) {
-        total += trapezoid_time_s(run, l.v_max_mps, l.a_max_mps2) +
-                 trapezoid_time_s(turn, l.w_max_radps, l.alpha_max_radps2);
-        run = 0.0;
-      }
-    }
-    run += norm(d);
+    if (!std::isnan(prev_heading)) turn_rad += std::abs(wrap_angle_rad(heading - prev_heading));
     prev_heading = heading;
   }
-  return total + trapezoid_time_s(run, l.v_max_mps, l.a_max_mps2);
+  return std::max(trapezoid_time_s(route_length_m(route), l.v_max_mps, l.a_max_mps2),
+                  trapezoid_time_s(turn_rad, l.w_max_radps, l.alpha_max_radps2));
 }
 
 }  // namespace swath::sim

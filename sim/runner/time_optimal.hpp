@@ -1,8 +1,9 @@
-// A lower bound on the time to drive a route: straight runs between sharp vertices with a
-// trapezoidal speed profile (v_max, a_max), a stop and an in-place turn (w_max, alpha_max) at
-// every vertex sharper than `stop_turn_rad`, and no slowdown at gentler vertices. Real runs
-// are slower (curvature regulation, approach scaling, goal pruning); the gap is what
-// sim.json's time_optimal_s makes visible.
+// A lower bound on the time to drive a route under the controller's limits: the robot must
+// cover the route's length (rest to rest, trapezoid at v_max, a_max) and turn through its
+// total heading change (trapezoid at w_max, alpha_max); it may do both at once, so the bound is
+// the larger of the two. Real runs are slower (curvature regulation, approach scaling, stops);
+// the gap is what sim.json's time_optimal_s makes visible. (Stopping and turning in place at
+// every sharp vertex would not be a bound: the controller rounds corners.)
 #pragma once
 
 #include <span>
@@ -16,7 +17,6 @@ struct MotionLimits {
   double a_max_mps2 = 0.5;
   double w_max_radps = 1.0;
   double alpha_max_radps2 = 1.5;
-  double stop_turn_rad = 0.35;  // ~20 deg
 };
 
 // Time for a rest-to-rest move of `distance` under a trapezoidal profile.

@@ -15,18 +15,22 @@ TEST(TimeOptimal, TrapezoidAndTriangleProfiles) {
   EXPECT_EQ(trapezoid_time_s(0.0, 0.5, 0.5), 0.0);
 }
 
-TEST(TimeOptimal, StopsAndTurnsOnlyAtSharpVertices) {
+TEST(TimeOptimal, LengthOrTurningWhicheverTakesLonger) {
   MotionLimits l;
-  // A U-turn route: 10 m east, 1 m north, 10 m west: two 90 deg stops.
+  // A U-turn route: 10 m east, 1 m north, 10 m west: 21 m and pi of turning.
   std::vector<Waypoint> u{{{0, 0}}, {{5, 0}}, {{10, 0}}, {{10, 1}}, {{0, 1}}};
-  const double turn = trapezoid_time_s(M_PI / 2, l.w_max_radps, l.alpha_max_radps2);
-  const double expect = 2 * trapezoid_time_s(10.0, 0.5, 0.5) + trapezoid_time_s(1.0, 0.5, 0.5) + 2 * turn;
-  EXPECT_NEAR(time_optimal_s(u, l), expect, 1e-9);
-  // A 10 deg kink costs nothing.
-  const double k = 10.0 * M_PI / 180.0;
-  std::vector<Waypoint> kink{{{0, 0}}, {{5, 0}}, {{5 + 5 * std::cos(k), 5 * std::sin(k)}}};
-  EXPECT_NEAR(time_optimal_s(kink, l), trapezoid_time_s(10.0, 0.5, 0.5), 1e-9);
+  EXPECT_NEAR(time_optimal_s(u, l), trapezoid_time_s(21.0, 0.5, 0.5), 1e-9);
   EXPECT_NEAR(route_length_m(u), 21.0, 1e-12);
+  // A tight zig-zag: 20 legs of 0.1 m with 170 deg turns; turning dominates.
+  std::vector<Waypoint> z;
+  for (int i = 0; i <= 20; ++i) z.push_back({{0.1 * i, (i % 2) * 0.6}});
+  double turn = 0.0;
+  for (int i = 2; i <= 20; ++i) {
+    const Point2 a = z[i - 1].p - z[i - 2].p, b = z[i].p - z[i - 1].p;
+    turn += std::abs(wrap_angle_rad(std::atan2(b.y, b.x) - std::atan2(a.y, a.x)));
+  }
+  EXPECT_NEAR(time_optimal_s(z, l), trapezoid_time_s(turn, l.w_max_radps, l.alpha_max_radps2), 1e-9);
+  EXPECT_GT(trapezoid_time_s(turn, l.w_max_radps, l.alpha_max_radps2), trapezoid_time_s(route_length_m(z), 0.5, 0.5));
 }
 
 }  // namespace
