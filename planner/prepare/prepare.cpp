@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -338,7 +339,10 @@ PreparedSite prepare_site(const SiteConfig& site, const PrepareOptions& options)
   out.staging = {out.dock.x_m + options.staging_distance_m * std::cos(out.dock.yaw_rad),
                  out.dock.y_m + options.staging_distance_m * std::sin(out.dock.yaw_rad), out.dock.yaw_rad};
   if (!in_region(out.admissible, out.staging.position())) {
-    rep.warnings.push_back("staging pose (" + std::to_string(options.staging_distance_m) + " m in front of the dock) is outside the admissible region");
+    char m[128];
+    std::snprintf(m, sizeof m, "staging pose (%.2f m in front of the dock) is outside the admissible region",
+                  options.staging_distance_m);
+    rep.warnings.push_back(m);
   }
   return out;
 }
