@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -170,6 +171,45 @@ TEST_F(PrepareCli, ObstacleEntirelyOutsideTheBoundary) {
   // Make sure the square really is outside and near: use seq02's first corner as reference.
   const RunResult r = run(site);
   expect_clean_failure(r, "entirely outside the boundary");
+}
+
+TEST_F(PrepareCli, GeoJsonObstaclesInsideTheField) {
+  const fs::path site = site_from("seq02", std::string(kSeq02Toml) + "[obstacles]\ngeojson = \"obstacles.geojson\"\n");
+  // A 2 m x 2 m square at the mean of seq02's corners (the field is convex).
+  std::istringstream in(slurp(site / "perimeter_waypoints.csv"));
+  double lat = 0, lon = 0;
+  int n = 0;
+  for (std::string l; std::getline(in, l);) {
+    if (l.empty() || !std::isdigit(static_cast<unsigned char>(l[0]))) continue;
+    const auto a = l.find(','), b = l.find(',', a + 1);
+    lat += std::stod(l.substr(a + 1, b - a - 1));
+    lon += std::stod(l.substr(b + 1));
+    ++n;
+  }
+  lat /= n;
+  lon /= n;
+  const double m_lat = 111132.954 - 559.822 * std::cos(2 * lat * M_PI / 180);  // m per degree
+  const double m_lon = 111412.84 * std::cos(lat * M_PI / 180);
+  nlohmann::json ring = nlohmann::json::array();
+  for (auto [dx, dy] : std::vector<std::pair<double, double>>{{0, 0}, {2, 0}, {2, 2}, {0, 2}, {0, 0}}) {
+    ring.push_back({lon + dx / m_lon, lat + dy / m_lat});
+  }
+  const nlohmann::json fc = {{"type", "FeatureCollection"},
+                             {"features", {{{"type", "Feature"}, {"properties", nlohmann::json::object()},
+                                            {"geometry", {{"type", "Polygon"}, {"coordinates", {ring}}}}}}}};
+  spit(site / "obstacles.geojson", fc.dump());
+  const RunResult r = run(site);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(slurp(r.out / "prepare.json"));
+  EXPECT_NEAR(j["obstacle_area_m2"].get<double>(), 4.0, 0.01);
+  EXPECT_EQ(j["obstacles"].get<int>(), 1);
+  // Grown by 0.65 m: 4 + 4 * 2 * 0.65 + pi 0.65^2 more ground is lost than the field minus A.
+  const double lost = j["field_area_m2"].get<double>() - j["admissible_area_m2"].get<double>();
+  EXPECT_NEAR(lost, 4 + 8 * 0.65 + M_PI * 0.65 * 0.65, 0.05);
+  const auto g = nlohmann::json::parse(slurp(r.out / "site.geojson"));
+  std::set<std::string> kinds;
+  for (const auto& f : g["features"]) kinds.insert(f["properties"]["kind"].get<std::string>());
+  for (const char* k : {"boundary", "obstacle", "cluster", "admissible", "dock", "staging"}) EXPECT_TRUE(kinds.count(k)) << k;
 }
 
 TEST_F(PrepareCli, Fields2CoverGmlParcel) {
