@@ -288,7 +288,10 @@ SimStats run_lockstep(const DecodedRoute& decoded, const exec::RobotConfig& conf
         ++err_n;
         st.max_pose_error_m = std::max(st.max_pose_error_m, e);
       }
-      if (s.state == exec::MissionState::returning_to_dock && prev_state != s.state) ++st.battery_returns;
+      // A return to the dock with goals left is a return to charge (the final one is not).
+      if (s.state == exec::MissionState::returning_to_dock && prev_state != s.state &&
+          prev_state != exec::MissionState::docking && s.goals_reached + s.goals_dropped < s.goals_total)
+        ++st.battery_returns;
       prev_state = s.state;
       if (opt.write_mcap && k % (2 * exec_every) == 0) {
         log.write_json("/sim/estimate", t,
