@@ -238,27 +238,16 @@ std::vector<Waypoint> resample_route(const std::vector<Waypoint>& route, const R
   return out;
 }
 
-CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, const Pose2& staging,
-                             const CoverageParams& params) {
-  const double w = params.working_width_m, ds = params.swath_spacing_m;
-  if (!(w > 0.0) || !(ds > 0.0) || ds > w) {
-    throw std::invalid_argument("coverage: need 0 < swath_spacing_m <= working_width_m, got spacing " +
-                                std::to_string(ds) + " and width " + std::to_string(w));
-  }
-  const RegionIndex index(admissible);
-  const double area = bbox_area(index);
-  // With headland passes the band within w of ∂A is cut by them; without, the tool edge runs
-  // along ∂A.
-  const double inset = params.headland_passes ? w : 0.5 * w;
-  // Swath ends may stop short of the headland band: the tool-on link along the ends (at
-  // distance w + trim from ∂A, sweeping from w/2 + trim) must still overlap the band (up to w)
-  // by the designed overlap w - d_s, so trim = d_s - w/2; the few corners between links that
-  // this leaves are what keeps the planned sweep just under A (>= 98 %, tested).
-  const double end_trim = params.headland_passes ? std::max(0.0, ds - 0.5 * w) : 0.0;
+namespace {
 
+// The rest of the pipeline for one swath angle.
+CoverageResult plan_at_angle(const std::vector<PolygonWithHoles>& admissible, const RegionIndex& index,
+                             const Pose2& staging, const CoverageParams& params, double angle_rad,
+                             double inset, double end_trim) {
+  const double w = params.working_width_m, ds = params.swath_spacing_m;
+  const double area = bbox_area(index);
   CoverageResult result;
-  result.swath_angle_rad = params.angle_rad ? *params.angle_rad
-                                            : choose_angle(admissible, ds, w, inset, params.objective);
+  result.swath_angle_rad = angle_rad;
   SwathLayout layout = layout_swaths(admissible, result.swath_angle_rad, ds, w, inset);
   for (SwathLine& line : layout.lines) {
     for (Interval& in : line.intervals) {
@@ -355,6 +344,57 @@ CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, co
     }
   }
   return result;
+}
+
+}  // namespace
+
+CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, const Pose2& staging,
+                             const CoverageParams& params) {
+  const double w = params.working_width_m, ds = params.swath_spacing_m;
+  if (!(w > 0.0) || !(ds > 0.0) || ds > w) {
+    throw std::invalid_argument("coverage: need 0 < swath_spacing_m <= working_width_m, got spacing " +
+                                std::to_string(ds) + " and width " + std::to_string(w));
+  }
+  const RegionIndex index(admissible);
+  // With headland passes the band within w of ∂A is cut by them; without, the tool edge runs
+  // along ∂A.
+  const double inset = params.headland_passes ? w : 0.5 * w;
+  // Swath ends may stop short of the headland band: the tool-on link along the ends (at
+  // distance w + trim from ∂A, sweeping from w/2 + trim) must still overlap the band (up to w)
+  // by the designed overlap w - d_s, so trim = d_s - w/2; the few corners between links that
+  // this leaves are what keeps the planned sweep just under A (>= 98 %, tested).
+  const double end_trim = params.headland_passes ? std::max(0.0, ds - 0.5 * w) : 0.0;
+  if (params.angle_rad) return plan_at_angle(admissible, index, staging, params, *params.angle_rad, inset, end_trim);
+
+  // The layout estimate ranks the angles; for the length objective the finalists are planned
+  // in full and the shortest route wins (the estimate cannot see cell order and loop
+  // insertion). Small fields get more finalists: they are cheap and the choice matters most.
+  const std::vector<double> angles = candidate_angles(admissible, ds, w, inset, params.objective);
+  double a_area = 0.0;
+  for (const auto& p : admissible) {
+    a_area += std::abs(signed_area_m2(p.outer));
+    for (const auto& h : p.holes) a_area -= std::abs(signed_area_m2(h));
+  }
+  const std::size_t finalists =
+      params.objective == Objective::length
+          ? std::clamp<std::size_t>(static_cast<std::size_t>(8000.0 / std::max(a_area, 1.0)), 1, 6)
+          : 1;
+  CoverageResult best;
+  bool have = false;
+  std::string last_error;
+  for (std::size_t i = 0; i < std::min(finalists, angles.size()); ++i) {
+    try {
+      CoverageResult r = plan_at_angle(admissible, index, staging, params, angles[i], inset, end_trim);
+      if (!have || r.route_length_m < best.route_length_m - 1e-9) {
+        best = std::move(r);
+        have = true;
+      }
+    } catch (const std::invalid_argument& e) {
+      last_error = e.what();
+    }
+  }
+  if (!have) throw std::invalid_argument(last_error);
+  return best;
 }
 
 }  // namespace swath::coverage

@@ -43,12 +43,17 @@ TEST(Coverage, RectangleIsTiledWithinTheLengthBudget) {
 }
 
 TEST(Coverage, AngleFollowsTheFieldOrientation) {
-  // A long thin rotated rectangle: swaths must run along it (few long swaths).
+  // A long thin rotated rectangle: minimising turns, swaths run along it.
   const double t = 0.5;
   Ring r;
   for (Point2 p : rect(0, 0, 60, 8)) r.push_back({p.x * std::cos(t) - p.y * std::sin(t), p.x * std::sin(t) + p.y * std::cos(t)});
-  const auto c = check_plan({{r, {}}}, {0, 0, 0});
-  EXPECT_NEAR(std::remainder(c.plan.swath_angle_rad - t, M_PI), 0.0, 0.02);
+  CoverageParams turns;
+  turns.objective = Objective::turns;
+  const auto c = check_plan({{r, {}}}, {0, 0, 0}, turns);
+  EXPECT_NEAR(std::remainder(c.plan.swath_angle_rad - t, M_PI), 0.0, 0.02) << "few long swaths";
+  // The length objective plans its finalists in full: never a longer route than that.
+  const auto l = check_plan({{r, {}}}, {0, 0, 0});
+  EXPECT_LE(l.plan.route_length_m, c.plan.route_length_m + 1e-6);
 }
 
 TEST(Coverage, HolesAreDecomposedAndCellsMerged) {

@@ -321,8 +321,8 @@ LayoutCost evaluate(const std::vector<Cell>& cells, double spacing_m) {
   return cost;
 }
 
-double choose_angle(const std::vector<PolygonWithHoles>& region, double spacing_m, double width_m,
-                    double inset_m, Objective objective) {
+std::vector<double> candidate_angles(const std::vector<PolygonWithHoles>& region, double spacing_m,
+                                     double width_m, double inset_m, Objective objective) {
   // Length-weighted edge directions, folded to [0, pi), in 1 degree bins.
   std::map<int, std::pair<double, double>> bins;  // bin -> (weight, weighted angle sum)
   auto add_ring = [&](const Ring& r) {
@@ -378,7 +378,19 @@ double choose_angle(const std::vector<PolygonWithHoles>& region, double spacing_
       best_a = a;
     }
   }
-  return std::fmod(best_a + 2.0 * M_PI, M_PI);
+  std::vector<double> out{std::fmod(best_a + 2.0 * M_PI, M_PI)};
+  for (const auto& [sc, a] : scored) {
+    const double folded = std::fmod(a + 2.0 * M_PI, M_PI);
+    bool dup = false;
+    for (double r : out) dup = dup || std::abs(std::remainder(folded - r, M_PI)) < M_PI / 180.0;
+    if (!dup) out.push_back(folded);
+  }
+  return out;
+}
+
+double choose_angle(const std::vector<PolygonWithHoles>& region, double spacing_m, double width_m,
+                    double inset_m, Objective objective) {
+  return candidate_angles(region, spacing_m, width_m, inset_m, objective).front();
 }
 
 }  // namespace swath::coverage

@@ -59,6 +59,9 @@ LayoutCost evaluate(const std::vector<Cell>& cells, double spacing_m);
 
 // Candidate angles from the region's edge directions (length-weighted), the best few refined
 // locally; returns the best angle for the objective.
+// All candidates, best (refined) first, then the others by their estimated cost.
+std::vector<double> candidate_angles(const std::vector<PolygonWithHoles>& region, double spacing_m,
+                                     double width_m, double inset_m, Objective objective);
 double choose_angle(const std::vector<PolygonWithHoles>& region, double spacing_m, double width_m,
                     double inset_m, Objective objective);
 
