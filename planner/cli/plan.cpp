@@ -136,7 +136,7 @@ void run_plan(const PlanArgs& args) {
 
   render::Scene scene;
   scene.set_title(site->name + ": " + std::to_string(plan.swaths) + " swaths, route " +
-                  fixed(plan.route_length_m, 1) + " m, planned " + fixed(planned_m2, 1) + " m²");
+                  fixed(plan.route_length_m, 1) + " m, planned " + fixed(planned_m2, 1) + " m^2");
   scene.set_boundary(prepared.boundary);
   scene.add_admissible(prepared.admissible);
   scene.add_obstacles(prepared.obstacles);
