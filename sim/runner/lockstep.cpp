@@ -125,6 +125,7 @@ SimStats run_lockstep(const DecodedRoute& decoded, const exec::RobotConfig& conf
   bc.ticks_per_rev = cv.ticks_per_rev;
   bc.initial_soc = sc.initial_soc;
   if (sc.battery_capacity_ah > 0.0) bc.battery_capacity_ah = sc.battery_capacity_ah;
+  if (sc.charge_current_a > 0.0) bc.charge_current_a = sc.charge_current_a;
   fw::BaseEmulator base(base_link, bc);
 
   World world(route, sc);

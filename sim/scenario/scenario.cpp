@@ -112,7 +112,7 @@ Result<Scenario> parse_scenario(std::string_view toml_text, const std::string& o
   Reader r{origin, {}};
   Scenario s;
   r.known_keys(root, "top level",
-               {"name", "seed", "time_limit_s", "initial_soc", "battery_capacity_ah", "vehicle",
+               {"name", "seed", "time_limit_s", "initial_soc", "battery_capacity_ah", "charge_current_a", "vehicle",
                 "gnss", "expect", "box", "pedestrian", "fault"});
   if (auto n = root["name"].value<std::string>()) s.name = *n;
   if (const toml::node* n = root.get("seed")) {
@@ -123,6 +123,7 @@ Result<Scenario> parse_scenario(std::string_view toml_text, const std::string& o
   r.number(root, "top level", "time_limit_s", s.time_limit_s, 0.0, 1e7);
   r.number(root, "top level", "initial_soc", s.initial_soc, 0.0, 1.0);
   r.number(root, "top level", "battery_capacity_ah", s.battery_capacity_ah, 0.0, 1e6);
+  r.number(root, "top level", "charge_current_a", s.charge_current_a, 0.0, 1e4);
   if (const toml::table* v = root["vehicle"].as_table()) {
     r.known_keys(*v, "[vehicle]", {"wheel_radius_error", "track_error", "slip"});
     r.number(*v, "[vehicle]", "wheel_radius_error", s.vehicle.wheel_radius_error, -0.2, 0.2);

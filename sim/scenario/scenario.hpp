@@ -95,6 +95,7 @@ struct Scenario {
   double time_limit_s = 0.0;    // 0 = derived from the route length
   double initial_soc = 1.0;
   double battery_capacity_ah = 0.0;  // 0 = the base emulator's default
+  double charge_current_a = 0.0;     // 0 = the base emulator's default (a fast charger: more)
   VehicleErrors vehicle;
   GnssModel gnss;
   std::vector<Box> boxes;

@@ -11,6 +11,7 @@ name = "crossing"
 seed = 7
 time_limit_s = 600
 initial_soc = 0.5
+charge_current_a = 40
 [vehicle]
 wheel_radius_error = 0.02
 [gnss]
@@ -49,6 +50,7 @@ value = 0.3
   EXPECT_EQ(s->name, "crossing");
   EXPECT_EQ(s->seed, 7u);
   EXPECT_DOUBLE_EQ(s->initial_soc, 0.5);
+  EXPECT_DOUBLE_EQ(s->charge_current_a, 40.0);
   EXPECT_DOUBLE_EQ(s->vehicle.wheel_radius_error, 0.02);
   EXPECT_DOUBLE_EQ(s->vehicle.track_error, 0.01);  // default kept
   EXPECT_DOUBLE_EQ(s->gnss.fixed_sigma_m, 0.03);
