@@ -58,6 +58,26 @@ inline double signed_area_m2(const Ring& ring) {
   return 0.5 * twice;
 }
 
+// Even-odd test; points exactly on an edge may fall either way.
+inline bool point_in_ring(const Ring& ring, Point2 p) {
+  bool inside = false;
+  const std::size_t n = ring.size();
+  for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
+    const Point2 a = ring[i], b = ring[j];
+    if ((a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x) {
+      inside = !inside;
+    }
+  }
+  return inside;
+}
+
+inline double point_segment_distance(Point2 p, Point2 a, Point2 b) {
+  const Point2 ab = b - a;
+  const double len2 = dot(ab, ab);
+  const double t = len2 > 0.0 ? std::fmax(0.0, std::fmin(1.0, dot(p - a, ab) / len2)) : 0.0;
+  return distance(p, a + t * ab);
+}
+
 inline double wrap_angle_rad(double a) {
   a = std::remainder(a, 2.0 * M_PI);
   return a <= -M_PI ? a + 2.0 * M_PI : a;

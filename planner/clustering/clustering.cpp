@@ -14,16 +14,6 @@ namespace {
 
 Point2 rotate(Point2 p, double c, double s) { return {c * p.x - s * p.y, s * p.x + c * p.y}; }
 
-bool point_in_ring(const Ring& r, Point2 p) {
-  bool inside = false;
-  for (std::size_t i = 0, j = r.size() - 1; i < r.size(); j = i++) {
-    if ((r[i].y > p.y) != (r[j].y > p.y) &&
-        p.x < (r[j].x - r[i].x) * (p.y - r[i].y) / (r[j].y - r[i].y) + r[i].x) {
-      inside = !inside;
-    }
-  }
-  return inside;
-}
 
 }  // namespace
 

@@ -37,16 +37,6 @@ Ring to_ring(const Polygon& p) {
   return r;
 }
 
-bool point_in_ring(const Ring& r, Point2 p) {
-  bool inside = false;
-  for (std::size_t i = 0, j = r.size() - 1; i < r.size(); j = i++) {
-    if ((r[i].y > p.y) != (r[j].y > p.y) &&
-        p.x < (r[j].x - r[i].x) * (p.y - r[i].y) / (r[j].y - r[i].y) + r[i].x) {
-      inside = !inside;
-    }
-  }
-  return inside;
-}
 
 // Distance from p to the ring's edges.
 double distance_to_ring(const Ring& r, Point2 p) {
