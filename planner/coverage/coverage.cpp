@@ -37,7 +37,7 @@ std::vector<int> pattern(Order order, int n) {
   return idx;
 }
 
-Item cell_item(const SwathLayout& layout, const Cell& cell, Order order) {
+Item cell_item(const CellSweep& cell, Order order) {
   Item item;
   const int n = static_cast<int>(cell.intervals.size());
   const std::vector<int> seq = pattern(order, n);
@@ -45,10 +45,9 @@ Item cell_item(const SwathLayout& layout, const Cell& cell, Order order) {
     for (bool first_left_to_right : {true, false}) {
       std::vector<Piece> pieces;
       for (std::size_t k = 0; k < seq.size(); ++k) {
-        const int t = from_last ? n - 1 - seq[k] : seq[k];
-        const Interval& in = cell.intervals[static_cast<std::size_t>(t)];
-        const double v = layout.lines[static_cast<std::size_t>(cell.first_line + t)].v_m;
-        Point2 a = to_world(layout.angle_rad, in.u0, v), b = to_world(layout.angle_rad, in.u1, v);
+        const auto t = static_cast<std::size_t>(from_last ? n - 1 - seq[k] : seq[k]);
+        const Interval& in = cell.intervals[t];
+        Point2 a = to_world(cell.angle_rad, in.u0, cell.v_m[t]), b = to_world(cell.angle_rad, in.u1, cell.v_m[t]);
         if ((k % 2 == 0) != first_left_to_right) std::swap(a, b);
         pieces.push_back({{a, b}, SegmentKind::swath});
       }
@@ -243,25 +242,24 @@ namespace {
 // The rest of the pipeline for one swath angle.
 CoverageResult plan_at_angle(const std::vector<PolygonWithHoles>& admissible, const RegionIndex& index,
                              const Pose2& staging, const CoverageParams& params, double angle_rad,
-                             double inset, double end_trim) {
+                             double inset, double end_trim, bool per_cell_angles) {
   const double w = params.working_width_m, ds = params.swath_spacing_m;
   const double area = bbox_area(index);
   CoverageResult result;
   result.swath_angle_rad = angle_rad;
   SwathLayout layout = layout_swaths(admissible, result.swath_angle_rad, ds, w, inset);
-  for (SwathLine& line : layout.lines) {
-    for (Interval& in : line.intervals) {
-      if (in.u1 - in.u0 > 2.0 * end_trim + 0.2) {
-        in.u0 += end_trim;
-        in.u1 -= end_trim;
-      }
-    }
-  }
+  trim_ends(layout, end_trim);
   const std::vector<Cell> cells = decompose(layout);
-  result.cells = static_cast<int>(cells.size());
+  std::vector<CellSweep> sweeps;
+  if (per_cell_angles) {
+    sweeps = sweep_cells(admissible, layout, cells, ds, w, inset, end_trim, params.objective);
+  } else {
+    for (const Cell& c : cells) sweeps.push_back(cell_sweep(layout, c));
+  }
+  result.cells = static_cast<int>(sweeps.size());
 
   std::vector<Item> items;
-  for (const Cell& c : cells) items.push_back(cell_item(layout, c, params.order));
+  for (const CellSweep& c : sweeps) items.push_back(cell_item(c, params.order));
   std::vector<Item> loop_items;
 
   if (params.headland_passes) {
@@ -364,7 +362,7 @@ CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, co
   // by the designed overlap w - d_s, so trim = d_s - w/2; the few corners between links that
   // this leaves are what keeps the planned sweep just under A (>= 98 %, tested).
   const double end_trim = params.headland_passes ? std::max(0.0, ds - 0.5 * w) : 0.0;
-  if (params.angle_rad) return plan_at_angle(admissible, index, staging, params, *params.angle_rad, inset, end_trim);
+  if (params.angle_rad) return plan_at_angle(admissible, index, staging, params, *params.angle_rad, inset, end_trim, false);
 
   // The layout estimate ranks the angles; for the length objective the finalists are planned
   // in full and the shortest route wins (the estimate cannot see cell order and loop
@@ -379,12 +377,16 @@ CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, co
       params.objective == Objective::length
           ? std::clamp<std::size_t>(static_cast<std::size_t>(8000.0 / std::max(a_area, 1.0)), 1, 6)
           : 1;
+  // Per-cell angles re-lay every cell at several angles over all of A's edges: worth it, and
+  // cheap, on the small obstacle fields; on large ones (pv15's 12 000 m² with hundreds of
+  // obstacles) it would break the 3 s budget.
+  const bool per_cell_angles = a_area <= 8000.0;
   CoverageResult best;
   bool have = false;
   std::string last_error;
   for (std::size_t i = 0; i < std::min(finalists, angles.size()); ++i) {
     try {
-      CoverageResult r = plan_at_angle(admissible, index, staging, params, angles[i], inset, end_trim);
+      CoverageResult r = plan_at_angle(admissible, index, staging, params, angles[i], inset, end_trim, per_cell_angles);
       if (!have || r.route_length_m < best.route_length_m - 1e-9) {
         best = std::move(r);
         have = true;

@@ -28,13 +28,13 @@ struct CoverageParams {
   Order order = Order::boustrophedon;
   Objective objective = Objective::length;
   bool headland_passes = true;
-  std::optional<double> angle_rad;  // fixed swath angle instead of the search
+  std::optional<double> angle_rad;  // one fixed swath angle for every cell instead of the search
   ResampleParams resample;
 };
 
 struct CoverageResult {
   std::vector<Waypoint> waypoints;
-  double swath_angle_rad = 0.0;
+  double swath_angle_rad = 0.0;  // the decomposition's angle; cells may take their own
   int swaths = 0;
   int cells = 0;
   int headland_loops = 0;

@@ -81,6 +81,38 @@ TEST(Coverage, LShapeNarrowNeckAndRing) {
   EXPECT_GE(r.planned_m2 / area(ring), 0.95);
 }
 
+TEST(Coverage, EachCellTakesItsOwnAngle) {
+  // A 40 x 12 m block with an 8 m wide, 40 m long corridor on top: one cell at 0 degrees (no
+  // critical point), the corridor swept across the short way (44 swaths of 5 m). Minimising
+  // turns, the cell is split at the width jump and the corridor part turns to run along it.
+  const std::vector<PolygonWithHoles> t{{{{0, 0}, {40, 0}, {40, 12}, {8, 12}, {8, 52}, {0, 52}}, {}}};
+  const double ds = 0.9, w = 1.0, inset = w, trim = ds - 0.5 * w;
+  SwathLayout layout = layout_swaths(t, 0.0, ds, w, inset);
+  trim_ends(layout, trim);
+  const std::vector<Cell> cells = decompose(layout);
+  ASSERT_EQ(cells.size(), 1u);
+  const std::vector<CellSweep> sweeps = sweep_cells(t, layout, cells, ds, w, inset, trim, Objective::turns);
+  std::size_t per_cell_swaths = 0;
+  bool along_corridor = false, along_block = false;
+  for (const CellSweep& s : sweeps) {
+    per_cell_swaths += s.intervals.size();
+    ASSERT_EQ(s.v_m.size(), s.intervals.size());
+    const bool ns = std::abs(std::remainder(s.angle_rad - 0.5 * M_PI, M_PI)) < 0.05;
+    const bool ew = std::abs(std::remainder(s.angle_rad, M_PI)) < 0.05;
+    along_corridor = along_corridor || (ns && s.intervals.size() <= 8);
+    along_block = along_block || (ew && s.intervals.size() <= 13);
+  }
+  EXPECT_TRUE(along_corridor) << "the corridor runs north-south";
+  EXPECT_TRUE(along_block) << "the block keeps east-west";
+  EXPECT_LT(per_cell_swaths, cells.front().intervals.size() / 2);
+  // End to end: the per-cell route keeps to A and sweeps it.
+  CoverageParams turns;
+  turns.objective = Objective::turns;
+  const auto c = check_plan(t, {1, 1, 0}, turns);
+  EXPECT_GE(c.planned_m2 / area(t), 0.98);
+  EXPECT_GE(c.plan.cells, 2);
+}
+
 TEST(Coverage, ManyTinyObstaclesPlanQuickly) {
   Ring outer = rect(0, 0, 60, 50);
   std::vector<Ring> holes;

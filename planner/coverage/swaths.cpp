@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <map>
+#include <optional>
+#include <tuple>
 
 namespace swath::coverage {
 namespace {
@@ -177,11 +180,20 @@ Point2 to_world(double angle_rad, double u, double v) {
 }
 
 SwathLayout layout_swaths(const std::vector<PolygonWithHoles>& region, double angle_rad,
-                          double spacing_m, double width_m, double inset_m, double min_length_m) {
+                          double spacing_m, double width_m, double inset_m,
+                          const std::vector<PolygonWithHoles>* mask, double min_length_m) {
   const LineClipper clip(region, angle_rad, inset_m);
+  const std::optional<LineClipper> masker =
+      mask != nullptr ? std::optional<LineClipper>(std::in_place, *mask, angle_rad, 0.0) : std::nullopt;
+  auto masked = [&](std::vector<Interval> in, double v) {
+    return masker ? intersect_intervals(in, masker->clip(v)) : in;
+  };
   SwathLayout layout;
   layout.angle_rad = angle_rad;
-  auto nonempty = [&](double v) { return !clip.clip(v).empty(); };
+  auto nonempty = [&](double v) { return !masked(clip.clip(v), v).empty(); };
+  const double scan_lo = masker ? std::max(clip.vmin(), masker->vmin()) : clip.vmin();
+  const double scan_hi = masker ? std::min(clip.vmax(), masker->vmax()) : clip.vmax();
+  if (!(scan_hi > scan_lo)) return layout;
   // The extent of A ⊖ inset: coarse scan inwards from each side, then a fine one.
   auto find_edge = [&](double from, double to, double dir) -> double {
     const double coarse = 0.25, fine = 0.01;
@@ -192,9 +204,9 @@ SwathLayout layout_swaths(const std::vector<PolygonWithHoles>& region, double an
     while ((v - w) * dir > 0.0 && !nonempty(w)) w += dir * fine;
     return w;
   };
-  const double v_lo = find_edge(clip.vmin() + 1e-6, clip.vmax(), +1.0);
+  const double v_lo = find_edge(scan_lo + 1e-6, scan_hi, +1.0);
   if (std::isnan(v_lo)) return layout;
-  const double v_hi = find_edge(clip.vmax() - 1e-6, clip.vmin(), -1.0);
+  const double v_hi = find_edge(scan_hi - 1e-6, scan_lo, -1.0);
   const double span = v_hi - v_lo;
   std::vector<double> vs;
   if (span <= width_m) {
@@ -233,12 +245,23 @@ SwathLayout layout_swaths(const std::vector<PolygonWithHoles>& region, double an
       wanted.insert(wanted.end(), inside.begin(), inside.end());
     }
     SwathLine line{v, {}};
-    for (const Interval& in : intersect_intervals(wanted, guard.clip(v))) {
+    for (const Interval& in : masked(intersect_intervals(wanted, guard.clip(v)), v)) {
       if (in.u1 - in.u0 >= min_length_m) line.intervals.push_back(in);
     }
     layout.lines.push_back(std::move(line));
   }
   return layout;
+}
+
+void trim_ends(SwathLayout& layout, double trim_m) {
+  for (SwathLine& line : layout.lines) {
+    for (Interval& in : line.intervals) {
+      if (in.u1 - in.u0 > 2.0 * trim_m + 0.2) {
+        in.u0 += trim_m;
+        in.u1 -= trim_m;
+      }
+    }
+  }
 }
 
 std::vector<Cell> decompose(const SwathLayout& layout) {
@@ -321,13 +344,17 @@ LayoutCost evaluate(const std::vector<Cell>& cells, double spacing_m) {
   return cost;
 }
 
-std::vector<double> candidate_angles(const std::vector<PolygonWithHoles>& region, double spacing_m,
-                                     double width_m, double inset_m, Objective objective) {
-  // Length-weighted edge directions, folded to [0, pi), in 1 degree bins.
+namespace {
+
+// Length-weighted edge directions of the region folded to [0, pi) in 1 degree bins, heaviest
+// first (at most `count`); with `within`, only edges whose midpoint lies in it.
+std::vector<double> edge_directions(const std::vector<PolygonWithHoles>& region, const Ring* within,
+                                    std::size_t count) {
   std::map<int, std::pair<double, double>> bins;  // bin -> (weight, weighted angle sum)
   auto add_ring = [&](const Ring& r) {
     for (std::size_t i = 0; i < r.size(); ++i) {
       const Point2 d = r[(i + 1) % r.size()] - r[i];
+      if (within != nullptr && !point_in_ring(*within, r[i] + 0.5 * d)) continue;
       double a = std::atan2(d.y, d.x);
       a = std::fmod(a + 2.0 * M_PI, M_PI);
       const int b = static_cast<int>(std::floor(a * 180.0 / M_PI)) % 180;
@@ -344,11 +371,43 @@ std::vector<double> candidate_angles(const std::vector<PolygonWithHoles>& region
   std::sort(ranked.begin(), ranked.end(), [](const auto& x, const auto& y) {
     return x.first > y.first || (x.first == y.first && x.second < y.second);
   });
-  std::vector<double> candidates{0.0, 0.5 * M_PI};
-  for (std::size_t i = 0; i < ranked.size() && i < 6; ++i) candidates.push_back(ranked[i].second);
+  std::vector<double> out;
+  for (std::size_t i = 0; i < ranked.size() && i < count; ++i) out.push_back(ranked[i].second);
+  return out;
+}
 
-  const double transit = 0.5 * std::sqrt(std::max(region_area(region), 1.0));
-  auto score = [&](double a) {
+// Local pattern search from (a, score s): steps of 2 degrees halved down to 0.25 degrees.
+std::pair<double, double> refine_angle(double a, double s, const std::function<double(double)>& score) {
+  for (double step = 2.0 * M_PI / 180.0; step >= 0.25 * M_PI / 180.0 - 1e-12; step *= 0.5) {
+    bool improved = true;
+    while (improved) {
+      improved = false;
+      for (double cand : {a - step, a + step}) {
+        const double sc = score(cand);
+        if (sc < s - 1e-9) {
+          s = sc;
+          a = cand;
+          improved = true;
+        }
+      }
+    }
+  }
+  return {std::fmod(a + 2.0 * M_PI, M_PI), s};
+}
+
+double transit_per_cell(const std::vector<PolygonWithHoles>& region) {
+  return 0.5 * std::sqrt(std::max(region_area(region), 1.0));
+}
+
+}  // namespace
+
+std::vector<double> candidate_angles(const std::vector<PolygonWithHoles>& region, double spacing_m,
+                                     double width_m, double inset_m, Objective objective) {
+  std::vector<double> candidates{0.0, 0.5 * M_PI};
+  for (double a : edge_directions(region, nullptr, 6)) candidates.push_back(a);
+
+  const double transit = transit_per_cell(region);
+  const std::function<double(double)> score = [&](double a) {
     const SwathLayout layout = layout_swaths(region, a, spacing_m, width_m, inset_m);
     return evaluate(decompose(layout), spacing_m).score(objective, transit);
   };
@@ -358,21 +417,7 @@ std::vector<double> candidate_angles(const std::vector<PolygonWithHoles>& region
   double best_a = scored.front().second, best_s = scored.front().first;
   // Local pattern search around the two best candidates.
   for (std::size_t c = 0; c < std::min<std::size_t>(2, scored.size()); ++c) {
-    double a = scored[c].second, s = scored[c].first;
-    for (double step = 2.0 * M_PI / 180.0; step >= 0.25 * M_PI / 180.0 - 1e-12; step *= 0.5) {
-      bool improved = true;
-      while (improved) {
-        improved = false;
-        for (double cand : {a - step, a + step}) {
-          const double sc = score(cand);
-          if (sc < s - 1e-9) {
-            s = sc;
-            a = cand;
-            improved = true;
-          }
-        }
-      }
-    }
+    const auto [a, s] = refine_angle(scored[c].second, scored[c].first, score);
     if (s < best_s - 1e-9) {
       best_s = s;
       best_a = a;
@@ -384,6 +429,119 @@ std::vector<double> candidate_angles(const std::vector<PolygonWithHoles>& region
     bool dup = false;
     for (double r : out) dup = dup || std::abs(std::remainder(folded - r, M_PI)) < M_PI / 180.0;
     if (!dup) out.push_back(folded);
+  }
+  return out;
+}
+
+CellSweep cell_sweep(const SwathLayout& layout, const Cell& cell) {
+  CellSweep s{layout.angle_rad, {}, cell.intervals};
+  for (std::size_t t = 0; t < cell.intervals.size(); ++t) {
+    s.v_m.push_back(layout.lines[static_cast<std::size_t>(cell.first_line) + t].v_m);
+  }
+  return s;
+}
+
+Ring cell_footprint(const SwathLayout& layout, const Cell& cell, double spacing_m, double extend_m) {
+  const double h = 0.5 * spacing_m;
+  const std::size_t n = cell.intervals.size();
+  auto free_beside = [&](int line, const Interval& in) {
+    if (line < 0 || line >= static_cast<int>(layout.lines.size())) return true;
+    for (const Interval& o : layout.lines[static_cast<std::size_t>(line)].intervals) {
+      if (o.u1 > in.u0 - extend_m && o.u0 < in.u1 + extend_m) return false;
+    }
+    return true;
+  };
+  const double v_first = layout.lines[static_cast<std::size_t>(cell.first_line)].v_m;
+  const double v_last = layout.lines[static_cast<std::size_t>(cell.first_line) + n - 1].v_m;
+  const double bottom = v_first - h - (free_beside(cell.first_line - 1, cell.intervals.front()) ? spacing_m : 0.0);
+  const double top = v_last + h + (free_beside(cell.first_line + static_cast<int>(n), cell.intervals.back()) ? spacing_m : 0.0);
+  // A staircase: up the right ends, down the left ends. Consecutive intervals of a cell
+  // overlap, so it does not cross itself.
+  Ring ring;
+  for (std::size_t t = 0; t < n; ++t) {
+    const double v = layout.lines[static_cast<std::size_t>(cell.first_line) + t].v_m;
+    const double u = cell.intervals[t].u1 + extend_m;
+    ring.push_back(to_world(layout.angle_rad, u, t == 0 ? bottom : v - h));
+    ring.push_back(to_world(layout.angle_rad, u, t + 1 == n ? top : v + h));
+  }
+  for (std::size_t t = n; t-- > 0;) {
+    const double v = layout.lines[static_cast<std::size_t>(cell.first_line) + t].v_m;
+    const double u = cell.intervals[t].u0 - extend_m;
+    ring.push_back(to_world(layout.angle_rad, u, t + 1 == n ? top : v + h));
+    ring.push_back(to_world(layout.angle_rad, u, t == 0 ? bottom : v - h));
+  }
+  return ring;
+}
+
+std::vector<CellSweep> sweep_cells(const std::vector<PolygonWithHoles>& region, const SwathLayout& layout,
+                                   const std::vector<Cell>& cells, double spacing_m, double width_m,
+                                   double inset_m, double trim_m, Objective objective) {
+  const double transit = transit_per_cell(region);
+  // Beyond the trimmed ends by more than the trim, so the footprint never cuts a swath short
+  // of A ⊖ inset along the lines.
+  const double extend_m = trim_m + width_m + 0.5;
+  std::vector<CellSweep> out;
+  // The best way to sweep one cell: as it is, or re-laid over its footprint at its best angle.
+  auto best_for = [&](const Cell& cell) -> std::pair<double, std::vector<CellSweep>> {
+    const double own = evaluate({cell}, spacing_m).score(objective, transit);
+    const std::vector<PolygonWithHoles> mask{{cell_footprint(layout, cell, spacing_m, extend_m), {}}};
+    auto relaid = [&](double a) {
+      SwathLayout l = layout_swaths(region, a, spacing_m, width_m, inset_m, &mask);
+      trim_ends(l, trim_m);
+      return l;
+    };
+    const std::function<double(double)> score = [&](double a) {
+      const SwathLayout l = relaid(a);
+      return evaluate(decompose(l), spacing_m).score(objective, transit);
+    };
+    std::vector<double> candidates{layout.angle_rad + 0.5 * M_PI};
+    for (double a : edge_directions(region, &mask.front().outer, 4)) {
+      if (std::abs(std::remainder(a - layout.angle_rad, M_PI)) > M_PI / 180.0) candidates.push_back(a);
+    }
+    double best_a = 0.0, best_s = std::numeric_limits<double>::infinity();
+    for (double a : candidates) {
+      const double s = score(a);
+      if (s < best_s) {
+        best_s = s;
+        best_a = a;
+      }
+    }
+    // Refinement costs a dozen layouts; a candidate more than 5 % worse than the cell as it is
+    // has never been turned into a gain by it.
+    if (best_s < 1.05 * own) std::tie(best_a, best_s) = refine_angle(best_a, best_s, score);
+    if (!(best_s < own - 1e-6)) return {own, {cell_sweep(layout, cell)}};
+    const SwathLayout l = relaid(best_a);
+    std::vector<CellSweep> sweeps;
+    for (const Cell& c : decompose(l)) sweeps.push_back(cell_sweep(l, c));
+    return {best_s, std::move(sweeps)};
+  };
+  for (const Cell& cell : cells) {
+    auto [best_s, best] = best_for(cell);
+    // A cell whose width jumps (a corridor on a block: no critical point, one cell) may sweep
+    // better as two parts with their own angles: try the split at the largest jump.
+    const std::size_t n = cell.intervals.size();
+    std::size_t cut = 0;
+    double jump = 4.0;  // metres; smaller steps are the boundary's slant
+    for (std::size_t t = 0; t + 1 < n; ++t) {
+      const double d = std::abs((cell.intervals[t + 1].u1 - cell.intervals[t + 1].u0) -
+                                (cell.intervals[t].u1 - cell.intervals[t].u0));
+      if (d > jump) {
+        jump = d;
+        cut = t + 1;
+      }
+    }
+    if (cut >= 2 && n - cut >= 2) {
+      const Cell lower{cell.first_line, {cell.intervals.begin(), cell.intervals.begin() + static_cast<std::ptrdiff_t>(cut)}};
+      const Cell upper{cell.first_line + static_cast<int>(cut),
+                       {cell.intervals.begin() + static_cast<std::ptrdiff_t>(cut), cell.intervals.end()}};
+      auto [s_lo, lo] = best_for(lower);
+      auto [s_hi, hi] = best_for(upper);
+      if (s_lo + s_hi < best_s - 1e-6) {
+        best = std::move(lo);
+        best.insert(best.end(), hi.begin(), hi.end());
+      }
+    }
+    out.insert(out.end(), best.begin(), best.end());
   }
   return out;
 }
