@@ -379,8 +379,10 @@ CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, co
           : 1;
   // Per-cell angles re-lay every cell at several angles over all of A's edges: worth it, and
   // cheap, on the small obstacle fields; on large ones (pv15's 12 000 m² with hundreds of
-  // obstacles) it would break the 3 s budget.
-  const bool per_cell_angles = a_area <= 8000.0;
+  // obstacles) it would break the 3 s budget. The layout estimate that picks them assumes
+  // boustrophedon cells with the headland cut by its passes: with snake / spiral order or
+  // without headland passes they made seq04's route longer (and spiral's sweep < 98 % of A).
+  const bool per_cell_angles = a_area <= 8000.0 && params.order == Order::boustrophedon && params.headland_passes;
   CoverageResult best;
   bool have = false;
   std::string last_error;
