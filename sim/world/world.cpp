@@ -6,23 +6,6 @@
 namespace swath::sim {
 namespace {
 
-bool point_in_ring(const Ring& ring, Point2 p) {
-  bool in = false;
-  const std::size_t n = ring.size();
-  for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
-    const Point2 a = ring[i], b = ring[j];
-    if ((a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x) in = !in;
-  }
-  return in;
-}
-
-double point_segment_distance(Point2 p, Point2 a, Point2 b) {
-  const Point2 ab = b - a;
-  const double len2 = dot(ab, ab);
-  const double u = len2 > 0.0 ? std::clamp(dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
-  return distance(p, a + u * ab);
-}
-
 Point2 along(const std::vector<Point2>& path, double s) {
   for (std::size_t i = 1; i < path.size(); ++i) {
     const double len = distance(path[i - 1], path[i]);

@@ -33,21 +33,6 @@ double ray_box(const Box& b, Point2 o, Point2 d) {
   return t0;
 }
 
-double segment_distance(Point2 a, Point2 b, Point2 p) {
-  const Point2 d = b - a;
-  const double l2 = dot(d, d);
-  const double t = l2 > 0.0 ? std::clamp(dot(p - a, d) / l2, 0.0, 1.0) : 0.0;
-  return distance(a + t * d, p);
-}
-
-bool inside(const Ring& r, Point2 p) {
-  bool in = false;
-  for (std::size_t i = 0, j = r.size() - 1; i < r.size(); j = i++) {
-    if ((r[i].y > p.y) != (r[j].y > p.y) &&
-        p.x < (r[j].x - r[i].x) * (p.y - r[i].y) / (r[j].y - r[i].y) + r[i].x) in = !in;
-  }
-  return in;
-}
 
 double ray_segment(Point2 a, Point2 b, Point2 o, Point2 d) {
   const Point2 e = b - a;
@@ -74,8 +59,8 @@ double World::clearance(Point2 p, double t_s) const {
   for (const Disc& d : discs) best = std::min(best, distance(p, d.centre(t_s)) - d.radius_m);
   for (const Ring& r : polygons) {
     double e = 1e30;
-    for (std::size_t i = 0; i < r.size(); ++i) e = std::min(e, segment_distance(r[i], r[(i + 1) % r.size()], p));
-    best = std::min(best, inside(r, p) ? -e : e);
+    for (std::size_t i = 0; i < r.size(); ++i) e = std::min(e, point_segment_distance(p, r[i], r[(i + 1) % r.size()]));
+    best = std::min(best, point_in_ring(r, p) ? -e : e);
   }
   return best;
 }

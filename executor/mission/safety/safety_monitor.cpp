@@ -10,13 +10,6 @@ namespace swath::exec {
 namespace {
 constexpr const char* kNames[] = {"geofence", "gnss_stale", "lidar_stale", "base_stale",
                                   "localization", "stop_zone", "estop"};
-
-double segment_distance(Point2 p, Point2 a, Point2 b) {
-  const Point2 ab = b - a;
-  const double len2 = dot(ab, ab);
-  const double t = len2 > 0 ? std::clamp(dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
-  return distance(p, a + t * ab);
-}
 }  // namespace
 
 const char* describe_faults(std::uint16_t faults, char* out, std::size_t size) {
@@ -43,7 +36,7 @@ double SafetyMonitor::outside_distance_m(Point2 p) const {
   for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
     const Point2 a = boundary_[i], b = boundary_[j];
     if ((a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x) inside = !inside;
-    d = std::min(d, segment_distance(p, a, b));
+    d = std::min(d, point_segment_distance(p, a, b));
   }
   return inside ? -d : d;
 }
