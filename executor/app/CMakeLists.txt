@@ -6,7 +6,7 @@ swath_test(robot_config_test SOURCES robot_config_test.cpp LINKS swath_robot_con
 # The device adapters ride along as PUBLIC links so swath-exec (executor/cli links
 # swath_executor) gets them; the Executor itself does no I/O.
 swath_library(swath_executor LAYER executor SOURCES executor.cpp
-  LINKS PUBLIC swath_robot_config swath_checkpoint swath_dock_marker_api swath_geo
+  LINKS PUBLIC swath_robot_config swath_checkpoint swath_recovery swath_dock_marker_api swath_geo
         swath_lidar_udp swath_camera_v4l2 swath_gnss_serial)
 # Executor-level missions on a simulated robot (links the simulator's vehicle, GNSS emitter and
 # camera renderer, defined later in the tree).

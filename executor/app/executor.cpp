@@ -13,6 +13,7 @@
 
 #include "executor/app/robot_config.hpp"
 #include "executor/mission/checkpoint/checkpoint.hpp"
+#include "executor/mission/recovery/recovery_motions.hpp"
 #include "formats/geo/local_frame.hpp"
 
 namespace swath::exec {
@@ -97,6 +98,13 @@ struct Executor::Impl {
   // Leaves
   std::unique_ptr<bt::Node> make_leaf(std::string_view name, const bt::Attributes& a, std::string& err);
   Status docking_sequence(double t_s, bool starting, bool charge_to_resume);
+  // A recovery motion's result as the leaf's status, its command (motion_cmd) as this cycle's.
+  Status motion_status(StepResult r) {
+    cmd_v = motion_cmd.v_mps;
+    cmd_w = motion_cmd.w_radps;
+    if (r == StepResult::running) return Status::running;
+    return r == StepResult::succeeded ? Status::success : Status::failure;
+  }
 
   Route route;
   PlanHash plan_hash;
@@ -114,7 +122,8 @@ struct Executor::Impl {
   bt::Tree nav_tree;
   bt::Tree mission_tree;
   DockingController docking;
-  UndockController undock;
+  nav::MotionGuard guard;  // recovery motions and undocking check their own path on it
+  nav::GuardedUndock undock;
   SafetyMonitor safety;
   CheckpointStore store;
   std::unique_ptr<MarkerDetector> detector;
@@ -145,6 +154,7 @@ struct Executor::Impl {
   bool stopped = false;
   bool docking_active = false;
   double cmd_v = 0.0, cmd_w = 0.0;
+  VelocityCommand motion_cmd;
   bool tool = false;
   int dock_phase = 0;  // docking_sequence: 0 to staging, 1 marker approach, 2 charging
   std::uint32_t recoveries = 0, dockings = 0;
@@ -181,6 +191,7 @@ Executor::Impl::Impl(const Route& r, PlanHash h, const RobotConfig& c, fw::Trans
       staging_goals(staging_wp, staging_goal_params(cfg.goals)),
       staging_nav(global, local, staging_goals, cfg.navigator),
       docking(cfg.docking),
+      guard(global.costmap(), local.costmap()),
       undock(cfg.docking),
       safety(cfg.safety, route.boundary),
       store(state_dir, route.waypoints.size() + 16),
@@ -260,9 +271,10 @@ std::unique_ptr<bt::Node> Executor::Impl::make_leaf(std::string_view name, const
       leaf_state_ = MissionState::undocking;
       docking_active = true;
       VelocityCommand c;
-      const StepResult r = undock.update(odom_, c);
+      const StepResult r = undock.update(odom_, pose_, guard, c);
       cmd_v = c.v_mps;
       cmd_w = c.w_radps;
+      if (r == StepResult::failed) return Status::failure;  // the way out is blocked
       return r == StepResult::succeeded ? Status::success : Status::running;
     });
   }
@@ -314,23 +326,14 @@ std::unique_ptr<bt::Node> Executor::Impl::make_leaf(std::string_view name, const
   }
   if (name == "Spin") {
     const double angle = num("angle_rad", cfg.recovery.spin_rad);
-    return std::make_unique<FunctionAction>(
-        n, [this, angle, turned = 0.0, last_yaw = 0.0, t0 = 0.0](double t_s, bool starting) mutable {
-          if (starting) {
-            ++recoveries;
-            turned = 0.0;
-            last_yaw = odom_.yaw_rad;
-            t0 = t_s;
-          }
-          leaf_state_ = MissionState::recovering;
-          turned += std::abs(wrap_angle_rad(odom_.yaw_rad - last_yaw));
-          last_yaw = odom_.yaw_rad;
-          if (turned >= std::abs(angle)) return Status::success;
-          const double w = 0.5;
-          if (t_s - t0 > std::abs(angle) / w * 2.0 + 5.0) return Status::failure;  // blocked wheels
-          cmd_w = angle >= 0 ? w : -w;
-          return Status::running;
-        });
+    return std::make_unique<FunctionAction>(n, [this, angle, spin = nav::SpinRecovery{}](double t_s, bool starting) mutable {
+      if (starting) {
+        ++recoveries;
+        spin.start(t_s, odom_, angle);
+      }
+      leaf_state_ = MissionState::recovering;
+      return motion_status(spin.update(t_s, odom_, pose_, guard, motion_cmd));
+    });
   }
   if (name == "Wait") {
     const double duration = num("duration_s", cfg.recovery.wait_s);
@@ -346,17 +349,13 @@ std::unique_ptr<bt::Node> Executor::Impl::make_leaf(std::string_view name, const
   if (name == "BackUp") {
     const double dist = num("distance_m", cfg.recovery.backup_m);
     const double speed = num("speed_mps", cfg.recovery.backup_speed_mps);
-    return std::make_unique<FunctionAction>(n, [this, dist, speed, from = Pose2{}, t0 = 0.0](double t_s, bool starting) mutable {
+    return std::make_unique<FunctionAction>(n, [this, dist, speed, back = nav::BackUpRecovery{}](double t_s, bool starting) mutable {
       if (starting) {
         ++recoveries;
-        from = odom_;
-        t0 = t_s;
+        back.start(t_s, odom_, dist, speed);
       }
       leaf_state_ = MissionState::recovering;
-      if (distance(from.position(), odom_.position()) >= dist) return Status::success;
-      if (t_s - t0 > dist / std::max(speed, 0.01) * 2.0 + 5.0) return Status::failure;
-      cmd_v = -std::abs(speed);
-      return Status::running;
+      return motion_status(back.update(t_s, odom_, pose_, guard, motion_cmd));
     });
   }
   if (name == "Dock" || name == "ReturnToDock") {

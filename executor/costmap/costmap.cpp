@@ -244,11 +244,6 @@ void combine(const Costmap2D& global, const Costmap2D& local, Costmap2D& dst) {
     return std::abs(m.resolution_m() - res) < 1e-12 && std::abs(fx - std::round(fx)) < 1e-6 &&
            std::abs(fy - std::round(fy)) < 1e-6;
   };
-  const auto cell_at = [](const Costmap2D& m, Point2 p) {
-    const Cell c = m.world_to_cell(p);
-    if (!m.in_bounds(c)) return kCostUnknown;
-    return m.cost(c);
-  };
   auto out = dst.data();
   const int w = dst.width();
   if (on_grid(global, dst.origin()) && on_grid(local, dst.origin())) {
@@ -273,14 +268,16 @@ void combine(const Costmap2D& global, const Costmap2D& local, Costmap2D& dst) {
   }
   for (int y = 0; y < dst.height(); ++y) {
     for (int x = 0; x < w; ++x) {
-      const Point2 p = dst.cell_centre({x, y});
-      const std::uint8_t g = cell_at(global, p);
-      const Cell lc = local.world_to_cell(p);
-      std::uint8_t c = g;
-      if (local.in_bounds(lc)) c = std::max(g == kCostUnknown ? kCostLethal : g, local.cost(lc));
-      out[static_cast<std::size_t>(y * w + x)] = c;
+      out[static_cast<std::size_t>(y * w + x)] = combined_cost_at(global, local, dst.cell_centre({x, y}));
     }
   }
+}
+
+std::uint8_t combined_cost_at(const Costmap2D& global, const Costmap2D& local, Point2 p) {
+  const std::uint8_t g = global.cost_at(p);
+  const Cell lc = local.world_to_cell(p);
+  if (!local.in_bounds(lc)) return g;
+  return std::max(g == kCostUnknown ? kCostLethal : g, local.cost(lc));
 }
 
 }  // namespace swath::nav

@@ -174,5 +174,7 @@ class LocalCostmap {
 // Fills dst (any grid) with max(local, global) sampled at dst's cell centres; cells outside the
 // local window take the global cost, cells outside both are unknown (255).
 void combine(const Costmap2D& global, const Costmap2D& local, Costmap2D& dst);
+// The combined cost at one point, as combine() computes each cell.
+std::uint8_t combined_cost_at(const Costmap2D& global, const Costmap2D& local, Point2 p);
 
 }  // namespace swath::nav
