@@ -16,6 +16,7 @@ swath_test(executor_test SOURCES executor_test.cpp ../mission/bt/alloc_counter.c
 swath_test(swath_exec_run_test SOURCES swath_exec_run_test.cpp
   LINKS swath_executor swath_route swath_route_store swath_dock_marker swath_nav_testkit swath_sim_vehicle
         swath_sim_sensors swath_sim_camera swath_sim_scenario swath_firmware_bridge swath_lidar_udp util
+        swath_mcap nlohmann_json::nlohmann_json
   LABELS slow TIMEOUT 120)
 if(TARGET swath_exec_run_test)
   add_dependencies(swath_exec_run_test swath-exec swath_dock_marker_module)

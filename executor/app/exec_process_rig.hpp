@@ -20,6 +20,7 @@
 #include <functional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "executor/app/executor_test_rig.hpp"
 #include "executor/io/lidar_udp/lidar_udp.hpp"
@@ -39,8 +40,10 @@ inline double proc_status_kb(pid_t pid, const char* key) {
 
 class ExecProcess {
  public:
-  // Installs small_route() into a fresh store and starts `binary run ...` for `duration_s`.
-  ExecProcess(const std::string& binary, double duration_s) : route(small_route()) {
+  // Installs small_route() into a fresh store and starts `binary run ...` for `duration_s`;
+  // a non-empty `log_name` adds `--log <dir>/<log_name>` (path in log_path).
+  ExecProcess(const std::string& binary, double duration_s, const std::string& log_name = "")
+      : route(small_route()) {
     char tmpl[] = "/tmp/swath-exec-proc-XXXXXX";
     dir = ::mkdtemp(tmpl);
     auto bytes = encode_route(route);
@@ -54,14 +57,20 @@ class ExecProcess {
     char pty_name[256];
     ::openpty(&master_, &slave, pty_name, nullptr, nullptr);
     port_ = 40000 + ::getpid() % 20000;
+    if (!log_name.empty()) log_path = dir + "/" + log_name;
+    std::vector<std::string> args = {binary, "run", "--store", dir + "/store", "--config", dir + "/robot.toml",
+                                     "--can-seqpacket-fd", std::to_string(fds[1]), "--gnss", pty_name,
+                                     "--lidar-port", std::to_string(port_), "--duration",
+                                     std::to_string(duration_s), "--quiet"};
+    if (!log_path.empty()) args.insert(args.end(), {"--log", log_path});
+    std::vector<char*> argv;
+    for (auto& s : args) argv.push_back(s.data());
+    argv.push_back(nullptr);
     pid = ::fork();
     if (pid == 0) {
       ::close(fds[0]);
       ::fcntl(fds[1], F_SETFD, 0);
-      const std::string fd = std::to_string(fds[1]), dur = std::to_string(duration_s), p = std::to_string(port_);
-      ::execl(binary.c_str(), binary.c_str(), "run", "--store", (dir + "/store").c_str(), "--config",
-              (dir + "/robot.toml").c_str(), "--can-seqpacket-fd", fd.c_str(), "--gnss", pty_name,
-              "--lidar-port", p.c_str(), "--duration", dur.c_str(), "--quiet", static_cast<char*>(nullptr));
+      ::execv(binary.c_str(), argv.data());
       std::_Exit(127);
     }
     ::close(fds[1]);
@@ -129,7 +138,7 @@ class ExecProcess {
   Route route;
   RobotConfig cfg;
   sim::Scenario sc;
-  std::string dir, error;
+  std::string dir, error, log_path;
   pid_t pid = -1;
   bool exited = false;
   int exit_status = 0;

@@ -2,7 +2,13 @@
 // the wheels itself (explicit zero commands) before the base's watchdog would.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
+#include <map>
+#include <set>
+
 #include "executor/app/exec_process_rig.hpp"
+#include "formats/mcap/mcap.hpp"
 
 namespace swath::exec {
 namespace {
@@ -25,6 +31,63 @@ TEST(SwathExecRun, DrivesAndStopsTheWheelsFirstOnSigterm) {
   ASSERT_TRUE(WIFEXITED(p.exit_status));
   EXPECT_EQ(WEXITSTATUS(p.exit_status), 0);
   EXPECT_GT(p.peak_rss_kb, 0.0);
+}
+
+// `--log FILE.mcap`: the mission log a real run writes is a valid MCAP (our reader checks every
+// CRC and the summary) with the executor's topics, and the messages describe this run.
+TEST(SwathExecRun, LogsTheMissionAsMcap) {
+  testing::ExecProcess p(SWATH_BIN_DIR "/swath-exec", 60.0, "mission.mcap");
+  ASSERT_TRUE(p.error.empty()) << p.error;
+  p.run(30.0, [&] { return std::abs(p.base->left_speed_mps() + p.base->right_speed_mps()) > 0.1; });
+  ASSERT_FALSE(p.exited) << "swath-exec exited early, status " << p.exit_status;
+  p.run(3.0);  // undock for a while so the log holds motion
+  const Pose2 truth = p.vehicle->pose();
+  ::kill(p.pid, SIGTERM);
+  p.run(2.0);
+  p.wait();
+  ASSERT_TRUE(WIFEXITED(p.exit_status));
+  ASSERT_EQ(WEXITSTATUS(p.exit_status), 0);
+
+  auto file = mcap::read_file(p.log_path);
+  ASSERT_TRUE(file.ok()) << file.error();
+  EXPECT_TRUE(file->has_summary) << "the log was not closed on SIGTERM";
+  EXPECT_EQ(file->library, "swath-exec");
+  std::map<std::string, std::vector<nlohmann::json>> by_topic;
+  std::map<std::string, double> last_t;
+  for (const mcap::Message& m : file->messages) {
+    const auto j = nlohmann::json::parse(m.data, nullptr, false);
+    ASSERT_FALSE(j.is_discarded()) << m.topic << ": not JSON: " << m.data;
+    EXPECT_GE(m.t_s(), last_t[m.topic]) << m.topic << " goes back in time";
+    last_t[m.topic] = m.t_s();
+    by_topic[m.topic].push_back(j);
+  }
+  for (const char* topic : {"/estimate/pose", "/cmd_vel", "/mission/state", "/goals", "/mission/checkpoint"}) {
+    EXPECT_TRUE(by_topic.contains(topic)) << "no " << topic;
+  }
+
+  // The pose at 10 Hz over the run, ending where the simulated robot really is.
+  const auto& poses = by_topic["/estimate/pose"];
+  ASSERT_FALSE(poses.empty());
+  EXPECT_GT(poses.size(), 20u);
+  const auto& last = poses.back();
+  EXPECT_LT(std::hypot(last["x"].get<double>() - truth.x_m, last["y"].get<double>() - truth.y_m), 0.5)
+      << last.dump() << " vs true (" << truth.x_m << ", " << truth.y_m << ")";
+  EXPECT_FALSE(last["degraded"].get<bool>());
+
+  // The robot drove off the plate (the wheels the test saw turning), so the logged commands did.
+  double max_speed = 0.0;
+  for (const auto& c : by_topic["/cmd_vel"]) max_speed = std::max(max_speed, std::abs(c["v"].get<double>()));
+  EXPECT_GT(max_speed, 0.05);
+
+  std::set<std::string> states;
+  for (const auto& s : by_topic["/mission/state"]) states.insert(s["state"].get<std::string>());
+  EXPECT_TRUE(states.contains("undocking")) << by_topic["/mission/state"].size() << " state messages";
+  EXPECT_FALSE(states.contains("failed"));
+
+  ASSERT_FALSE(by_topic["/goals"].empty());
+  EXPECT_EQ(by_topic["/goals"].front()["total"].get<std::size_t>(), p.route.waypoints.size());
+  ASSERT_EQ(by_topic["/mission/checkpoint"].size(), 1u);
+  EXPECT_NE(by_topic["/mission/checkpoint"][0]["note"].get<std::string>().find("no checkpoint"), std::string::npos);
 }
 
 }  // namespace
