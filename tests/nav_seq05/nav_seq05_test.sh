@@ -5,6 +5,7 @@ set -eu
 swath=$1 loop=$2 site=$3
 out=$(mktemp -d /tmp/swath-nav-seq05-XXXXXX)
 trap 'rm -rf "$out"' EXIT
+trap 'exit 1' INT TERM  # so the EXIT trap also cleans up when ctest times the test out
 "$swath" plan "$site" -o "$out/plan"
 test -s "$out/plan/route.swr" || { echo "nav_seq05_test: swath plan wrote no route.swr" >&2; exit 1; }
 SWATH_NAV_ROUTE="$out/plan/route.swr" "$loop" --gtest_filter=NavigatorLoop.Seq05PlannedRouteFollowed \
