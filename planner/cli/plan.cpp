@@ -32,6 +32,7 @@ struct PlanArgs {
   std::string order = "boustrophedon";
   std::string objective = "length";
   bool no_headland_passes = false;
+  bool per_cell_angles = false;
 };
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
@@ -76,6 +77,7 @@ void run_plan(const PlanArgs& args) {
   params.order = orders.at(args.order);
   params.objective = objectives.at(args.objective);
   params.headland_passes = !args.no_headland_passes;
+  params.per_cell_angles = args.per_cell_angles;
 
   std::optional<Ed25519SecretKey> key;
   if (!args.key.empty()) {
@@ -166,6 +168,7 @@ void run_plan(const PlanArgs& args) {
       prepared.report.admissible_area_m2 > 0.0 ? planned_m2 / prepared.report.admissible_area_m2 : 0.0;
   j["order"] = args.order;
   j["objective"] = args.objective;
+  j["per_cell_angles"] = args.per_cell_angles;
   j["prepare_time_s"] = prepare_s;
   j["planning_time_s"] = planning_s;
   std::ofstream f(out / "plan.json");
@@ -193,6 +196,8 @@ void add_plan(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--no-headland-passes", args->no_headland_passes,
                 "no finishing passes along the boundary and around obstacles");
+  cmd->add_flag("--per-cell-angles", args->per_cell_angles,
+                "let each cell choose its own swath angle (slightly shorter routes, harder to track)");
   cmd->callback([args] { run_plan(*args); });
 }
 

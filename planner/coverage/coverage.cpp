@@ -382,7 +382,8 @@ CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, co
   // obstacles) it would break the 3 s budget. The layout estimate that picks them assumes
   // boustrophedon cells with the headland cut by its passes: with snake / spiral order or
   // without headland passes they made seq04's route longer (and spiral's sweep < 98 % of A).
-  const bool per_cell_angles = a_area <= 8000.0 && params.order == Order::boustrophedon && params.headland_passes;
+  const bool per_cell_angles = params.per_cell_angles && a_area <= 8000.0 &&
+                               params.order == Order::boustrophedon && params.headland_passes;
   CoverageResult best;
   bool have = false;
   std::string last_error;

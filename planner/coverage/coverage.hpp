@@ -28,6 +28,10 @@ struct CoverageParams {
   Order order = Order::boustrophedon;
   Objective objective = Objective::length;
   bool headland_passes = true;
+  // Each decomposition cell searches its own swath angle. Off by default: on seq05 it saves
+  // 1 % of route but gives shorter swaths at new angles, which the executor followed at
+  // 5.20 cm cross-track RMS against 4.47 cm for the single-angle route (nav_seq05_test).
+  bool per_cell_angles = false;
   std::optional<double> angle_rad;  // one fixed swath angle for every cell instead of the search
   ResampleParams resample;
 };

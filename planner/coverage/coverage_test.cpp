@@ -108,6 +108,7 @@ TEST(Coverage, EachCellTakesItsOwnAngle) {
   // End to end: the per-cell route keeps to A and sweeps it.
   CoverageParams turns;
   turns.objective = Objective::turns;
+  turns.per_cell_angles = true;
   const auto c = check_plan(t, {1, 1, 0}, turns);
   EXPECT_GE(c.planned_m2 / area(t), 0.98);
   EXPECT_GE(c.plan.cells, 2);

@@ -56,8 +56,8 @@ TEST(Sites, EveryBundledSitePlansWithinTheBudgets) {
       EXPECT_LE(o.route_m / o.planned_m2, 1.14) << name;
     } else if (n != "pv15") {
       // KNOWN GAP: the 1.14 is not reached on the obstacle sites yet (seq03 1.200,
-      // seq04 1.204, seq05 1.149 with per-cell angles; see docs/planning.md). This bound only
-      // guards against regressions.
+      // seq04 1.206, seq05 1.160 by default; 1.200 / 1.204 / 1.149 with per-cell angles; see
+      // docs/planning.md). This bound only guards against regressions.
       EXPECT_LE(o.route_m / o.planned_m2, 1.22) << name;
     } else {
       EXPECT_LT(o.seconds, 3.0) << "pv15 prepare + plan";
