@@ -9,6 +9,11 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
 endif()
 
+# -O2 rather than CMake's -O3: GCC 12 reports false -Wrestrict errors inside std::string at
+# -O3 (GCC bug 105651), and -O2 is what the code was measured with.
+string(REPLACE "-O3" "-O2" CMAKE_CXX_FLAGS_RELEASE "${CMAKE_CXX_FLAGS_RELEASE}")
+string(REPLACE "-O3" "-O2" CMAKE_C_FLAGS_RELEASE "${CMAKE_C_FLAGS_RELEASE}")
+
 option(SWATH_BUILD_TESTS  "Build the tests" ON)
 option(SWATH_BUILD_BENCH  "Build the benchmarks" ON)
 option(SWATH_BUILD_OFFICE "Build the planner and everything that needs CGAL/SuiteSparse" ON)
