@@ -3,9 +3,6 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
-#include <cerrno>
-
-#include "firmware_bridge/error_frames.hpp"
 #include "firmware_bridge/socket_io.hpp"
 
 namespace swath::fw {
@@ -35,31 +32,16 @@ SendResult SeqpacketTransport::send(const can_frame& frame, std::int64_t deadlin
 }
 
 RecvResult SeqpacketTransport::receive(RxFrame& out, int timeout_us) {
-  for (;;) {
-    if (timeout_us != 0) {
-      const int w = detail::wait_readable(fd_, timeout_us);
-      if (w < 0) return RecvResult::error;
-      if (w == 0) return RecvResult::timeout;
-    }
-    can_frame f{};
-    const ssize_t n = ::recv(fd_, &f, sizeof f, MSG_DONTWAIT | MSG_TRUNC);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      if (errno == EAGAIN || errno == EWOULDBLOCK) return RecvResult::timeout;
-      return RecvResult::error;
-    }
-    if (n == 0) return RecvResult::closed;
-    // A datagram of another size is not a can_frame: count it as an error, like a bus error.
-    if (n != static_cast<ssize_t>(sizeof f) || f.len > CAN_MAX_DLEN) return RecvResult::error;
-    out.frame = f;
-    out.rx_time_us = now_us();
-    if (f.can_id & CAN_ERR_FLAG) {
-      apply_error_frame(f, stats_);
-      return RecvResult::error_frame;
-    }
-    ++stats_.rx_frames;
-    return RecvResult::frame;
-  }
+  can_frame f{};
+  RecvResult failed = RecvResult::error;
+  const auto n = detail::read_datagram(
+      fd_, timeout_us, [&] { return ::recv(fd_, &f, sizeof f, MSG_DONTWAIT | MSG_TRUNC); }, failed);
+  if (!n) return failed;
+  if (*n == 0) return RecvResult::closed;
+  // A datagram of another size is not a can_frame: count it as an error, like a bus error.
+  if (*n != static_cast<ssize_t>(sizeof f) || f.len > CAN_MAX_DLEN) return RecvResult::error;
+  out.rx_time_us = now_us();
+  return detail::accept_frame(f, out, stats_);
 }
 
 }  // namespace swath::fw

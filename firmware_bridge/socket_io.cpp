@@ -1,5 +1,7 @@
 #include "firmware_bridge/socket_io.hpp"
 
+#include "firmware_bridge/error_frames.hpp"
+
 #include <poll.h>
 #include <sys/socket.h>
 
@@ -49,6 +51,16 @@ int wait_readable(int fd, int timeout_us) {
     if (r < 0) return -1;
     return r > 0 ? 1 : 0;
   }
+}
+
+RecvResult accept_frame(const can_frame& f, RxFrame& out, TransportStats& stats) {
+  out.frame = f;
+  if (f.can_id & CAN_ERR_FLAG) {
+    apply_error_frame(f, stats);
+    return RecvResult::error_frame;
+  }
+  ++stats.rx_frames;
+  return RecvResult::frame;
 }
 
 }  // namespace swath::fw::detail

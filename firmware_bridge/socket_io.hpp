@@ -1,8 +1,12 @@
 // Socket plumbing shared by the two socket transports (not a public API).
 #pragma once
 
+#include <sys/types.h>
+
+#include <cerrno>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 
 #include "firmware_bridge/transport.hpp"
 
@@ -18,5 +22,29 @@ SendResult send_datagram(int fd, const void* data, std::size_t size, std::int64_
 int wait_readable(int fd, int timeout_us);
 
 std::int64_t now_on(const Clock& clock);
+
+// The receive loop both socket transports share around their own read call: waits as
+// Transport::receive's timeout_us says, calls read_one() (a non-blocking recv/recvmsg),
+// retries EINTR, and returns the datagram's size, or nothing with `failed` set.
+template <typename ReadOne>
+std::optional<ssize_t> read_datagram(int fd, int timeout_us, ReadOne&& read_one, RecvResult& failed) {
+  for (;;) {
+    if (timeout_us != 0) {
+      const int w = wait_readable(fd, timeout_us);
+      if (w <= 0) {
+        failed = w < 0 ? RecvResult::error : RecvResult::timeout;
+        return std::nullopt;
+      }
+    }
+    const ssize_t n = read_one();
+    if (n >= 0) return n;
+    if (errno == EINTR) continue;
+    failed = (errno == EAGAIN || errno == EWOULDBLOCK) ? RecvResult::timeout : RecvResult::error;
+    return std::nullopt;
+  }
+}
+
+// Hands a received frame to the caller and counts it; an error frame updates the bus state.
+RecvResult accept_frame(const can_frame& f, RxFrame& out, TransportStats& stats);
 
 }  // namespace swath::fw::detail

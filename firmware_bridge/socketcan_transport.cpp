@@ -12,7 +12,6 @@
 #include <cstring>
 #include <vector>
 
-#include "firmware_bridge/error_frames.hpp"
 #include "firmware_bridge/socket_io.hpp"
 
 namespace swath::fw {
@@ -100,52 +99,42 @@ SendResult SocketCanTransport::send(const can_frame& frame, std::int64_t deadlin
 }
 
 RecvResult SocketCanTransport::receive(RxFrame& out, int timeout_us) {
-  for (;;) {
-    if (timeout_us != 0) {
-      const int w = detail::wait_readable(fd_, timeout_us);
-      if (w < 0) return RecvResult::error;
-      if (w == 0) return RecvResult::timeout;
+  can_frame f{};
+  iovec iov{&f, sizeof f};
+  alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timeval)) + CMSG_SPACE(sizeof(std::uint32_t))];
+  msghdr msg{};
+  msg.msg_iov = &iov;
+  msg.msg_iovlen = 1;
+  RecvResult failed = RecvResult::error;
+  const auto n = detail::read_datagram(
+      fd_, timeout_us,
+      [&] {
+        // recvmsg shortens msg_controllen: reset it for every try.
+        msg.msg_control = control;
+        msg.msg_controllen = sizeof control;
+        return ::recvmsg(fd_, &msg, MSG_DONTWAIT);
+      },
+      failed);
+  if (!n) return failed;
+  if (*n != static_cast<ssize_t>(sizeof f)) return RecvResult::error;  // CAN FD or short
+  const std::int64_t now = now_us();
+  out.rx_time_us = now;
+  for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+    if (c->cmsg_level != SOL_SOCKET) continue;
+    if (c->cmsg_type == SO_TIMESTAMP) {
+      timeval tv{};
+      std::memcpy(&tv, CMSG_DATA(c), sizeof tv);
+      // Kernel stamps are CLOCK_REALTIME; keep their age and express it on our clock.
+      const std::int64_t stamp_us = static_cast<std::int64_t>(tv.tv_sec) * 1'000'000 + tv.tv_usec;
+      const std::int64_t age_us = realtime_now_us() - stamp_us;
+      if (age_us >= 0) out.rx_time_us = now - age_us;
+    } else if (c->cmsg_type == SO_RXQ_OVFL) {
+      std::uint32_t dropped = 0;
+      std::memcpy(&dropped, CMSG_DATA(c), sizeof dropped);
+      stats_.rx_dropped = dropped;  // the kernel reports the running total
     }
-    can_frame f{};
-    iovec iov{&f, sizeof f};
-    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timeval)) + CMSG_SPACE(sizeof(std::uint32_t))];
-    msghdr msg{};
-    msg.msg_iov = &iov;
-    msg.msg_iovlen = 1;
-    msg.msg_control = control;
-    msg.msg_controllen = sizeof control;
-    const ssize_t n = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      if (errno == EAGAIN || errno == EWOULDBLOCK) return RecvResult::timeout;
-      return RecvResult::error;
-    }
-    if (n != static_cast<ssize_t>(sizeof f)) return RecvResult::error;  // CAN FD or short
-    const std::int64_t now = now_us();
-    out.rx_time_us = now;
-    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
-      if (c->cmsg_level != SOL_SOCKET) continue;
-      if (c->cmsg_type == SO_TIMESTAMP) {
-        timeval tv{};
-        std::memcpy(&tv, CMSG_DATA(c), sizeof tv);
-        // Kernel stamps are CLOCK_REALTIME; keep their age and express it on our clock.
-        const std::int64_t stamp_us = static_cast<std::int64_t>(tv.tv_sec) * 1'000'000 + tv.tv_usec;
-        const std::int64_t age_us = realtime_now_us() - stamp_us;
-        if (age_us >= 0) out.rx_time_us = now - age_us;
-      } else if (c->cmsg_type == SO_RXQ_OVFL) {
-        std::uint32_t dropped = 0;
-        std::memcpy(&dropped, CMSG_DATA(c), sizeof dropped);
-        stats_.rx_dropped = dropped;  // the kernel reports the running total
-      }
-    }
-    out.frame = f;
-    if (f.can_id & CAN_ERR_FLAG) {
-      apply_error_frame(f, stats_);
-      return RecvResult::error_frame;
-    }
-    ++stats_.rx_frames;
-    return RecvResult::frame;
   }
+  return detail::accept_frame(f, out, stats_);
 }
 
 }  // namespace swath::fw
