@@ -11,6 +11,7 @@
 #include "planner/coverage/order.hpp"
 #include "planner/coverage/raster.hpp"
 #include "planner/coverage/region_index.hpp"
+#include "planner/metrics/sweep.hpp"
 
 namespace swath::coverage {
 namespace {
@@ -242,14 +243,14 @@ namespace {
 // The rest of the pipeline for one swath angle.
 CoverageResult plan_at_angle(const std::vector<PolygonWithHoles>& admissible, const RegionIndex& index,
                              const Pose2& staging, const CoverageParams& params, double angle_rad,
-                             double inset, double end_trim, bool per_cell_angles) {
+                             double inset, double end_trim, bool per_cell_angles, bool merge_cells) {
   const double w = params.working_width_m, ds = params.swath_spacing_m;
   const double area = bbox_area(index);
   CoverageResult result;
   result.swath_angle_rad = angle_rad;
   SwathLayout layout = layout_swaths(admissible, result.swath_angle_rad, ds, w, inset);
   trim_ends(layout, end_trim);
-  const std::vector<Cell> cells = decompose(layout);
+  const std::vector<Cell> cells = decompose(layout, merge_cells);
   std::vector<CellSweep> sweeps;
   if (per_cell_angles) {
     sweeps = sweep_cells(admissible, layout, cells, ds, w, inset, end_trim, params.objective);
@@ -279,11 +280,12 @@ CoverageResult plan_at_angle(const std::vector<PolygonWithHoles>& admissible, co
   TransitionCost cost(index, router);
   const CostFn cost_fn = [&](Point2 a, Point2 b) { return cost(a, b); };
   const Point2 home = staging.position();
-  // The transits to and from the dock weigh half the coverage route: a route should not buy a
-  // nearer start or end with a cross-field link, yet start and end near the dock when the
-  // geometry allows.
+  // The transit from the dock weighs as much as coverage route, so the route starts beside the
+  // dock (a headland loop passing it, or the cell corner nearest it) unless that costs more
+  // link than it saves transit. The transit home weighs half: the route ends near the dock
+  // where that is cheap, but does not buy it with a cross-field link.
   OrderParams order_params;
-  order_params.start_weight = 0.5;
+  order_params.start_weight = 1.0;
   order_params.end_weight = 0.5;
   const std::vector<Visit> tour = order_items(items, home, home, cost_fn, order_params);
 
@@ -362,17 +364,51 @@ CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, co
   // by the designed overlap w - d_s, so trim = d_s - w/2; the few corners between links that
   // this leaves are what keeps the planned sweep just under A (>= 98 %, tested).
   const double end_trim = params.headland_passes ? std::max(0.0, ds - 0.5 * w) : 0.0;
-  if (params.angle_rad) return plan_at_angle(admissible, index, staging, params, *params.angle_rad, inset, end_trim, false);
-
-  // The layout estimate ranks the angles; for the length objective the finalists are planned
-  // in full and the shortest route wins (the estimate cannot see cell order and loop
-  // insertion). Small fields get more finalists: they are cheap and the choice matters most.
-  const std::vector<double> angles = candidate_angles(admissible, ds, w, inset, params.objective);
   double a_area = 0.0;
   for (const auto& p : admissible) {
     a_area += std::abs(signed_area_m2(p.outer));
     for (const auto& h : p.holes) a_area -= std::abs(signed_area_m2(h));
   }
+  // Merged cells sweep through splits and merges; plain boustrophedon cells let the exact order
+  // interleave them (sweep the pocket beside an obstacle on the way instead of coming back for
+  // it). Which is shorter depends on the field: both are planned on the small fields (seq04:
+  // 1.206 -> 1.167 m/m² with plain cells, seq03 better merged); pv15's would break 3 s.
+  //
+  // Candidates are compared by route per planned m² (the measure; a shorter route that
+  // leaves corners uncut is no better), among those sweeping >= 98 % of A when any does.
+  struct Candidate {
+    CoverageResult plan;
+    double planned_m2 = 0.0;
+  };
+  std::optional<Candidate> best;
+  auto consider = [&](CoverageResult r, bool compare) {
+    Candidate c{std::move(r), 0.0};
+    if (compare) {
+      const metrics::RowGrid grid = metrics::grid_for(admissible, c.plan.swath_angle_rad);
+      c.planned_m2 = metrics::sweep_route(c.plan.waypoints, w, grid).intersect(metrics::rasterize_region(admissible, grid)).area_m2();
+    }
+    auto key = [&](const Candidate& k) {
+      return std::pair<bool, double>{k.planned_m2 < 0.98 * a_area, k.plan.route_length_m / std::max(k.planned_m2, 1e-9)};
+    };
+    if (!best || (compare && key(c) < key(*best))) best = std::move(c);
+  };
+  auto plan_angle = [&](double angle_rad, bool per_cell_angles, bool compare) {
+    CoverageResult merged = plan_at_angle(admissible, index, staging, params, angle_rad, inset, end_trim, per_cell_angles, true);
+    const bool split = merged.cells > 1 && a_area <= 8000.0;
+    consider(std::move(merged), compare);
+    if (split) {
+      consider(plan_at_angle(admissible, index, staging, params, angle_rad, inset, end_trim, per_cell_angles, false), true);
+    }
+  };
+  if (params.angle_rad) {
+    plan_angle(*params.angle_rad, false, a_area <= 8000.0);
+    return std::move(best->plan);
+  }
+
+  // The layout estimate ranks the angles; for the length objective the finalists are planned
+  // in full and the shortest route wins (the estimate cannot see cell order and loop
+  // insertion). Small fields get more finalists: they are cheap and the choice matters most.
+  const std::vector<double> angles = candidate_angles(admissible, ds, w, inset, params.objective);
   const std::size_t finalists =
       params.objective == Objective::length
           ? std::clamp<std::size_t>(static_cast<std::size_t>(8000.0 / std::max(a_area, 1.0)), 1, 6)
@@ -384,22 +420,17 @@ CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, co
   // without headland passes they made seq04's route longer (and spiral's sweep < 98 % of A).
   const bool per_cell_angles = params.per_cell_angles && a_area <= 8000.0 &&
                                params.order == Order::boustrophedon && params.headland_passes;
-  CoverageResult best;
-  bool have = false;
+  const bool compare = finalists > 1 || a_area <= 8000.0;
   std::string last_error;
   for (std::size_t i = 0; i < std::min(finalists, angles.size()); ++i) {
     try {
-      CoverageResult r = plan_at_angle(admissible, index, staging, params, angles[i], inset, end_trim, per_cell_angles);
-      if (!have || r.route_length_m < best.route_length_m - 1e-9) {
-        best = std::move(r);
-        have = true;
-      }
+      plan_angle(angles[i], per_cell_angles, compare);
     } catch (const std::invalid_argument& e) {
       last_error = e.what();
     }
   }
-  if (!have) throw std::invalid_argument(last_error);
-  return best;
+  if (!best) throw std::invalid_argument(last_error);
+  return std::move(best->plan);
 }
 
 }  // namespace swath::coverage

@@ -64,7 +64,9 @@ TEST(Coverage, HolesAreDecomposedAndCellsMerged) {
   // Two cross-field cell changes cost ~3 % here; still within the paper's 1.152-1.176.
   EXPECT_LE(c.plan.route_length_m / c.planned_m2, 1.16);
   // Unmerged BCD gives 7 cells for two holes; merging continues the sweep through splits.
-  EXPECT_LE(c.plan.cells, 5);
+  const SwathLayout layout = layout_swaths(a, c.plan.swath_angle_rad, 0.9, 1.0, 1.0);
+  EXPECT_LE(decompose(layout, true).size(), 5u);
+  EXPECT_GT(decompose(layout, false).size(), decompose(layout, true).size());
   EXPECT_EQ(c.plan.headland_loops, 3);
 }
 

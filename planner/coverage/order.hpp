@@ -2,7 +2,7 @@
 // transit between them under an obstacle-aware cost (shortest path through A), starting from
 // a start point and returning to an end point. Greedy nearest neighbour with exact costs
 // evaluated lazily in order of the Euclidean lower bound, then 2-opt (which may reverse items)
-// and a per-item variant pass.
+// and a per-item variant pass; small instances are solved exactly.
 #pragma once
 
 #include <cstddef>
@@ -39,6 +39,9 @@ std::vector<Piece> pieces_of(const Item& item, const Visit& v);
 using CostFn = std::function<double(Point2, Point2)>;
 
 struct OrderParams {
+  // Up to this many items the order is exact (Held-Karp over items and their ways in, exact
+  // costs evaluated lazily where the lower bound's optimum uses them); beyond, greedy + 2-opt.
+  std::size_t exact_max_items = 12;
   std::size_t two_opt_max_items = 80;
   int max_passes = 30;
   // Weights of the legs from the start and back to the end (transits, not coverage).

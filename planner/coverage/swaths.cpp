@@ -264,7 +264,7 @@ void trim_ends(SwathLayout& layout, double trim_m) {
   }
 }
 
-std::vector<Cell> decompose(const SwathLayout& layout) {
+std::vector<Cell> decompose(const SwathLayout& layout, bool merge) {
   std::vector<Cell> cells;
   std::vector<int> prev_cell;  // cell of each interval on the previous line
   const std::vector<Interval>* prev = nullptr;
@@ -287,8 +287,8 @@ std::vector<Cell> decompose(const SwathLayout& layout) {
         for (std::size_t i : up[j]) {
           // A parent can continue into j when j is its only child (plain run or merge) or j is
           // its best child of a split whose j has no other parent.
-          bool ok = down[i].size() == 1;
-          if (!ok && up[j].size() == 1) {
+          bool ok = down[i].size() == 1 && (merge || up[j].size() == 1);
+          if (!ok && merge && up[j].size() == 1) {
             std::size_t best_child = down[i][0];
             for (std::size_t c : down[i]) {
               if (overlap(cur[c], (*prev)[i]) > overlap(cur[best_child], (*prev)[i])) best_child = c;

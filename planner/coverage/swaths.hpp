@@ -47,8 +47,10 @@ struct Cell {
 
 // Boustrophedon decomposition on the swath lines: a new cell starts at every split or merge
 // (critical point) of the interval structure; where a cell ends at a split or merge, it is
-// merged with the one neighbour that can continue its sweep (largest overlap).
-std::vector<Cell> decompose(const SwathLayout& layout);
+// merged with the one neighbour that can continue its sweep (largest overlap). Without merge,
+// the plain boustrophedon cells (a cell ends at every critical point), for an ordering that
+// can interleave them.
+std::vector<Cell> decompose(const SwathLayout& layout, bool merge = true);
 
 enum class Objective { length, turns };
 
