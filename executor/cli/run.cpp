@@ -48,6 +48,7 @@ struct RunArgs {
   int gnss_baud = 115200;
   int lidar_port = 0;  // 0 = no LiDAR
   double duration_s = 0.0;
+  std::int64_t clock_origin_us = -1;  // < 0: start-up
   bool quiet = false;
 };
 
@@ -159,7 +160,7 @@ void run(const RunArgs& a) {
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
 
-  const double t0 = now_s();
+  const double t0 = a.clock_origin_us >= 0 ? static_cast<double>(a.clock_origin_us) * 1e-6 : now_s();
   const double period = 0.05;
   double next_step = t0, next_status = t0;
   std::vector<std::uint8_t> gnss_buf(4096);
@@ -226,6 +227,9 @@ void add_run(CLI::App& app) {
   sub->add_option("--dock-detector", args->dock_detector,
                   "dock-marker detector module (default: libswath_dock_marker_module.so beside the binary)");
   sub->add_option("--duration", args->duration_s, "stop after this many seconds (0 = until the mission ends)");
+  sub->add_option("--clock-origin-us", args->clock_origin_us,
+                  "CLOCK_MONOTONIC time (us) that is t = 0 of the mission clock and log (default: start-up); the "
+                  "two-process simulator passes its own, so both logs share one time base");
   sub->add_flag("--quiet", args->quiet, "no console status line");
   sub->callback([args] { run(*args); });
 }

@@ -1,0 +1,207 @@
+#include "sim/runner/sim_robot.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "executor/dock_marker/dock_geometry.hpp"
+
+namespace swath::sim {
+namespace {
+
+std::string fmt(const char* f, double a, double b, double c, double d = 0.0) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, f, a, b, c, d);
+  return buf;
+}
+
+fw::FaultConfig both_directions() {
+  fw::FaultConfig c;
+  c.on_send = true;
+  c.on_receive = true;
+  return c;
+}
+
+fw::BaseEmulatorConfig base_config(const ConfigView& cv, const Scenario& sc) {
+  fw::BaseEmulatorConfig bc;
+  bc.wheel_radius_m = cv.wheel_radius_m;  // encoders count at the configured radius
+  bc.ticks_per_rev = cv.ticks_per_rev;
+  bc.initial_soc = sc.initial_soc;
+  if (sc.battery_capacity_ah > 0.0) bc.battery_capacity_ah = sc.battery_capacity_ah;
+  if (sc.charge_current_a > 0.0) bc.charge_current_a = sc.charge_current_a;
+  return bc;
+}
+
+double process_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+}  // namespace
+
+void SimRobot::Seen::on_gga(const gnss::Gga& g) {
+  gga = g;
+  fresh_fix = true;
+}
+void SimRobot::Seen::on_gst(const gnss::Gst& g) { sigma_m = std::max(g.sigma_lat_m, g.sigma_lon_m); }
+void SimRobot::Seen::on_uniheading(const gnss::UniHeading& h) {
+  heading = h;
+  fresh_heading = true;
+}
+
+SimRobot::SimRobot(const Route& route, const ConfigView& cv, const Scenario& sc, fw::Transport& base_link,
+                   fw::CandumpWriter* can_log, mcap::Writer* log)
+    : sc_(sc),
+      can_log_(can_log),
+      log_(log),
+      fault_cfg_(both_directions()),
+      faults_(base_link, sc.seed ^ 0xCA17u, fault_cfg_),
+      link_(faults_, can_log),
+      base_cfg_(base_config(cv, sc)),
+      base_(link_, base_cfg_),
+      world_(route, sc),
+      docked_(exec::docked_pose(route.dock, exec::DockGeometry{})),
+      vehicle_(docked_, cv.track_m, sc.vehicle, sc.seed * 7919u + 1u),
+      gnss_(LocalFrame(route.origin), sc.gnss, cv.antennas, sc.seed * 7919u + 2u),
+      lidar_(world_, cv.lidar, sc.seed * 7919u + 3u),
+      frame_(route.origin),
+      footprint_m_(route.robot.footprint_radius_m),
+      soc_done_(sc.faults.size(), false) {
+  st_.min_obstacle_clearance_m = INFINITY;
+  st_.min_boundary_margin_m = INFINITY;
+  st_.min_pedestrian_clearance_m = INFINITY;
+}
+
+void SimRobot::step(double t, double dt_s) {
+  fw::FaultConfig fc = fault_cfg_;
+  if (const Fault* f = sc_.active(FaultKind::can_frame_loss, t)) fc.drop_fraction = f->value;
+  fc.silence = sc_.active(FaultKind::can_silence, t) != nullptr;
+  faults_.set_config(fc);
+  for (std::size_t i = 0; i < sc_.faults.size(); ++i) {
+    const Fault& f = sc_.faults[i];
+    if (f.kind == FaultKind::low_battery && t >= f.start_s && !soc_done_[i]) {
+      base_.set_soc(f.value);
+      soc_done_[i] = true;
+    }
+  }
+
+  base_.step(t);
+  vehicle_.step(dt_s, base_.left_speed_mps(), base_.right_speed_mps());
+  const Pose2 truth = vehicle_.pose();
+  // Charger contacts mate when the robot sits on the plate (as in the docking trials).
+  const Pose2 rel = exec::pose_relative(docked_, truth);
+  base_.set_charger_contact(std::abs(rel.x_m) < 0.03 && std::abs(rel.y_m) < 0.03 &&
+                            std::abs(rel.yaw_rad) < 5.0 * M_PI / 180.0);
+  if (std::abs(vehicle_.speed_mps()) > 0.01 || std::abs(vehicle_.yaw_rate_radps()) > 0.02) {
+    if (first_motion_s_ < 0.0) first_motion_s_ = t;
+    last_motion_s_ = t;
+  }
+}
+
+void SimRobot::sense(double t) {
+  const Pose2 truth = vehicle_.pose();
+  gnss_bytes_.clear();
+  gnss_.emit(t, truth, vehicle_.speed_mps(), sc_, gnss_bytes_);
+  lidar_valid_ = !sc_.active(FaultKind::lidar_dropout, t);
+  lidar_points_ = lidar_valid_ ? lidar_.scan(t, truth) : std::span<const exec::LidarPoint>{};
+
+  // Safety and truth bookkeeping at 10 Hz.
+  const double clear = world_.clearance_m(truth.position(), t, 5.0, false) - footprint_m_;
+  st_.min_obstacle_clearance_m = std::min(st_.min_obstacle_clearance_m, clear);
+  for (const Walker& w : world_.walkers()) {
+    const double c = distance(truth.position(), w.position(t)) - w.radius_m - footprint_m_;
+    st_.min_pedestrian_clearance_m = std::min(st_.min_pedestrian_clearance_m, c);
+    if (c < 0.0 && std::abs(vehicle_.speed_mps()) > 0.05) ++st_.pedestrian_contacts_moving;
+  }
+  const double margin = world_.boundary_margin_m(truth.position());
+  st_.min_boundary_margin_m = std::min(st_.min_boundary_margin_m, margin);
+  if (margin < 0.0 && !outside_) ++st_.geofence_breaches;
+  outside_ = margin < 0.0;
+  st_.min_soc = std::min(st_.min_soc, base_.soc());
+  if (log_ == nullptr) return;
+
+  const char* tool = base_.tool_on() ? "true" : "false";
+  log_->write_json("/truth/pose", t,
+                   fmt(R"({"x":%.4f,"y":%.4f,"yaw":%.5f)", truth.x_m, truth.y_m, truth.yaw_rad) + R"(,"tool":)" +
+                       tool + "}");
+  // What the robot itself could log: the fixes and yaw it parsed, its wheel travel.
+  const double m_per_tick = 2.0 * M_PI * base_cfg_.wheel_radius_m / base_cfg_.ticks_per_rev;
+  log_->write_json("/sensors/odom", t,
+                   fmt(R"({"left_m":%.5f,"right_m":%.5f)", static_cast<double>(base_.left_ticks()) * m_per_tick,
+                       static_cast<double>(base_.right_ticks()) * m_per_tick, 0.0) +
+                       R"(,"tool":)" + tool + "}");
+  seen_.fresh_fix = seen_.fresh_heading = false;
+  observer_.feed(std::span(reinterpret_cast<const std::uint8_t*>(gnss_bytes_.data()), gnss_bytes_.size()), seen_);
+  if (seen_.fresh_fix && seen_.gga.quality != gnss::FixQuality::none) {
+    const Point2 p = frame_.to_local(seen_.gga.lat_deg, seen_.gga.lon_deg);
+    log_->write_json("/sensors/gnss", t,
+                     fmt(R"({"x":%.4f,"y":%.4f,"q":%.0f,"sigma":%.4f})", p.x, p.y,
+                         static_cast<double>(seen_.gga.quality), seen_.sigma_m));
+  }
+  if (seen_.fresh_heading && seen_.heading.solution == gnss::HeadingSolution::computed &&
+      seen_.heading.heading_sigma_deg > 0.0) {
+    log_->write_json("/sensors/heading", t,
+                     fmt(R"({"yaw":%.6f,"sigma":%.6f})", yaw_from_heading_deg(seen_.heading.heading_deg),
+                         seen_.heading.heading_sigma_deg * M_PI / 180.0, 0.0));
+  }
+}
+
+void SimRobot::finish(SimStats& st) const {
+  st.min_obstacle_clearance_m = std::isfinite(st_.min_obstacle_clearance_m) ? st_.min_obstacle_clearance_m
+                                                                            : 5.0 - footprint_m_;
+  st.min_pedestrian_clearance_m = st_.min_pedestrian_clearance_m;
+  st.pedestrian_contacts_moving = st_.pedestrian_contacts_moving;
+  st.geofence_breaches = st_.geofence_breaches;
+  st.min_boundary_margin_m = st_.min_boundary_margin_m;
+  st.min_soc = st_.min_soc;
+  st.duration_s = first_motion_s_ >= 0.0 ? last_motion_s_ - first_motion_s_ : 0.0;
+  st.executed_length_m = vehicle_.distance_m();
+  const double total = gnss_.time_in(GnssFix::fixed) + gnss_.time_in(GnssFix::float_) +
+                       gnss_.time_in(GnssFix::single) + gnss_.time_in(GnssFix::none);
+  st.gnss_fixed_fraction = total > 0.0 ? gnss_.time_in(GnssFix::fixed) / total : 0.0;
+  st.can_frames = can_log_ ? can_log_->lines() : 0;
+}
+
+void PoseErrors::add(const Pose2& estimate, const Pose2& truth) {
+  const double e = distance(estimate.position(), truth.position());
+  const double ey = wrap_angle_rad(estimate.yaw_rad - truth.yaw_rad);
+  err2_ += e * e;
+  yaw2_ += ey * ey;
+  ++n_;
+  max_m_ = std::max(max_m_, e);
+}
+
+void PoseErrors::finish(SimStats& st) const {
+  st.pose_rmse_m = n_ ? std::sqrt(err2_ / static_cast<double>(n_)) : 0.0;
+  st.heading_rmse_deg = n_ ? std::sqrt(yaw2_ / static_cast<double>(n_)) * 180.0 / M_PI : 0.0;
+  st.max_pose_error_m = max_m_;
+}
+
+RunTimer::RunTimer() : wall0_(std::chrono::steady_clock::now()), cpu0_(process_cpu_s()) {}
+
+void RunTimer::finish(SimStats& st) const {
+  st.sim_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
+  st.realtime_factor = st.sim_wall_s > 0.0 ? st.sim_time_s / st.sim_wall_s : 0.0;
+  st.sim_cpu_s = process_cpu_s() - cpu0_;
+  st.realtime_factor_cpu = st.sim_cpu_s > 0.0 ? st.sim_time_s / st.sim_cpu_s : 0.0;
+}
+
+void write_sim_raw(const std::filesystem::path& out_dir, const SimStats& st, std::string_view extra) {
+  std::string text = to_json(st);
+  if (!extra.empty()) {
+    nlohmann::json j = nlohmann::json::parse(text);
+    j.update(nlohmann::json::parse(extra));
+    text = j.dump(2);
+  }
+  const auto path = out_dir / "sim_raw.json";
+  std::ofstream raw(path);
+  raw << text << "\n";
+  if (!raw) throw std::runtime_error(path.string() + ": write failed");
+}
+
+}  // namespace swath::sim

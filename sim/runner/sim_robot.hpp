@@ -1,0 +1,126 @@
+// The simulated robot and its world, on the base's end of the CAN link: the base-firmware
+// emulator behind the scenario's link faults (and the candump log), the true vehicle motion,
+// the charger contacts on the dock plate, the GNSS receiver and the LiDAR, with the truth and
+// safety bookkeeping of SimStats and the truth/sensor topics of the mission log. Both runners
+// drive it: the lockstep runner hands its sensor output to an in-process executor, the
+// two-process runner writes it to a pty and UDP for `swath-exec run`. Time is the caller's:
+// `t_s` of every call must be the clock of `base_link`.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "firmware_bridge/base_emulator.hpp"
+#include "firmware_bridge/candump_log.hpp"
+#include "firmware_bridge/fault_injection.hpp"
+#include "formats/geo/local_frame.hpp"
+#include "formats/gnss/gnss_parser.hpp"
+#include "formats/mcap/mcap.hpp"
+#include "formats/route/route.hpp"
+#include "sim/runner/can_log_transport.hpp"
+#include "sim/runner/config_view.hpp"
+#include "sim/runner/lockstep.hpp"
+#include "sim/sensors/gnss_emitter.hpp"
+#include "sim/sensors/lidar_model.hpp"
+#include "sim/vehicle/diff_drive.hpp"
+#include "sim/world/world.hpp"
+
+namespace swath::sim {
+
+class SimRobot {
+ public:
+  // `base_link`: the simulator's end of the CAN link. `can_log` and `log` may be null; both
+  // must outlive this object, as must `route` and `scenario`.
+  SimRobot(const Route& route, const ConfigView& cv, const Scenario& scenario, fw::Transport& base_link,
+           fw::CandumpWriter* can_log, mcap::Writer* log);
+
+  // One physics step ending at t_s: the scenario's link and battery faults, the base firmware,
+  // the true motion over dt_s, the charger contacts.
+  void step(double t_s, double dt_s);
+  // One 10 Hz sensor epoch at t_s: the GNSS bytes of the epoch (gnss_bytes(), empty during an
+  // outage), a LiDAR scan (lidar_valid() is false during a dropout), then the truth and safety
+  // bookkeeping and the truth/sensor topics.
+  void sense(double t_s);
+  std::string_view gnss_bytes() const { return gnss_bytes_; }
+  bool lidar_valid() const { return lidar_valid_; }
+  std::span<const exec::LidarPoint> lidar_points() const { return lidar_points_; }
+
+  const Pose2& truth() const { return vehicle_.pose(); }
+  const Pose2& docked() const { return docked_; }
+  bool moved() const { return first_motion_s_ >= 0.0; }
+  double first_motion_s() const { return first_motion_s_; }  // < 0: not yet
+  fw::BaseEmulator& base() { return base_; }
+  const DiffDrive& vehicle() const { return vehicle_; }
+  const GnssEmitter& gnss() const { return gnss_; }
+
+  // Adds the run's truth, safety, sensor and link figures to `st` (duration, executed length,
+  // clearances, geofence, SoC, fixed fraction, CAN frames).
+  void finish(SimStats& st) const;
+
+ private:
+  const Scenario& sc_;
+  fw::CandumpWriter* can_log_;
+  mcap::Writer* log_;
+  fw::FaultConfig fault_cfg_;
+  fw::FaultInjectingTransport faults_;
+  CanLogTransport link_;
+  fw::BaseEmulatorConfig base_cfg_;
+  fw::BaseEmulator base_;
+  World world_;
+  Pose2 docked_;
+  DiffDrive vehicle_;
+  GnssEmitter gnss_;
+  LidarModel lidar_;
+  LocalFrame frame_;
+  double footprint_m_;
+  std::vector<bool> soc_done_;
+  std::string gnss_bytes_;
+  bool lidar_valid_ = false;
+  std::span<const exec::LidarPoint> lidar_points_;
+  gnss::GnssParser observer_;  // reads the same bytes the executor gets, for the sensor topics
+  struct Seen : gnss::GnssSink {
+    gnss::Gga gga;
+    gnss::UniHeading heading;
+    double sigma_m = 0.02;
+    bool fresh_fix = false, fresh_heading = false;
+    void on_gga(const gnss::Gga& g) override;
+    void on_gst(const gnss::Gst& g) override;
+    void on_uniheading(const gnss::UniHeading& h) override;
+  } seen_;
+  double first_motion_s_ = -1.0, last_motion_s_ = 0.0;
+  bool outside_ = false;
+  SimStats st_;  // the safety fields, kept up to date by sense()
+};
+
+// Estimated against true pose while the robot moves: pose and heading RMSE, max error.
+class PoseErrors {
+ public:
+  void add(const Pose2& estimate, const Pose2& truth);
+  void finish(SimStats& st) const;
+
+ private:
+  double err2_ = 0.0, yaw2_ = 0.0, max_m_ = 0.0;
+  std::uint64_t n_ = 0;
+};
+
+// Wall and CPU time of a run, for sim_wall_s, realtime_factor and their CPU counterparts.
+class RunTimer {
+ public:
+  RunTimer();
+  void finish(SimStats& st) const;
+
+ private:
+  std::chrono::steady_clock::time_point wall0_;
+  double cpu0_;
+};
+
+// OUT/sim_raw.json; `extra` (a JSON object, may be empty) adds runner-specific keys. Throws
+// std::runtime_error when it cannot be written.
+void write_sim_raw(const std::filesystem::path& out_dir, const SimStats& st, std::string_view extra = {});
+
+}  // namespace swath::sim

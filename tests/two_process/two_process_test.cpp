@@ -1,0 +1,214 @@
+// Issue 9, two-process runner: `swath-sim --two-process` runs the real `swath-exec` as its own
+// process (route installed by `swath-exec install`, GNSS bytes on a pty, CAN on an inherited
+// SEQPACKET socket, LiDAR as UDP datagrams on loopback) in real time for 50 s on a small
+// synthetic field, then stops it with SIGTERM. The robot must follow the swaths, the executor
+// must localise on the GNSS it parsed from the pty, and on SIGTERM it must stop the wheels
+// itself and exit 0.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "executor/dock_marker/dock_geometry.hpp"
+#include "executor/mission/goals/kinematic_world.hpp"
+#include "firmware_bridge/candump_log.hpp"
+#include "firmware_bridge/protocol.hpp"
+#include "formats/mcap/mcap.hpp"
+#include "formats/route/route_codec.hpp"
+
+namespace swath {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr double kDuration_s = 50.0;
+// Swaths along +x at these y, from x = 3 to 13 (nav::testkit::boustrophedon).
+constexpr double kSwathY[] = {2.0, 2.9, 3.8};
+
+Route field() {
+  Route r = nav::testkit::boustrophedon({3.0, 2.0}, 10.0, 3, 0.9, 0.5, 3.0);
+  r.origin = {47.0, 8.0, 400.0};
+  r.dock = {1.0, 5.6, 0.0};  // facing +x, beside the field
+  r.staging = exec::pose_compose(exec::docked_pose(r.dock, exec::DockGeometry{}), {0.70, 0.0, 0.0});
+  return r;
+}
+
+int run(const std::vector<std::string>& argv) {
+  std::vector<char*> args;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::execv(args[0], args.data());
+    std::_Exit(127);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+std::map<std::string, std::vector<std::pair<double, nlohmann::json>>> by_topic(const fs::path& p) {
+  std::map<std::string, std::vector<std::pair<double, nlohmann::json>>> out;
+  auto file = mcap::read_file(p);
+  EXPECT_TRUE(file.ok()) << p << ": " << file.error();
+  if (!file) return out;
+  EXPECT_TRUE(file->has_summary) << p << " was not closed";
+  for (const mcap::Message& m : file->messages) out[m.topic].emplace_back(m.t_s(), nlohmann::json::parse(m.data));
+  return out;
+}
+
+class TwoProcess : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char tmpl[] = "/tmp/two-process-test-XXXXXX";
+    dir = ::mkdtemp(tmpl);
+    route = field();
+    auto bytes = encode_route(route);
+    ASSERT_TRUE(bytes.ok()) << bytes.error();
+    std::ofstream(dir / "route.swr", std::ios::binary)
+        .write(reinterpret_cast<const char*>(bytes->data()), static_cast<std::streamsize>(bytes->size()));
+  }
+  void TearDown() override {
+    if (!::testing::Test::HasFailure()) fs::remove_all(dir);
+  }
+  fs::path dir;
+  Route route;
+};
+
+TEST_F(TwoProcess, SwathExecFollowsTheRouteOverRealInterfacesAndStopsOnSigterm) {
+  const fs::path out = dir / "out";
+  const auto wall0 = std::chrono::steady_clock::now();
+  const int rc = run({SWATH_BIN_DIR "/swath-sim", (dir / "route.swr").string(), "--two-process", "--duration",
+                      std::to_string(kDuration_s), "-o", out.string()});
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  ASSERT_EQ(rc, 0) << "swath-sim --two-process failed (output kept in " << dir << ")";
+  EXPECT_LT(wall_s, 90.0);
+
+  std::ifstream in(out / "sim_raw.json");
+  const nlohmann::json sim = nlohmann::json::parse(in);
+  const auto& tp = sim.at("two_process");
+  std::printf("two-process: wall %.1f s, realtime factor %.3f, goals %u/%u, pose RMSE %.3f m (max %.3f), "
+              "heading RMSE %.2f deg, executed %.1f m, CAN frames %lu, GNSS bytes %lu, LiDAR scans %lu, "
+              "stop latency %.3f s\n",
+              wall_s, sim["realtime_factor"].get<double>(), sim["goals_reached"].get<unsigned>(),
+              sim["goals_total"].get<unsigned>(), sim["pose_rmse_m"].get<double>(),
+              sim["max_pose_error_m"].get<double>(), sim["heading_rmse_deg"].get<double>(),
+              sim["executed_length_m"].get<double>(), sim["can_frames"].get<unsigned long>(),
+              tp["gnss_bytes"].get<unsigned long>(), tp["lidar_scans"].get<unsigned long>(),
+              tp["stop_latency_s"].get<double>());
+
+  // The child ran until our SIGTERM, then stopped the wheels itself and exited cleanly.
+  EXPECT_EQ(sim["runner"], "two-process");
+  EXPECT_TRUE(tp["signalled_stop"].get<bool>()) << "swath-exec ended before the SIGTERM: " << sim["end_reason"];
+  EXPECT_EQ(tp["exit_status"].get<int>(), 0);
+  EXPECT_TRUE(tp["wheels_stopped"].get<bool>());
+  EXPECT_EQ(tp["watchdog_trips"].get<int>(), 0) << "the base's watchdog stopped the wheels, not swath-exec";
+  EXPECT_GE(tp["stop_latency_s"].get<double>(), 0.0);
+  EXPECT_LT(tp["stop_latency_s"].get<double>(), 0.5);
+
+  // Real time, not lockstep: simulated time is the wall clock.
+  EXPECT_NEAR(sim["realtime_factor"].get<double>(), 1.0, 0.1);
+  EXPECT_NEAR(sim["sim_time_s"].get<double>(), kDuration_s, 2.0);
+
+  // It drove the route: undocking and the way to the route start take ~18 s, then ~30 s of
+  // coverage cover most of the first swath (21 goals) or more, inside the field, without a
+  // safety stop, with the executor's estimate on the truth.
+  EXPECT_EQ(sim["goals_total"].get<unsigned>(), route.waypoints.size());
+  EXPECT_GE(sim["goals_reached"].get<unsigned>(), 18u);
+  EXPECT_GT(sim["executed_length_m"].get<double>(), 10.0);
+  EXPECT_EQ(sim["geofence_breaches"].get<int>(), 0);
+  EXPECT_FALSE(tp["safety_stop_after_start"].get<bool>());
+  EXPECT_LT(sim["pose_rmse_m"].get<double>(), 0.05);
+  EXPECT_LT(sim["max_pose_error_m"].get<double>(), 0.15);
+  EXPECT_LT(sim["heading_rmse_deg"].get<double>(), 3.0);
+
+  // Frames both ways on the CAN socket: the child's wheel commands and the base's encoders.
+  // The child's last wheel command is zero (its SIGTERM stop), the one before SIGTERM was not.
+  std::string err, iface;
+  auto can = fw::CandumpReader::open((out / "can.log").string(), &err);
+  ASSERT_TRUE(can) << err;
+  fw::RxFrame f;
+  std::uint64_t commands = 0, encoders = 0, moving_commands = 0;
+  fw::proto::WheelCmd last{};
+  while (can->next(f, iface)) {
+    if (f.frame.can_id == fw::proto::kWheelCmdId) {
+      std::uint8_t counter = 0;
+      ASSERT_EQ(fw::proto::unpack(f.frame, last, counter), fw::proto::DecodeError::ok) << "bad wheel command in can.log";
+      ++commands;
+      if (last.left_mmps != 0 || last.right_mmps != 0) ++moving_commands;
+    } else if (f.frame.can_id == fw::proto::kEncoderId) {
+      ++encoders;
+    }
+  }
+  EXPECT_TRUE(can->error().empty()) << can->error();
+  EXPECT_GT(commands, 800u);  // one per executor cycle (20 Hz) for ~50 s
+  EXPECT_GT(encoders, 1000u);
+  EXPECT_GT(moving_commands, 500u);
+  EXPECT_EQ(last.left_mmps, 0);
+  EXPECT_EQ(last.right_mmps, 0);
+
+  // The child's own log: it left its start-up safety stop only once GNSS (parsed from the pty)
+  // and LiDAR scans (assembled from the datagrams) were fresh, and kept them fresh; its
+  // estimate stayed GNSS-corrected (not degraded, bounded sigma) while it drove.
+  auto exec_log = by_topic(out / "exec.mcap");
+  ASSERT_FALSE(exec_log["/estimate/pose"].empty());
+  std::size_t late = 0, degraded = 0;
+  double sum_sigma_m = 0.0, max_sigma_m = 0.0;
+  for (const auto& [t, pose] : exec_log["/estimate/pose"]) {
+    if (t < 10.0) continue;
+    ++late;
+    degraded += pose["degraded"].get<bool>() ? 1 : 0;
+    sum_sigma_m += pose["sigma"].get<double>();
+    max_sigma_m = std::max(max_sigma_m, pose["sigma"].get<double>());
+  }
+  EXPECT_GT(late, 300u);
+  EXPECT_EQ(degraded, 0u);
+  EXPECT_LT(sum_sigma_m / static_cast<double>(std::max<std::size_t>(late, 1)), 0.08);
+  EXPECT_LT(max_sigma_m, 0.2);
+  std::vector<std::string> states;
+  for (const auto& [t, s] : exec_log["/mission/state"]) {
+    states.push_back(s["state"].get<std::string>());
+    if (states.back() != "safety_stop") {
+      EXPECT_EQ(s["faults"], "") << "at " << t << " s: " << s.dump();
+    }
+  }
+  const auto set_off = std::find_if(states.begin(), states.end(), [](const std::string& s) { return s != "safety_stop"; });
+  ASSERT_NE(set_off, states.end()) << "swath-exec never left its start-up safety stop";
+  EXPECT_EQ(*set_off, "undocking");
+  EXPECT_EQ(states.back(), "covering");
+  EXPECT_EQ(std::count(states.begin(), states.end(), "failed"), 0);
+
+  // The mission log the evaluation reads: truth, the child's estimate as /sim/estimate, and the
+  // true path on the swaths stays on the swath lines.
+  auto mission = by_topic(out / "mission.mcap");
+  EXPECT_FALSE(mission["/sim/estimate"].empty());
+  EXPECT_FALSE(mission["/goals"].empty()) << "the child's records were not merged";
+  double err2 = 0.0;
+  std::size_t on_swath = 0;
+  for (const auto& [t, p] : mission["/truth/pose"]) {
+    const double x = p["x"].get<double>(), y = p["y"].get<double>(), yaw = p["yaw"].get<double>();
+    // Well inside a swath and aligned with it: not in a turn.
+    if (x < 4.0 || x > 12.0 || std::abs(std::sin(yaw)) > 0.1) continue;
+    double d = 1e9;
+    for (double ys : kSwathY) d = std::min(d, std::abs(y - ys));
+    err2 += d * d;
+    ++on_swath;
+  }
+  ASSERT_GT(on_swath, 100u) << "the robot spent little time on the swaths";
+  const double cross_track_rms_m = std::sqrt(err2 / static_cast<double>(on_swath));
+  std::printf("two-process: cross-track RMS on the swaths %.3f m over %zu samples\n", cross_track_rms_m, on_swath);
+  EXPECT_LT(cross_track_rms_m, 0.05);
+}
+
+}  // namespace
+}  // namespace swath
