@@ -38,6 +38,18 @@ metrics::SpanSet sweep_of(const std::vector<Waypoint>& w, double width_m, const 
   return acc.sweep();
 }
 
+bool covered(const metrics::SpanSet& set, Point2 p) {
+  const metrics::RowGrid& g = set.grid();
+  const double c = std::cos(g.angle_rad), sn = std::sin(g.angle_rad);
+  const double u = p.x * c + p.y * sn, v = -p.x * sn + p.y * c;
+  const int r = static_cast<int>(std::floor((v - g.v0_m) / g.cell_m));
+  if (r < 0 || r >= g.rows) return false;
+  for (const metrics::Span& sp : set.row(r)) {
+    if (u >= sp.u0 && u < sp.u1) return true;
+  }
+  return false;
+}
+
 int run(int argc, char** argv) {
   if (argc < 2) {
     std::fprintf(stderr, "usage: plan_breakdown SITE_DIR [--angle DEG] [--per-cell-angles] [--no-headland-passes] [--png FILE]\n");
@@ -92,6 +104,15 @@ int run(int argc, char** argv) {
     std::printf("  %-8s %8.1f m (straight)  sweeps %7.1f m2, %7.1f m2 of it swept by nothing else\n",
                 k == SegmentKind::swath ? "swath" : k == SegmentKind::link ? "link" : "headland", len, own.area_m2(), only);
   }
+  // Long links (> 3 m): where the cell-to-cell moves go.
+  for (std::size_t i = 1; i < w.size(); ++i) {
+    if (w[i].kind != SegmentKind::link) continue;
+    const double len = distance(w[i - 1].p, w[i].p);
+    if (len > 3.0) {
+      std::printf("  link %5.1f m (%.1f, %.1f) -> (%.1f, %.1f)%s\n", len, w[i - 1].p.x, w[i - 1].p.y, w[i].p.x, w[i].p.y,
+                  w[i].needs_routing ? " flagged" : "");
+    }
+  }
   std::size_t first = 0, last = 0;
   for (std::size_t i = 1; i + 1 < w.size(); ++i) {
     if (w[i].kind == SegmentKind::transit) continue;
@@ -102,13 +123,39 @@ int run(int argc, char** argv) {
   for (std::size_t i = first; i <= last; ++i) nearest = std::min(nearest, distance(w[i].p, prepared.staging.position()));
   std::printf("  staging -> first coverage point %.1f m, last -> staging %.1f m, nearest coverage point %.1f m\n",
               distance(prepared.staging.position(), w[first].p), distance(w[last].p, prepared.staging.position()), nearest);
+  // Headland segments whose tool bar lies (>= 80 % of its part in A) on ground the swaths and
+  // links sweep anyway: drawn as transits in the picture.
+  std::vector<Waypoint> marked = w;
+  {
+    const metrics::SpanSet others = sweep_of(w, width, grid, [](const Waypoint& p) { return p.kind != SegmentKind::headland; });
+    double wasted = 0.0;
+    for (std::size_t i = 1; i < w.size(); ++i) {
+      if (w[i].kind != SegmentKind::headland) continue;
+      const Point2 d = w[i].p - w[i - 1].p;
+      if (norm(d) < 1e-9) continue;
+      const Point2 n{-d.y / norm(d), d.x / norm(d)};
+      const Point2 mid = 0.5 * (w[i].p + w[i - 1].p);
+      int in_a = 0, cov = 0;
+      for (int k = -5; k <= 5; ++k) {
+        const Point2 q = mid + (0.1 * k * width) * n;
+        if (!covered(a, q)) continue;
+        ++in_a;
+        if (covered(others, q)) ++cov;
+      }
+      if (in_a > 0 && cov >= 0.8 * in_a) {
+        wasted += norm(d);
+        marked[i].kind = SegmentKind::transit;
+      }
+    }
+    std::printf("  headland over swept ground (>= 80 %% of its bar): %.1f m\n", wasted);
+  }
   if (!png.empty()) {
     render::Scene scene;
     scene.set_title(site->name);
     scene.set_boundary(prepared.boundary);
     scene.add_admissible(prepared.admissible);
     scene.add_obstacles(prepared.obstacles);
-    scene.add_route(w);
+    scene.add_route(marked);
     scene.set_dock(prepared.dock, prepared.staging);
     scene.write_png(png);
   }

@@ -87,6 +87,53 @@ Item loop_item(const Loop& loop) {
   return item;
 }
 
+// A point on a ring: on edge r[edge] -> r[edge + 1] at fraction t.
+struct RingPos {
+  std::size_t edge = 0;
+  double t = 0.0;
+  Point2 p;
+};
+
+RingPos nearest_on_ring(const Ring& r, Point2 q) {
+  RingPos best;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    const Point2 a = r[i], b = r[(i + 1) % r.size()];
+    const Point2 d = b - a;
+    const double len2 = dot(d, d);
+    const double t = len2 > 0.0 ? std::clamp(dot(q - a, d) / len2, 0.0, 1.0) : 0.0;
+    const Point2 p = a + t * d;
+    if (distance(p, q) < best_d) {
+      best_d = distance(p, q);
+      best = {i, t, p};
+    }
+  }
+  return best;
+}
+
+// The ring from a to b, counter-clockwise (the ring's own direction) or clockwise.
+std::vector<Point2> ring_path(const Ring& r, const RingPos& a, const RingPos& b, bool ccw) {
+  const std::size_t n = r.size();
+  std::vector<Point2> out{a.p};
+  if (ccw && !(a.edge == b.edge && a.t <= b.t)) {
+    for (std::size_t k = (a.edge + 1) % n;; k = (k + 1) % n) {
+      out.push_back(r[k]);
+      if (k == b.edge) break;
+    }
+  } else if (!ccw && !(a.edge == b.edge && a.t >= b.t)) {
+    for (std::size_t k = a.edge;; k = (k + n - 1) % n) {
+      out.push_back(r[k]);
+      if (k == (b.edge + 1) % n) break;
+    }
+  }
+  out.push_back(b.p);
+  std::vector<Point2> path;
+  for (Point2 p : out) {
+    if (path.empty() || distance(path.back(), p) > 1e-9) path.push_back(p);
+  }
+  return path;
+}
+
 // Memoised obstacle-aware transition cost: straight when the segment stays in A, else the
 // grid router's shortest path; unreachable pairs cost a large penalty on top of the distance.
 class TransitionCost {
@@ -262,15 +309,16 @@ CoverageResult plan_at_angle(const std::vector<PolygonWithHoles>& admissible, co
   std::vector<Item> items;
   for (const CellSweep& c : sweeps) items.push_back(cell_item(c, params.order));
   std::vector<Item> loop_items;
-
+  std::vector<Loop> loops;
   if (params.headland_passes) {
     const double cell = std::clamp(std::sqrt(area / 3.0e6), 0.05, 0.25);
-    const std::vector<Loop> loops = offset_loops(admissible, 0.5 * w, cell);
+    loops = offset_loops(admissible, 0.5 * w, cell);
     result.headland_loops = static_cast<int>(loops.size());
     for (const Loop& loop : loops) loop_items.push_back(loop_item(loop));
   }
   // Without swaths (a ring, a strip) the loops are the route.
-  if (items.empty()) std::swap(items, loop_items);
+  const bool only_loops = items.empty();
+  if (only_loops) std::swap(items, loop_items);
   if (items.empty()) {
     throw std::invalid_argument("coverage: the admissible region leaves no room for a swath or a headland pass "
                                 "(narrower than the working width " + std::to_string(w) + " m?)");
@@ -287,63 +335,137 @@ CoverageResult plan_at_angle(const std::vector<PolygonWithHoles>& admissible, co
   OrderParams order_params;
   order_params.start_weight = 1.0;
   order_params.end_weight = 0.5;
-  const std::vector<Visit> tour = order_items(items, home, home, cost_fn, order_params);
 
+  // Pieces in driving order -> the route: transit, pieces joined by straight links, transit
+  // home, resampled; lengths counted.
+  auto assemble = [&](std::vector<Piece> sequence) {
+    CoverageResult r = result;
+    // The route opens and closes with a transit: a pass starting or ending on the staging
+    // point itself (a loop through it) gives up its first / last 0.2 m to that transit.
+    auto keep_off_home = [&](std::vector<Point2>& pts) {
+      while (pts.size() > 1 && distance(pts.front(), home) < 0.2) {
+        const Point2 d = pts[1] - pts.front();
+        if (norm(d) > 0.4) {
+          pts.front() = pts.front() + (0.2 / norm(d)) * d;
+        } else {
+          pts.erase(pts.begin());
+        }
+      }
+    };
+    keep_off_home(sequence.front().points);
+    std::reverse(sequence.back().points.begin(), sequence.back().points.end());
+    keep_off_home(sequence.back().points);
+    std::reverse(sequence.back().points.begin(), sequence.back().points.end());
+    std::vector<Waypoint> route;
+    route.push_back({home, staging.yaw_rad, SegmentKind::transit, false, false, 0});
+    const int home_outside = index.contains(home) ? 0 : 1;
+    auto connect = [&](Point2 to, SegmentKind kind, std::uint32_t id) {
+      const Point2 from = route.back().p;
+      if (distance(from, to) < 1e-9) return;
+      Waypoint wp{to, 0.0, kind, kind == SegmentKind::link, false, id};
+      if (kind == SegmentKind::link) {
+        wp.needs_routing = !index.segment_inside(from, to);
+      } else {
+        // A transit leaves or enters A once when the staging pose is outside it; any other
+        // crossing means an obstacle is in the way.
+        wp.needs_routing = index.crossings(from, to) > home_outside;
+      }
+      route.push_back(wp);
+    };
+    std::uint32_t next_id = 1;
+    bool first_piece = true;
+    for (const Piece& p : sequence) {
+      const std::uint32_t id = p.kind == SegmentKind::swath ? next_id++ : 0;
+      connect(p.points.front(), first_piece ? SegmentKind::transit : SegmentKind::link, id);
+      first_piece = false;
+      for (std::size_t k = 1; k < p.points.size(); ++k) {
+        route.push_back({p.points[k], 0.0, p.kind, true, false, id});
+      }
+    }
+    connect(home, SegmentKind::transit, 0);
+    r.swaths = static_cast<int>(next_id - 1);
+
+    r.waypoints = resample_route(route, params.resample);
+    bool started = false;
+    for (std::size_t i = 1; i < r.waypoints.size(); ++i) {
+      const Waypoint& a = r.waypoints[i - 1];
+      const Waypoint& b = r.waypoints[i];
+      const double straight = distance(a.p, b.p);
+      double driven = straight;
+      if (b.needs_routing) {
+        if (b.kind == SegmentKind::link) ++r.flagged_links;
+        const auto detour = router.cost(a.p, b.p);
+        if (detour) driven = std::max(*detour, straight);
+      }
+      if (b.kind == SegmentKind::transit) {
+        r.transit_length_m += driven;
+        if (!started) r.start_transit_m += driven;
+      } else {
+        started = true;
+        r.straight_length_m += straight;
+        r.route_length_m += driven;
+      }
+    }
+    return r;
+  };
+  // What the order weighs: the route and the transits as above.
+  auto weighed = [&](const CoverageResult& r) {
+    return r.route_length_m + order_params.start_weight * r.start_transit_m +
+           order_params.end_weight * (r.transit_length_m - r.start_transit_m);
+  };
+
+  OrderParams free_start = order_params;
+  free_start.start_weight = 0.5;
+  std::optional<CoverageResult> best;
+  Point2 first_entry;
+  for (const OrderParams& op : {order_params, free_start}) {
+  const std::vector<Visit> tour = order_items(items, home, home, cost_fn, op);
   std::vector<Piece> sequence;
   for (const Visit& v : tour) {
     for (Piece& p : pieces_of(items[v.item], v)) sequence.push_back(std::move(p));
   }
+  first_entry = sequence.front().points.front();
   for (const Item& loop : loop_items) insert_loop(sequence, loop, home, order_params, cost_fn);
+  CoverageResult r = assemble(sequence);
+  if (!best || weighed(r) < weighed(*best) - 1e-9) best = std::move(r);
+  }
 
-  // Assemble: transit, pieces joined by straight links, transit home.
-  std::vector<Waypoint> route;
-  route.push_back({home, staging.yaw_rad, SegmentKind::transit, false, false, 0});
-  const int home_outside = index.contains(home) ? 0 : 1;
-  auto connect = [&](Point2 to, SegmentKind kind, std::uint32_t id) {
-    const Point2 from = route.back().p;
-    if (distance(from, to) < 1e-9) return;
-    Waypoint wp{to, 0.0, kind, kind == SegmentKind::link, false, id};
-    if (kind == SegmentKind::link) {
-      wp.needs_routing = !index.segment_inside(from, to);
-    } else {
-      // A transit leaves or enters A once when the staging pose is outside it; any other
-      // crossing means an obstacle is in the way.
-      wp.needs_routing = index.crossings(from, to) > home_outside;
-    }
-    route.push_back(wp);
-  };
-  std::uint32_t next_id = 1;
-  bool first_piece = true;
-  for (const Piece& p : sequence) {
-    const std::uint32_t id = p.kind == SegmentKind::swath ? next_id++ : 0;
-    connect(p.points.front(), first_piece ? SegmentKind::transit : SegmentKind::link, id);
-    first_piece = false;
-    for (std::size_t k = 1; k < p.points.size(); ++k) {
-      route.push_back({p.points[k], 0.0, p.kind, true, false, id});
+  // The outer headland loop passes the dock. Split at the dock, it starts the route there and
+  // carries it to where the best tour above begins (arc 1, cut anyway); the rest of the loop
+  // (arc 2, an open pass between that point and the dock) is ordered with the cells, so it
+  // may also bring the route back to the dock. Both ways round are tried.
+  std::size_t outer = loops.size();
+  double outer_d = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < loops.size(); ++k) {
+    if (loops[k].around_hole) continue;
+    const double d = distance(nearest_on_ring(loops[k].ring, home).p, home);
+    if (d < outer_d) {
+      outer_d = d;
+      outer = k;
     }
   }
-  connect(home, SegmentKind::transit, 0);
-  result.swaths = static_cast<int>(next_id - 1);
-
-  result.waypoints = resample_route(route, params.resample);
-  for (std::size_t i = 1; i < result.waypoints.size(); ++i) {
-    const Waypoint& a = result.waypoints[i - 1];
-    const Waypoint& b = result.waypoints[i];
-    const double straight = distance(a.p, b.p);
-    double driven = straight;
-    if (b.needs_routing) {
-      if (b.kind == SegmentKind::link) ++result.flagged_links;
-      const auto detour = router.cost(a.p, b.p);
-      if (detour) driven = std::max(*detour, straight);
-    }
-    if (b.kind == SegmentKind::transit) {
-      result.transit_length_m += driven;
-    } else {
-      result.straight_length_m += straight;
-      result.route_length_m += driven;
+  if (outer < loops.size() && !only_loops) {
+    const Ring& ring = loops[outer].ring;
+    const RingPos dock_pos = nearest_on_ring(ring, home);
+    const RingPos split = nearest_on_ring(ring, first_entry);
+    if (distance(dock_pos.p, split.p) > 2.0) {
+      for (bool ccw : {true, false}) {
+        std::vector<Item> with_arc = items;
+        with_arc.push_back({{{{ring_path(ring, split, dock_pos, ccw), SegmentKind::headland}}}});
+        const std::vector<Visit> t = order_items(with_arc, split.p, home, cost_fn, order_params);
+        std::vector<Piece> seq{{ring_path(ring, dock_pos, split, ccw), SegmentKind::headland}};
+        for (const Visit& v : t) {
+          for (Piece& p : pieces_of(with_arc[v.item], v)) seq.push_back(std::move(p));
+        }
+        for (std::size_t k = 0; k < loop_items.size(); ++k) {
+          if (k != outer) insert_loop(seq, loop_items[k], home, order_params, cost_fn);
+        }
+        CoverageResult r = assemble(seq);
+        if (weighed(r) < weighed(*best) - 1e-9) best = std::move(r);
+      }
     }
   }
-  return result;
+  return std::move(*best);
 }
 
 }  // namespace

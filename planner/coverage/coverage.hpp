@@ -49,6 +49,7 @@ struct CoverageResult {
   double route_length_m = 0.0;
   double straight_length_m = 0.0;  // the same part of the polyline as written
   double transit_length_m = 0.0;   // staging -> route start and route end -> staging
+  double start_transit_m = 0.0;    // its first part: staging -> first coverage point
 };
 
 // Throws std::invalid_argument when A is empty, has non-finite vertices, or leaves no room for
