@@ -1,1 +1,2 @@
 swath_bench(nav_cycle_bench SOURCES nav_cycle_bench.cpp LINKS swath_navigator swath_nav_testkit)
+swath_bench(costmap_update_bench SOURCES costmap_update_bench.cpp LINKS swath_costmap swath_nav_testkit)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 namespace swath::nav {
@@ -34,14 +35,45 @@ Point2 Costmap2D::cell_centre(Cell c) const {
   return {origin_.x + (c.x + 0.5) * resolution_m_, origin_.y + (c.y + 0.5) * resolution_m_};
 }
 
+namespace {
+
+// d[i] = op(d[i], s[i]) for i < n, in blocks of 16 bytes that the compiler turns into vector
+// instructions at -O2 (its cheapest cost model would not vectorize the plain loop: d and s
+// might overlap).
+template <class Op>
+void combine_bytes(std::uint8_t* d, const std::uint8_t* s, int n, Op op) {
+  constexpr int kBlock = 16;
+  int i = 0;
+  for (; i + kBlock <= n; i += kBlock) {
+    std::uint8_t a[kBlock], b[kBlock];
+    std::memcpy(a, d + i, kBlock);
+    std::memcpy(b, s + i, kBlock);
+    for (int k = 0; k < kBlock; ++k) a[k] = op(a[k], b[k]);
+    std::memcpy(d + i, a, kBlock);
+  }
+  for (; i < n; ++i) d[i] = op(d[i], s[i]);
+}
+
+}  // namespace
+
 Inflator::Inflator(double resolution_m, const InflationParams& params) : params_(params) {
   // The inscribed zone is stamped even if someone sets the inflation radius below it.
   const double reach_m = std::max(params.inflation_radius_m, params.inscribed_radius_m);
   const int r = static_cast<int>(std::ceil(reach_m / resolution_m));
+  const int side = 2 * r + 1;
+  reach_cells_ = r;
+  stamp_.assign(static_cast<std::size_t>(side) * static_cast<std::size_t>(side), kCostFree);
+  row_first_.assign(static_cast<std::size_t>(side), r + 1);
+  row_last_.assign(static_cast<std::size_t>(side), -r - 1);
   for (int dy = -r; dy <= r; ++dy) {
+    const auto row = static_cast<std::size_t>(dy + r);
     for (int dx = -r; dx <= r; ++dx) {
+      if (dx == 0 && dy == 0) continue;
       const std::uint8_t c = inflation_cost(std::hypot(dx, dy) * resolution_m, params);
-      if (c > kCostFree && (dx != 0 || dy != 0)) stamp_.push_back({dx, dy, c});
+      if (c == kCostFree) continue;
+      stamp_[row * static_cast<std::size_t>(side) + static_cast<std::size_t>(dx + r)] = c;
+      row_first_[row] = std::min(row_first_[row], dx);
+      row_last_[row] = std::max(row_last_[row], dx);
     }
   }
 }
@@ -49,23 +81,27 @@ Inflator::Inflator(double resolution_m, const InflationParams& params) : params_
 void Inflator::inflate(const Costmap2D& obstacles, Costmap2D& out) const {
   const int w = obstacles.width();
   const int h = obstacles.height();
-  const auto in = obstacles.data();
-  auto dst = out.data();
-  std::fill(dst.begin(), dst.end(), kCostFree);
-  auto lethal = [&](int x, int y) { return in[static_cast<std::size_t>(y * w + x)] == kCostLethal; };
+  const int r = reach_cells_;
+  const int side = 2 * r + 1;
+  const std::uint8_t* in = obstacles.data().data();
+  std::uint8_t* dst = out.data().data();
+  std::fill(dst, dst + static_cast<std::ptrdiff_t>(w) * h, kCostFree);
   for (int y = 0; y < h; ++y) {
+    const std::uint8_t* row = in + static_cast<std::ptrdiff_t>(y) * w;
     for (int x = 0; x < w; ++x) {
-      if (!lethal(x, y)) continue;
-      dst[static_cast<std::size_t>(y * w + x)] = kCostLethal;
-      const bool edge = x == 0 || y == 0 || x == w - 1 || y == h - 1 || !lethal(x - 1, y) ||
-                        !lethal(x + 1, y) || !lethal(x, y - 1) || !lethal(x, y + 1);
+      if (row[x] != kCostLethal) continue;
+      dst[static_cast<std::ptrdiff_t>(y) * w + x] = kCostLethal;
+      const bool edge = x == 0 || y == 0 || x == w - 1 || y == h - 1 || row[x - 1] != kCostLethal ||
+                        row[x + 1] != kCostLethal || row[x - w] != kCostLethal || row[x + w] != kCostLethal;
       if (!edge) continue;
-      for (const Offset& o : stamp_) {
-        const int cx = x + o.dx;
-        const int cy = y + o.dy;
-        if (cx < 0 || cy < 0 || cx >= w || cy >= h) continue;
-        std::uint8_t& d = dst[static_cast<std::size_t>(cy * w + cx)];
-        if (o.cost > d && d != kCostLethal) d = o.cost;
+      // Stamp costs are at most 253, so a byte-wise max never lowers a lethal cell.
+      for (int cy = std::max(0, y - r); cy <= std::min(h - 1, y + r); ++cy) {
+        const auto srow = static_cast<std::size_t>(cy - y + r);
+        const int x0 = std::max(0, x + row_first_[srow]);
+        const int x1 = std::min(w - 1, x + row_last_[srow]);
+        const std::uint8_t* s = stamp_.data() + srow * static_cast<std::size_t>(side) + (x0 - x + r);
+        std::uint8_t* d = dst + static_cast<std::ptrdiff_t>(cy) * w + x0;
+        combine_bytes(d, s, x1 - x0 + 1, [](std::uint8_t a, std::uint8_t b) { return std::max(a, b); });
       }
     }
   }
@@ -97,12 +133,28 @@ void fill_ring(Costmap2D& map, const Ring& ring, std::uint8_t value) {
   }
 }
 
+// Cells whose centre lies within half_width_m of the polyline become free.
+void free_corridor(Costmap2D& map, const std::vector<Point2>& path, double half_width_m) {
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const Point2 a = path[i - 1], b = path[i];
+    const Cell lo = map.world_to_cell({std::min(a.x, b.x) - half_width_m, std::min(a.y, b.y) - half_width_m});
+    const Cell hi = map.world_to_cell({std::max(a.x, b.x) + half_width_m, std::max(a.y, b.y) + half_width_m});
+    for (int y = std::max(0, lo.y); y <= std::min(map.height() - 1, hi.y); ++y) {
+      for (int x = std::max(0, lo.x); x <= std::min(map.width() - 1, hi.x); ++x) {
+        if (point_segment_distance(map.cell_centre({x, y}), a, b) <= half_width_m) map.set_cost({x, y}, kCostFree);
+      }
+    }
+  }
+}
+
 }  // namespace
 
 GlobalCostmap::GlobalCostmap(const Route& route, const GlobalCostmapParams& params) : params_(params) {
   double min_x = 0.0, min_y = 0.0, max_x = 0.0, max_y = 0.0;
   bool first = true;
-  for (const Point2& p : route.boundary) {
+  std::vector<Point2> extent = route.boundary;  // construction time only
+  extent.insert(extent.end(), params.corridor.begin(), params.corridor.end());
+  for (const Point2& p : extent) {
     if (first) {
       min_x = max_x = p.x;
       min_y = max_y = p.y;
@@ -122,6 +174,7 @@ GlobalCostmap::GlobalCostmap(const Route& route, const GlobalCostmapParams& para
   const bool has_boundary = route.boundary.size() >= 3;
   static_ = Costmap2D(w, h, res, origin, has_boundary ? kCostLethal : kCostFree);
   if (has_boundary) fill_ring(static_, route.boundary, kCostFree);
+  if (has_boundary) free_corridor(static_, params.corridor, params.corridor_half_width_m);
   Costmap2D obstacles(w, h, res, origin, kCostFree);
   for (const Ring& o : route.obstacles) fill_ring(obstacles, o, kCostLethal);
   if (params.inflate_boundary) {
@@ -146,7 +199,7 @@ LocalCostmap::LocalCostmap(const LocalCostmapParams& params)
   const int n = static_cast<int>(std::lround(params.size_m / params.resolution_m));
   obstacles_ = Costmap2D(n, n, params.resolution_m, {0.0, 0.0}, kCostUnknown);
   master_ = Costmap2D(n, n, params.resolution_m, {0.0, 0.0}, kCostFree);
-  scratch_.assign(static_cast<std::size_t>(n) * static_cast<std::size_t>(n), kCostUnknown);
+  traced_.assign(static_cast<std::size_t>(n) * static_cast<std::size_t>(n), 0);
 }
 
 void LocalCostmap::recentre(Point2 robot) {
@@ -157,35 +210,61 @@ void LocalCostmap::recentre(Point2 robot) {
   const int sx = static_cast<int>(std::lround((new_origin.x - old_origin.x) / res));
   const int sy = static_cast<int>(std::lround((new_origin.y - old_origin.y) / res));
   if (sx == 0 && sy == 0) return;
-  auto cells = obstacles_.data();
-  std::fill(scratch_.begin(), scratch_.end(), kCostUnknown);
-  for (int y = 0; y < n; ++y) {
+  // In place: new cell (x, y) takes old cell (x + sx, y + sy). Rows are visited in the order
+  // that reads each old row before it is overwritten; memmove handles the overlap in a row.
+  std::uint8_t* cells = obstacles_.data().data();
+  const int keep = n - std::abs(sx);
+  for (int i = 0; i < n; ++i) {
+    const int y = sy > 0 ? i : n - 1 - i;
+    std::uint8_t* dst = cells + static_cast<std::ptrdiff_t>(y) * n;
     const int oy = y + sy;
-    if (oy < 0 || oy >= n) continue;
-    for (int x = 0; x < n; ++x) {
-      const int ox = x + sx;
-      if (ox < 0 || ox >= n) continue;
-      scratch_[static_cast<std::size_t>(y * n + x)] = cells[static_cast<std::size_t>(oy * n + ox)];
+    if (oy < 0 || oy >= n || keep <= 0) {
+      std::fill(dst, dst + n, kCostUnknown);
+      continue;
+    }
+    const std::uint8_t* src = cells + static_cast<std::ptrdiff_t>(oy) * n;
+    if (sx >= 0) {
+      std::memmove(dst, src + sx, static_cast<std::size_t>(keep));
+      std::fill(dst + keep, dst + n, kCostUnknown);
+    } else {
+      std::memmove(dst - sx, src, static_cast<std::size_t>(keep));
+      std::fill(dst, dst - sx, kCostUnknown);
     }
   }
-  std::copy(scratch_.begin(), scratch_.end(), cells.begin());
   obstacles_.set_origin(new_origin);
   master_.set_origin(new_origin);
 }
 
-void LocalCostmap::raytrace_clear(Cell a, Cell b, bool clear_end) {
-  // Bresenham from a to b; b itself is cleared only for beams without a return.
-  int x = a.x, y = a.y;
+void LocalCostmap::raytrace_clear(Cell a, Cell b) {
+  // Bresenham from a to b (b excluded); a is in the window.
+  const int n = obstacles_.width();
   const int dx = std::abs(b.x - a.x), dy = -std::abs(b.y - a.y);
   const int stepx = a.x < b.x ? 1 : -1, stepy = a.y < b.y ? 1 : -1;
   int err = dx + dy;
-  for (;;) {
-    const bool at_end = x == b.x && y == b.y;
-    if (at_end && !clear_end) return;
-    const Cell c{x, y};
-    if (!obstacles_.in_bounds(c)) return;  // the window is convex: the ray has left it
-    obstacles_.set_cost(c, kCostFree);
-    if (at_end) return;
+  if (obstacles_.in_bounds(b)) {
+    // Every cell of the ray lies in the box spanned by a and b, inside the window.
+    std::uint8_t* cells = obstacles_.data().data();
+    int i = a.y * n + a.x;
+    const int end = b.y * n + b.x;
+    const int step_row = stepy * n;
+    while (i != end) {
+      cells[i] = kCostFree;
+      const int e2 = 2 * err;
+      if (e2 >= dy) {
+        err += dy;
+        i += stepx;
+      }
+      if (e2 <= dx) {
+        err += dx;
+        i += step_row;
+      }
+    }
+    return;
+  }
+  int x = a.x, y = a.y;
+  while (x != b.x || y != b.y) {
+    if (!obstacles_.in_bounds({x, y})) return;  // monotone in x and y: the ray has left the window
+    obstacles_.set_cost({x, y}, kCostFree);
     const int e2 = 2 * err;
     if (e2 >= dy) {
       err += dy;
@@ -204,22 +283,39 @@ void LocalCostmap::update(double t_s, const Pose2& robot, std::span<const exec::
   auto to_world = [&](double bx, double by) {
     return Point2{robot.x_m + c * bx - s * by, robot.y_m + s * bx + c * by};
   };
-  const Point2 sensor = to_world(params_.sensor_offset_m.x, params_.sensor_offset_m.y);
+  const double ox = params_.sensor_offset_m.x, oy = params_.sensor_offset_m.y;
+  const Point2 sensor = to_world(ox, oy);
   const Cell sensor_cell = obstacles_.world_to_cell(sensor);
   // Clear first, then mark, so a beam through a cell another beam hit does not erase it.
-  for (const exec::LidarPoint& p : points) {
-    const double rx = p.x_m - params_.sensor_offset_m.x, ry = p.y_m - params_.sensor_offset_m.y;
-    const double range = std::hypot(rx, ry);
-    if (!(range > 1e-6)) continue;
-    const double clear_range = std::min(range, params_.raytrace_max_range_m);
-    const double f = clear_range / range;
-    const Point2 end = to_world(params_.sensor_offset_m.x + rx * f, params_.sensor_offset_m.y + ry * f);
-    raytrace_clear(sensor_cell, obstacles_.world_to_cell(end), !p.hit || clear_range < range);
+  // A ray from outside the window clears nothing (it would leave at its first cell).
+  if (obstacles_.in_bounds(sensor_cell)) {
+    if (++trace_generation_ == 0) {
+      std::fill(traced_.begin(), traced_.end(), std::uint16_t{0});
+      trace_generation_ = 1;
+    }
+    for (const exec::LidarPoint& p : points) {
+      const double rx = p.x_m - ox, ry = p.y_m - oy;
+      const double range = std::sqrt(rx * rx + ry * ry);
+      if (!(range > 1e-6)) continue;
+      const double clear_range = std::min(range, params_.raytrace_max_range_m);
+      const double f = clear_range / range;
+      const Cell end = obstacles_.world_to_cell(to_world(ox + rx * f, oy + ry * f));
+      if (!obstacles_.in_bounds(end)) {
+        raytrace_clear(sensor_cell, end);
+        continue;
+      }
+      // The end cell itself is cleared only for beams without a return (or cut at the range).
+      if (!p.hit || clear_range < range) obstacles_.set_cost(end, kCostFree);
+      std::uint16_t& seen = traced_[static_cast<std::size_t>(obstacles_.index(end))];
+      if (seen == trace_generation_) continue;
+      seen = trace_generation_;
+      raytrace_clear(sensor_cell, end);
+    }
   }
   for (const exec::LidarPoint& p : points) {
     if (!p.hit || p.z_m < params_.min_obstacle_z_m || p.z_m > params_.max_obstacle_z_m) continue;
-    const double range = std::hypot(p.x_m - params_.sensor_offset_m.x, p.y_m - params_.sensor_offset_m.y);
-    if (range > params_.obstacle_max_range_m) continue;
+    const double rx = p.x_m - ox, ry = p.y_m - oy;
+    if (rx * rx + ry * ry > params_.obstacle_max_range_m * params_.obstacle_max_range_m) continue;
     obstacles_.set_cost(obstacles_.world_to_cell(to_world(p.x_m, p.y_m)), kCostLethal);
   }
   inflator_.inflate(obstacles_, master_);
@@ -248,21 +344,35 @@ void combine(const Costmap2D& global, const Costmap2D& local, Costmap2D& dst) {
   const int w = dst.width();
   if (on_grid(global, dst.origin()) && on_grid(local, dst.origin())) {
     // Same cell lattice (the usual case: every map snaps its origin to the resolution):
-    // walk rows by index instead of converting every cell centre.
+    // each row is a copy of the overlapping global row (unknown beyond it), then a max with
+    // the overlapping local row, where unknown global counts as lethal.
     const Cell g0 = global.world_to_cell(dst.cell_centre({0, 0}));
     const Cell l0 = local.world_to_cell(dst.cell_centre({0, 0}));
-    const auto gd = global.data();
-    const auto ld = local.data();
+    const std::uint8_t* gd = global.data().data();
+    const std::uint8_t* ld = local.data().data();
+    // The dst columns [first, last) whose cells lie in a map whose column 0 is dst column -x0.
+    const auto span = [w](int x0, int map_w) {
+      const int first = std::clamp(-x0, 0, w);
+      return std::pair{first, std::clamp(map_w - x0, first, w)};
+    };
+    const auto [gx_first, gx_last] = span(g0.x, global.width());
+    const auto [lx_first, lx_last] = span(l0.x, local.width());
     for (int y = 0; y < dst.height(); ++y) {
-      for (int x = 0; x < w; ++x) {
-        const Cell gc{g0.x + x, g0.y + y}, lc{l0.x + x, l0.y + y};
-        const std::uint8_t g = global.in_bounds(gc) ? gd[static_cast<std::size_t>(global.index(gc))] : kCostUnknown;
-        std::uint8_t c = g;
-        if (local.in_bounds(lc)) {
-          c = std::max(g == kCostUnknown ? kCostLethal : g, ld[static_cast<std::size_t>(local.index(lc))]);
-        }
-        out[static_cast<std::size_t>(y * w + x)] = c;
+      std::uint8_t* o = out.data() + static_cast<std::ptrdiff_t>(y) * w;
+      const int gy = g0.y + y;
+      if (gy >= 0 && gy < global.height() && gx_first < gx_last) {
+        const std::uint8_t* g = gd + static_cast<std::ptrdiff_t>(gy) * global.width() + (g0.x + gx_first);
+        std::fill(o, o + gx_first, kCostUnknown);
+        std::copy(g, g + (gx_last - gx_first), o + gx_first);
+        std::fill(o + gx_last, o + w, kCostUnknown);
+      } else {
+        std::fill(o, o + w, kCostUnknown);
       }
+      const int ly = l0.y + y;
+      if (ly < 0 || ly >= local.height()) continue;
+      const std::uint8_t* l = ld + static_cast<std::ptrdiff_t>(ly) * local.width() + (l0.x + lx_first);
+      combine_bytes(o + lx_first, l, lx_last - lx_first,
+                    [](std::uint8_t g, std::uint8_t c) { return std::max(std::min(g, kCostLethal), c); });
     }
     return;
   }

@@ -84,7 +84,8 @@ class Costmap2D {
   std::vector<std::uint8_t> cells_;
 };
 
-// Precomputed inflation stamp: every offset within the inflation radius with its cost.
+// Precomputed inflation stamp: the cost of every offset within the inflation radius, stored as
+// (2r+1) rows of 2r+1 bytes, so stamping is a byte-wise max over contiguous row spans.
 class Inflator {
  public:
   Inflator() = default;
@@ -96,13 +97,13 @@ class Inflator {
   void inflate(const Costmap2D& obstacles, Costmap2D& out) const;
 
  private:
-  struct Offset {
-    int dx;
-    int dy;
-    std::uint8_t cost;
-  };
   InflationParams params_;
-  std::vector<Offset> stamp_;
+  int reach_cells_ = 0;
+  // stamp_[(dy + r)(2r + 1) + dx + r]: cost at offset (dx, dy); 0 at the centre (the lethal
+  // cell itself) and outside the radius.
+  std::vector<std::uint8_t> stamp_;
+  // Per stamp row, the dx span [first, last] with non-zero cost (first > last: none).
+  std::vector<int> row_first_, row_last_;
 };
 
 struct GlobalCostmapParams {
@@ -112,9 +113,15 @@ struct GlobalCostmapParams {
   // The boundary is a geofence for the reference point: outside is lethal but not inflated,
   // so headland passes near the edge stay plannable. Known obstacles are inflated.
   bool inflate_boundary = false;
+  // Ground outside the boundary that stays free for the reference point: the dock's access
+  // lane (exec::dock_corridor), a polyline and the half width around it. Mapped obstacles on it
+  // stay lethal.
+  std::vector<Point2> corridor;
+  double corridor_half_width_m = 0.0;
 };
 
-// Static map: outside the route boundary lethal, known obstacles lethal and inflated.
+// Static map: outside the route boundary (and the corridor) lethal, known obstacles lethal and
+// inflated.
 class GlobalCostmap {
  public:
   GlobalCostmap(const Route& route, const GlobalCostmapParams& params = {});
@@ -143,6 +150,10 @@ struct LocalCostmapParams {
 
 // Rolling window around the robot: marking and Bresenham ray-trace clearing from LiDAR,
 // then inflation. Unknown cells count as free (Nav2's track_unknown_space = false).
+// Clearing traces each distinct end cell of a scan once (all rays start in the sensor cell,
+// so rays to points in the same cell visit the same cells) with index arithmetic and no
+// per-step bounds check when the end cell is inside the window (the box spanned by two
+// in-window cells is inside it). The result is the cell set of one Bresenham ray per point.
 class LocalCostmap {
  public:
   explicit LocalCostmap(const LocalCostmapParams& params = {});
@@ -161,13 +172,16 @@ class LocalCostmap {
 
  private:
   void recentre(Point2 robot);
-  void raytrace_clear(Cell from, Cell to, bool clear_end);
+  // Clears the cells of the Bresenham ray from the sensor cell towards `to`, excluding `to`.
+  void raytrace_clear(Cell from, Cell to);
 
   LocalCostmapParams params_;
   Inflator inflator_;
   Costmap2D obstacles_;
   Costmap2D master_;
-  std::vector<std::uint8_t> scratch_;
+  // traced_[cell] == trace_generation_: a ray to that end cell was traced in this update.
+  std::vector<std::uint16_t> traced_;
+  std::uint16_t trace_generation_ = 0;
   double last_update_s_ = -1.0;
 };
 

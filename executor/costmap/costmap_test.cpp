@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 #include <vector>
 
 namespace swath::nav {
@@ -101,6 +103,33 @@ TEST(GlobalCostmap, OutsideBoundaryLethalObstaclesInflated) {
   EXPECT_EQ(m.cost_at({4.5, 2.0}), kCostFree);
 }
 
+// A dock 5 m outside the boundary: its access lane is free for the reference point, the grid
+// reaches it, and nothing else outside becomes free.
+TEST(GlobalCostmap, DockCorridorOutsideTheBoundaryIsFree) {
+  Route r = square_route();
+  r.obstacles.push_back({{-3.05, 4.95}, {-2.95, 4.95}, {-2.95, 5.05}, {-3.05, 5.05}});  // a post on the lane
+  GlobalCostmapParams p;
+  p.corridor = {{-5.0, 5.0}, {-4.3, 5.0}, {1.0, 5.0}};
+  p.corridor_half_width_m = 0.6;
+  GlobalCostmap g(r, p);
+  const Costmap2D& m = g.costmap();
+  for (double x = -4.95; x < 0.0; x += 0.1) {
+    if (std::fabs(x + 3.0) < 1.5) continue;  // the post and its inflation
+    EXPECT_EQ(m.cost_at({x, 5.0}), kCostFree) << x;
+    EXPECT_EQ(m.cost_at({x, 5.5}), kCostFree) << x;
+    EXPECT_EQ(m.cost_at({x, 4.5}), kCostFree) << x;
+    EXPECT_EQ(m.cost_at({x, 5.7}), kCostLethal) << x;  // beyond the half width: still outside
+    EXPECT_EQ(m.cost_at({x, 4.3}), kCostLethal) << x;
+  }
+  EXPECT_EQ(m.cost_at({-3.0, 5.0}), kCostLethal);      // mapped obstacles stay lethal on it
+  EXPECT_EQ(m.cost_at({-3.0, 5.4}), kCostInscribed);   // and inflated
+  EXPECT_EQ(m.cost_at({-5.7, 5.0}), kCostLethal);      // behind the dock
+  EXPECT_EQ(m.cost_at({-0.5, 2.0}), kCostLethal);      // elsewhere outside
+  EXPECT_EQ(m.cost_at({-0.5, 8.0}), kCostLethal);
+  // Without the corridor the lane is outside, as before.
+  EXPECT_EQ(GlobalCostmap(r).costmap().cost_at({-0.5, 5.0}), kCostLethal);
+}
+
 TEST(GlobalCostmap, ClearRestoresTheStaticMap) {
   GlobalCostmap g(square_route());
   const std::vector<std::uint8_t> before(g.costmap().data().begin(), g.costmap().data().end());
@@ -172,6 +201,186 @@ TEST(LocalCostmap, ClearForgetsEverything) {
   EXPECT_EQ(lc.costmap().cost_at({2.0, 0.0}), kCostFree);
 }
 
+// The straightforward local costmap the fast one must reproduce: one bounds-checked Bresenham
+// ray per point, re-centring through a scratch copy, an offset-list inflation stamp.
+class ReferenceLocalCostmap {
+ public:
+  explicit ReferenceLocalCostmap(const LocalCostmapParams& p) : p_(p) {
+    n_ = static_cast<int>(std::lround(p.size_m / p.resolution_m));
+    obstacles_ = Costmap2D(n_, n_, p.resolution_m, {0.0, 0.0}, kCostUnknown);
+    master_ = Costmap2D(n_, n_, p.resolution_m, {0.0, 0.0}, kCostFree);
+    const double reach_m = std::max(p.inflation.inflation_radius_m, p.inflation.inscribed_radius_m);
+    const int r = static_cast<int>(std::ceil(reach_m / p.resolution_m));
+    for (int dy = -r; dy <= r; ++dy)
+      for (int dx = -r; dx <= r; ++dx) {
+        const std::uint8_t c = inflation_cost(std::hypot(dx, dy) * p.resolution_m, p.inflation);
+        if (c > kCostFree && (dx != 0 || dy != 0)) stamp_.push_back({dx, dy, c});
+      }
+  }
+  const Costmap2D& obstacles() const { return obstacles_; }
+  const Costmap2D& costmap() const { return master_; }
+
+  void update(const Pose2& robot, const std::vector<exec::LidarPoint>& points) {
+    recentre(robot.position());
+    const double c = std::cos(robot.yaw_rad), s = std::sin(robot.yaw_rad);
+    auto to_world = [&](double bx, double by) {
+      return Point2{robot.x_m + c * bx - s * by, robot.y_m + s * bx + c * by};
+    };
+    const Point2 o = p_.sensor_offset_m;
+    const Cell sensor = obstacles_.world_to_cell(to_world(o.x, o.y));
+    for (const exec::LidarPoint& pt : points) {
+      const double rx = pt.x_m - o.x, ry = pt.y_m - o.y;
+      const double range = std::hypot(rx, ry);
+      if (!(range > 1e-6)) continue;
+      const double clear_range = std::min(range, p_.raytrace_max_range_m);
+      const double f = clear_range / range;
+      ray(sensor, obstacles_.world_to_cell(to_world(o.x + rx * f, o.y + ry * f)), !pt.hit || clear_range < range);
+    }
+    for (const exec::LidarPoint& pt : points) {
+      if (!pt.hit || pt.z_m < p_.min_obstacle_z_m || pt.z_m > p_.max_obstacle_z_m) continue;
+      if (std::hypot(pt.x_m - o.x, pt.y_m - o.y) > p_.obstacle_max_range_m) continue;
+      obstacles_.set_cost(obstacles_.world_to_cell(to_world(pt.x_m, pt.y_m)), kCostLethal);
+    }
+    inflate();
+  }
+  void move_to(const Pose2& robot) {
+    recentre(robot.position());
+    inflate();
+  }
+
+ private:
+  struct Offset {
+    int dx, dy;
+    std::uint8_t cost;
+  };
+  void recentre(Point2 robot) {
+    const double res = p_.resolution_m;
+    const Point2 origin{std::floor(robot.x / res - n_ / 2) * res, std::floor(robot.y / res - n_ / 2) * res};
+    const int sx = static_cast<int>(std::lround((origin.x - obstacles_.origin().x) / res));
+    const int sy = static_cast<int>(std::lround((origin.y - obstacles_.origin().y) / res));
+    Costmap2D moved(n_, n_, res, origin, kCostUnknown);
+    for (int y = 0; y < n_; ++y)
+      for (int x = 0; x < n_; ++x)
+        if (obstacles_.in_bounds({x + sx, y + sy})) moved.set_cost({x, y}, obstacles_.cost({x + sx, y + sy}));
+    obstacles_ = moved;
+    master_.set_origin(origin);
+  }
+  void ray(Cell a, Cell b, bool clear_end) {
+    int x = a.x, y = a.y;
+    const int dx = std::abs(b.x - a.x), dy = -std::abs(b.y - a.y);
+    const int stepx = a.x < b.x ? 1 : -1, stepy = a.y < b.y ? 1 : -1;
+    int err = dx + dy;
+    for (;;) {
+      const bool at_end = x == b.x && y == b.y;
+      if ((at_end && !clear_end) || !obstacles_.in_bounds({x, y})) return;
+      obstacles_.set_cost({x, y}, kCostFree);
+      if (at_end) return;
+      const int e2 = 2 * err;
+      if (e2 >= dy) {
+        err += dy;
+        x += stepx;
+      }
+      if (e2 <= dx) {
+        err += dx;
+        y += stepy;
+      }
+    }
+  }
+  void inflate() {
+    for (int y = 0; y < n_; ++y)
+      for (int x = 0; x < n_; ++x) master_.set_cost({x, y}, kCostFree);
+    for (int y = 0; y < n_; ++y)
+      for (int x = 0; x < n_; ++x) {
+        if (obstacles_.cost({x, y}) != kCostLethal) continue;
+        master_.set_cost({x, y}, kCostLethal);
+        for (const Offset& of : stamp_) {
+          const Cell c{x + of.dx, y + of.dy};
+          if (master_.in_bounds(c) && master_.cost(c) < of.cost) master_.set_cost(c, of.cost);
+        }
+      }
+  }
+  LocalCostmapParams p_;
+  int n_ = 0;
+  Costmap2D obstacles_, master_;
+  std::vector<Offset> stamp_;
+};
+
+// Random scans as the simulator and a real LiDAR give them: rings of returns at random ranges
+// (ground, obstacles, points beyond the window), no-return beams at the sensor's maximum range,
+// heights below, inside and above the marking band, duplicates, and points at the sensor.
+std::vector<exec::LidarPoint> random_scan(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<exec::LidarPoint> pts;
+  const int n = 200 + static_cast<int>(u(rng) * 1800);
+  const double blob_az = u(rng) * 2.0 * M_PI, blob_r = 0.3 + 4.5 * u(rng);
+  for (int i = 0; i < n; ++i) {
+    const double kind = u(rng);
+    double az = 2.0 * M_PI * i / n, r = 0.0;
+    float z = static_cast<float>(-0.2 + 2.6 * u(rng));
+    bool hit = true;
+    if (kind < 0.3) {
+      r = 4.07;  // a ring that meets the ground
+      z = 0.0f;
+    } else if (kind < 0.55) {
+      r = u(rng) < 0.5 ? 10.0 : 30.0;
+      hit = false;
+    } else if (kind < 0.8) {
+      r = 0.2 + 7.0 * u(rng);
+    } else if (kind < 0.97) {
+      az = blob_az + 0.3 * (u(rng) - 0.5);  // an object: many returns in few cells
+      r = blob_r + 0.2 * u(rng);
+    } else {
+      r = u(rng) < 0.5 ? 0.0 : 0.02 * u(rng);
+    }
+    pts.push_back({static_cast<float>(r * std::cos(az)), static_cast<float>(r * std::sin(az)), z, hit});
+    if (u(rng) < 0.05) pts.push_back(pts.back());
+  }
+  return pts;
+}
+
+void expect_same_grid(const Costmap2D& fast, const Costmap2D& ref, int step) {
+  ASSERT_EQ(fast.origin().x, ref.origin().x) << "step " << step;
+  ASSERT_EQ(fast.origin().y, ref.origin().y) << "step " << step;
+  ASSERT_TRUE(std::equal(fast.data().begin(), fast.data().end(), ref.data().begin())) << "step " << step;
+}
+
+void run_against_reference(const LocalCostmapParams& params, std::uint64_t seed) {
+  LocalCostmap fast(params);
+  ReferenceLocalCostmap ref(params);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Pose2 pose{12.3, -4.56, 0.3};
+  int lethal_seen = 0;
+  for (int step = 0; step < 60; ++step) {
+    // Mostly small moves (0–3 cells), sometimes a jump of metres or out of the old window.
+    const double jump = u(rng) < 0.1 ? 12.0 * u(rng) : 0.15 * u(rng);
+    const double dir = 2.0 * M_PI * u(rng);
+    pose = {pose.x_m + jump * std::cos(dir), pose.y_m + jump * std::sin(dir), wrap_angle_rad(pose.yaw_rad + u(rng) - 0.5)};
+    if (u(rng) < 0.3) {
+      fast.move_to(pose);
+      ref.move_to(pose);
+    } else {
+      const auto pts = random_scan(rng);
+      fast.update(0.1 * step, pose, pts);
+      ref.update(pose, pts);
+    }
+    expect_same_grid(fast.obstacles(), ref.obstacles(), step);
+    expect_same_grid(fast.costmap(), ref.costmap(), step);
+    lethal_seen += static_cast<int>(std::count(fast.obstacles().data().begin(), fast.obstacles().data().end(), kCostLethal));
+  }
+  EXPECT_GT(lethal_seen, 0);  // the scans marked something, so inflation was compared too
+}
+
+TEST(LocalCostmap, FastClearingGivesTheStraightforwardGridOnRandomScans) {
+  run_against_reference(LocalCostmapParams{}, 1);
+  run_against_reference(LocalCostmapParams{}, 2);
+  LocalCostmapParams offset;  // sensor ahead of the reference point, wider inflation
+  offset.sensor_offset_m = {0.31, -0.07};
+  offset.inflation = {0.3, 1.2, 4.0};
+  offset.raytrace_max_range_m = 6.5;  // beyond the window's edge
+  run_against_reference(offset, 3);
+}
+
 TEST(Combine, MaxOfLocalAndGlobal) {
   GlobalCostmap g(square_route());
   LocalCostmap lc;
@@ -186,6 +395,28 @@ TEST(Combine, MaxOfLocalAndGlobal) {
   Costmap2D off(50, 50, 0.05, {1.0125, 1.0125}, 0);
   combine(g.costmap(), lc.costmap(), off);
   EXPECT_EQ(off.cost_at({3.0, 2.0}), lc.costmap().cost_at(off.cell_centre(off.world_to_cell({3.0, 2.0}))));
+}
+
+TEST(Combine, RowWiseLatticePathAgreesWithCombinedCostAtEveryCell) {
+  GlobalCostmap g(square_route());  // 14 m × 14 m from (−2, −2)
+  LocalCostmap lc;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  // Windows inside the global map, across its edges and corners, and wholly outside it.
+  for (const Pose2 robot : {Pose2{5.0, 5.0, 0.0}, Pose2{-1.0, 3.0, 0.0}, Pose2{11.5, 11.0, 1.0}, Pose2{30.0, 5.0, 0.0}}) {
+    lc.update(0.0, robot, random_scan(rng));
+    for (int k = 0; k < 4; ++k) {
+      // Destination on the lattice, of another size, offset against the local window.
+      const Point2 o{lc.costmap().origin().x + 0.05 * std::floor(40.0 * (u(rng) - 0.5)),
+                     lc.costmap().origin().y + 0.05 * std::floor(40.0 * (u(rng) - 0.5))};
+      Costmap2D dst(150 + k * 40, 230 - k * 30, 0.05, o, 0);
+      combine(g.costmap(), lc.costmap(), dst);
+      for (int y = 0; y < dst.height(); ++y)
+        for (int x = 0; x < dst.width(); ++x)
+          ASSERT_EQ(dst.cost({x, y}), combined_cost_at(g.costmap(), lc.costmap(), dst.cell_centre({x, y})))
+              << x << "," << y << " robot " << robot.x_m << "," << robot.y_m << " k " << k;
+    }
+  }
 }
 
 }  // namespace

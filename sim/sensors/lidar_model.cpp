@@ -6,7 +6,16 @@ namespace swath::sim {
 
 LidarModel::LidarModel(const World& world, LidarParams params, std::uint64_t seed)
     : world_(world), params_(std::move(params)), rng_(seed) {
-  for (double e : params_.elevations_deg) elevations_rad_.push_back(e * M_PI / 180.0);
+  for (double e : params_.elevations_deg) {
+    elevations_rad_.push_back(e * M_PI / 180.0);
+    tan_el_.push_back(std::tan(elevations_rad_.back()));
+  }
+  const double step = 2.0 * M_PI / params_.n_azimuth;
+  for (int a = 0; a < params_.n_azimuth; ++a) {
+    const double az = a * step;  // relative to the heading: the scan starts straight ahead
+    cos_az_.push_back(std::cos(az));
+    sin_az_.push_back(std::sin(az));
+  }
   ranges_.resize(elevations_rad_.size() * static_cast<std::size_t>(params_.n_azimuth));
   points_.reserve(ranges_.size());
 }
@@ -18,9 +27,8 @@ std::span<const exec::LidarPoint> LidarModel::scan(double t_s, const Pose2& trut
                    params_.max_range_m, t_s, ranges_);
   points_.clear();
   hits_ = 0;
-  const double step = 2.0 * M_PI / params_.n_azimuth;
   for (std::size_t e = 0; e < elevations_rad_.size(); ++e) {
-    const double tan_el = std::tan(elevations_rad_[e]);
+    const double tan_el = tan_el_[e];
     // A downward ring meets the ground where nothing is in the way.
     const double ground_m = tan_el < 0.0 ? params_.sensor_z_m / -tan_el : INFINITY;
     for (int a = 0; a < params_.n_azimuth; ++a) {
@@ -35,10 +43,10 @@ std::span<const exec::LidarPoint> LidarModel::scan(double t_s, const Pose2& trut
         r = std::max(0.05, r + params_.range_sigma_m * normal_(rng_));
         ++hits_;
       }
-      const double az = a * step;  // relative to the heading: the scan starts straight ahead
+      const auto ai = static_cast<std::size_t>(a);
       exec::LidarPoint p;
-      p.x_m = static_cast<float>(params_.sensor_x_m + r * std::cos(az));
-      p.y_m = static_cast<float>(r * std::sin(az));
+      p.x_m = static_cast<float>(params_.sensor_x_m + r * cos_az_[ai]);
+      p.y_m = static_cast<float>(r * sin_az_[ai]);
       p.z_m = static_cast<float>(std::max(0.0, params_.sensor_z_m + r * tan_el));
       p.hit = hit;
       points_.push_back(p);

@@ -37,6 +37,8 @@ class LidarModel {
   const World& world_;
   LidarParams params_;
   std::vector<double> elevations_rad_;
+  // Per azimuth bin cos/sin of its angle and per ring tan of its elevation, computed once.
+  std::vector<double> cos_az_, sin_az_, tan_el_;
   std::vector<double> ranges_;
   std::vector<exec::LidarPoint> points_;
   std::mt19937_64 rng_;
