@@ -24,6 +24,8 @@ void RegulatedPurePursuit::reset() {
   last_v_ = 0.0;
   last_w_ = 0.0;
   rotating_ = false;
+  corner_done_ = {1e300, 1e300};
+  turning_ = false;
 }
 
 double RegulatedPurePursuit::dt(double t_s) const {
@@ -43,10 +45,22 @@ ControlCommand RegulatedPurePursuit::finish(double t_s, double v, double w, Cont
   return cmd;
 }
 
+namespace {
+
+double stopping_speed(double distance, double decel, double dt_s) {
+  // Held for one cycle, then braking at `decel`: s = v·dt + v²/2a. (The continuous √(2·a·s)
+  // overshoots by the distance the last command still covers.)
+  if (!(distance > 0.0)) return 0.0;
+  const double a_dt = decel * dt_s;
+  return std::sqrt(a_dt * a_dt + 2.0 * decel * distance) - a_dt;
+}
+
+}  // namespace
+
 ControlCommand RegulatedPurePursuit::rotate(double t_s, double angle_error_rad, ControlStatus status) {
-  // Fastest turn that can still stop at the target: ω ≤ √(2·a·|Δθ|).
+  // Fastest turn that can still stop at the target.
   const double w_mag = std::min(params_.rotate_to_heading_angular_vel_radps,
-                                std::sqrt(2.0 * params_.max_angular_accel_radps2 * std::abs(angle_error_rad)));
+                                stopping_speed(std::abs(angle_error_rad), params_.max_angular_accel_radps2, dt(t_s)));
   ControlCommand cmd;
   cmd.status = status;
   return finish(t_s, 0.0, std::copysign(w_mag, angle_error_rad), cmd);
@@ -104,13 +118,84 @@ ControlCommand RegulatedPurePursuit::compute(double t_s, const Pose2& pose, doub
   double path_left_m = distance(near, pts[seg + 1]);
   for (std::size_t i = seg + 1; i + 1 < pts.size(); ++i) path_left_m += distance(pts[i], pts[i + 1]);
 
+  // The first corner ahead that was not turned at yet (index into pts, 0 = none), its arc
+  // length from the nearest point and its signed heading change.
+  std::size_t corner = 0;
+  double corner_s_m = 0.0, corner_turn_rad = 0.0;
+  auto find_corner = [&]() {
+    corner = 0;
+    if (!path.stop_at_corners) return;
+    auto is_corner = [&](std::size_t i) {
+      const Point2 din = pts[i] - pts[i - 1], dout = pts[i + 1] - pts[i];
+      if (norm(din) <= 1e-9 || norm(dout) <= 1e-9 || distance(pts[i], corner_done_) <= 1e-3) return false;
+      corner_turn_rad = std::atan2(cross(din, dout), dot(din, dout));
+      return std::abs(corner_turn_rad) > params_.corner_angle_rad;
+    };
+    // A robot that ran a little past the vertex is nearer to the next segment's start: the
+    // corner is still to be turned at.
+    if (seg >= 1 && distance(near, pts[seg]) <= params_.corner_reach_m && is_corner(seg)) {
+      corner = seg;
+      corner_s_m = 0.0;
+      return;
+    }
+    double along = distance(near, pts[seg + 1]);
+    for (std::size_t i = seg + 1; i + 1 < pts.size(); ++i) {
+      if (is_corner(i)) {
+        corner = i;
+        corner_s_m = along;
+        return;
+      }
+      along += distance(pts[i], pts[i + 1]);
+    }
+  };
+  // The turn: in place on the vertex (radius 0), or on an arc of corner_turn_radius_m tangent
+  // to both segments, at the speed that radius allows at the turning rate. It starts where that
+  // arc does (plus half the distance the turning rate takes to build up) and runs, latched,
+  // until the robot faces along the next segment.
+  const double turn_w = params_.rotate_to_heading_angular_vel_radps;
+  const double turn_v = std::min(params_.corner_turn_radius_m * turn_w, params_.desired_linear_vel_mps);
+  auto arc_start_m = [&]() {
+    return params_.corner_turn_radius_m * std::tan(0.5 * std::abs(corner_turn_rad)) +
+           0.5 * turn_v * turn_w / params_.max_angular_accel_radps2;
+  };
+  if (!path.stop_at_corners) turning_ = false;
+  if (turning_) {
+    bool still = false;  // the corner is still on the path (a re-plan may have replaced it)
+    for (const Point2& q : pts) still |= distance(q, corner_at_) <= 1e-3;
+    turning_ = still;
+  }
+  find_corner();
+  if (!turning_ && corner != 0 && corner_s_m <= arc_start_m() + params_.corner_reach_m) {
+    const Point2 dout = pts[corner + 1] - pts[corner];
+    turning_ = true;
+    corner_at_ = pts[corner];
+    corner_yaw_rad_ = std::atan2(dout.y, dout.x);
+  }
+  if (turning_) {
+    const double err = wrap_angle_rad(corner_yaw_rad_ - pose.yaw_rad);
+    rotating_ = false;
+    if (std::abs(err) > params_.corner_heading_tol_rad) {
+      const double w = std::copysign(std::min(turn_w, stopping_speed(std::abs(err), params_.max_angular_accel_radps2, dt(t_s))), err);
+      ControlCommand r;
+      r.status = ControlStatus::rotating;
+      r.carrot = corner_at_;
+      r.free_distance_m = path_left_m;
+      // In place, the braking profile left the robot the speed that stops it on the vertex.
+      return finish(t_s, turn_v, w, r);
+    }
+    turning_ = false;
+    corner_done_ = corner_at_;
+    find_corner();
+  }
+
   // Velocity-scaled lookahead, shortened on tight curves: pure pursuit on an arc of radius R
   // with lookahead L runs R − √(R² − L²) ≈ L²/2R inside it, so L ≤ √(2·R·max_corner_cut).
+  // A corner is not rounded, so the curves that count end at it.
   double lookahead = std::clamp(std::abs(last_v_) * params_.lookahead_time_s, params_.min_lookahead_m,
                                 params_.max_lookahead_m);
   {
     double along = 0.0;
-    for (std::size_t i = seg + 1; i + 1 < pts.size() && along < lookahead; ++i) {
+    for (std::size_t i = seg + 1; i + 1 < pts.size() && along < lookahead && (corner == 0 || i < corner); ++i) {
       const Point2 a = pts[i - 1], b = pts[i], c = pts[i + 1];
       const double den = distance(a, b) * distance(b, c) * distance(a, c);
       if (den > 1e-12) {
@@ -126,7 +211,13 @@ ControlCommand RegulatedPurePursuit::compute(double t_s, const Pose2& pose, doub
 
   // Carrot by arc length ahead of the nearest point; past the end, extended along the last
   // segment so it stays ahead of the robot (#4266) and the curvature stays bounded (#3081).
+  // Never past a corner: extended along the segment into it instead, so the robot drives
+  // straight onto the vertex.
   auto carrot_at = [&](double L) {
+    if (corner != 0 && L >= corner_s_m) {
+      const Point2 d = pts[corner] - pts[corner - 1];
+      return pts[corner] + ((L - corner_s_m) / norm(d)) * d;
+    }
     double remaining = L;
     Point2 prev = near;
     for (std::size_t i = seg + 1; i < pts.size(); ++i) {
@@ -206,6 +297,12 @@ ControlCommand RegulatedPurePursuit::compute(double t_s, const Pose2& pose, doub
       v = std::max(v * path_left_m / params_.approach_velocity_scaling_dist_m,
                    params_.min_approach_linear_velocity_mps);
     }
+    if (corner != 0) {
+      // Brake at the deceleration limit, as late as that still stops on the vertex.
+      // (to the turn's speed where the turn starts).
+      const double a = params_.max_linear_decel_mps2;
+      v = std::min(v, stopping_speed(std::max(0.0, corner_s_m - arc_start_m()) + turn_v * turn_v / (2.0 * a), a, dt(t_s)));
+    }
     if (hit || path.stop_at_end) {
       const double room = free_m - params_.obstacle_stop_margin_m;
       v = std::min(v, room > 0.0 ? std::sqrt(2.0 * params_.obstacle_decel_mps2 * room) : 0.0);
@@ -225,6 +322,7 @@ ControlCommand RegulatedPurePursuit::compute(double t_s, const Pose2& pose, doub
     // the point being braked for, which braking handles.
     double check_m = std::min(std::max(v, last_v_) * params_.max_allowed_time_to_collision_s, std::sqrt(d2));
     if (hit || path.stop_at_end) check_m = std::min(check_m, free_m - 0.5 * params_.obstacle_stop_margin_m);
+    if (corner != 0) check_m = std::min(check_m, corner_s_m);  // the extension beyond is not driven
     cmd.status = ControlStatus::following;
     return !arc_collides(pose, std::max(v, 0.05), w, check_m, costmap);
   };

@@ -7,7 +7,11 @@
 //   alternate with driving (#5166);
 // - the collision check runs along the commanded arc only up to the carrot (not 1 s into a
 //   turn the path does not take), and the robot brakes to the first blocked path point with
-//   v ≤ √(2·a·s) instead of creeping at a minimum speed into it (#2766, #3115, #5595).
+//   v ≤ √(2·a·s) instead of creeping at a minimum speed into it (#2766, #3115, #5595);
+// - on a path that asks for it (the route itself), a vertex turning more than corner_angle_rad
+//   is driven to, not rounded: the carrot never passes it, the robot brakes at the deceleration
+//   limit to stop on it, turns in place to the next segment's heading and goes on, so a swath
+//   is swept to its end and the turn sweeps the disk the plan assumes there.
 // compute() is allocation-free and never throws.
 #pragma once
 
@@ -47,11 +51,19 @@ struct RppParams {
   // Braking to the first blocked point along the path: stop this far (arc length) before it.
   double obstacle_stop_margin_m = 0.25;
   double obstacle_decel_mps2 = 0.5;
+  // Corners of a path with stop_at_corners: a vertex whose heading change exceeds this angle.
+  double corner_angle_rad = 0.785;
+  double corner_reach_m = 0.04;            // the vertex counts as reached this close (arc length)
+  double corner_heading_tol_rad = 0.05;    // turn until the next segment's heading is this close
+  // 0: stop on the vertex and turn in place; > 0: turn on an arc of this radius tangent to both
+  // segments, at radius × rotate_to_heading_angular_vel (it cuts the vertex by r·(1/cos(θ/2) − 1)).
+  double corner_turn_radius_m = 0.0;
 };
 
 enum class ControlStatus : std::uint8_t {
   following,         // driving along the path
-  rotating,          // turning in place towards the carrot or the goal heading
+  rotating,          // turning in place towards the carrot, the goal heading or a corner's
+                     // next segment
   obstacle_stop,     // stopped: the path ahead is blocked within the stop margin
   collision_ahead,   // the commanded arc or the robot's own cell is in collision: stopped
   invalid_path,      // fewer than 2 points
@@ -74,6 +86,9 @@ struct PathToFollow {
   // The path ends short of where the robot must go (a goal beyond it is unreachable): brake
   // to a stop at its end like at a blocked point, instead of running off it.
   bool stop_at_end = false;
+  // Stop at each corner vertex and turn in place there (the route; a planned, smoothed path
+  // has no corners to keep).
+  bool stop_at_corners = false;
 };
 
 class RegulatedPurePursuit {
@@ -101,6 +116,11 @@ class RegulatedPurePursuit {
   double last_v_ = 0.0;
   double last_w_ = 0.0;
   bool rotating_ = false;
+  // The corner vertex turned at last: driven on from, not stopped at again.
+  Point2 corner_done_{1e300, 1e300};
+  bool turning_ = false;  // turning at corner_at_ towards corner_yaw_rad_
+  Point2 corner_at_;
+  double corner_yaw_rad_ = 0.0;
 };
 
 }  // namespace swath::nav

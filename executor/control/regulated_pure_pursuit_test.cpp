@@ -197,5 +197,112 @@ TEST(Rpp, CollisionAheadOnTheCommandedArcOnly) {
   EXPECT_EQ(stop.v_mps, 0.0);
 }
 
+
+// Drives a unicycle along `path` with the controller until it is at the path's end.
+struct Drive {
+  std::vector<Pose2> poses;
+  std::vector<ControlCommand> cmds;
+};
+Drive drive(RegulatedPurePursuit& rpp, Pose2 pose, const PathToFollow& path, const Costmap2D& m, int cycles) {
+  Drive d;
+  double t = 0.0, v = 0.0;
+  for (int i = 0; i < cycles; ++i, t += 0.05) {
+    const ControlCommand c = rpp.compute(t, pose, v, path, m);
+    v = c.v_mps;
+    // Exact unicycle arc over the cycle.
+    if (std::abs(c.w_radps) < 1e-9) {
+      pose.x_m += v * 0.05 * std::cos(pose.yaw_rad);
+      pose.y_m += v * 0.05 * std::sin(pose.yaw_rad);
+    } else {
+      const double r = v / c.w_radps, y1 = pose.yaw_rad + c.w_radps * 0.05;
+      pose.x_m += r * (std::sin(y1) - std::sin(pose.yaw_rad));
+      pose.y_m -= r * (std::cos(y1) - std::cos(pose.yaw_rad));
+      pose.yaw_rad = y1;
+    }
+    d.poses.push_back(pose);
+    d.cmds.push_back(c);
+  }
+  return d;
+}
+
+std::vector<Point2> corner_path() {
+  auto p = line({0, 0}, {2, 0}, 0.5);
+  for (const Point2& q : line({2, 0}, {2, 2}, 0.5)) {
+    if (distance(q, p.back()) > 1e-9) p.push_back(q);
+  }
+  return p;
+}
+
+TEST(Rpp, CornerCarrotClampedAtTheVertexStopOnItTurnInPlaceGoOn) {
+  RppParams prm;
+  RegulatedPurePursuit rpp(prm, kInfl);
+  const auto m = free_map();
+  const auto path = corner_path();
+  const PathToFollow follow{path, false, false, true};
+  const Drive d = drive(rpp, {0, 0, 0}, follow, m, 300);
+  double closest = 1e9, max_off = 0.0;
+  bool turned_in_place = false, went_on = false;
+  for (std::size_t i = 0; i < d.poses.size(); ++i) {
+    const Pose2& p = d.poses[i];
+    const ControlCommand& c = d.cmds[i];
+    closest = std::min(closest, distance(p.position(), {2.0, 0.0}));
+    // Never rounds the corner: on the first leg (y ≈ 0) or on the second (x ≈ 2).
+    max_off = std::max(max_off, std::min(std::abs(p.y_m), std::abs(p.x_m - 2.0)));
+    if (c.status == ControlStatus::rotating) {
+      turned_in_place = true;
+      EXPECT_LE(c.v_mps, std::sqrt(2.0 * prm.max_linear_decel_mps2 * prm.corner_reach_m) + 1e-9);
+    }
+    // Until it turns, the carrot never leaves the first leg's line.
+    if (!turned_in_place) {
+      EXPECT_NEAR(c.carrot.y, 0.0, 1e-9) << i;
+    }
+    went_on = p.y_m > 1.5;
+    if (went_on) break;  // (the path ends at y = 2)
+  }
+  EXPECT_LT(closest, 0.03);
+  EXPECT_LT(max_off, 0.01);
+  EXPECT_TRUE(turned_in_place);
+  ASSERT_TRUE(went_on);
+  // Left the vertex along the second leg's heading.
+  EXPECT_NEAR(d.poses.back().x_m, 2.0, 0.01);
+}
+
+TEST(Rpp, CornerBrakesLateAtTheDecelerationLimit) {
+  RppParams prm;
+  RegulatedPurePursuit rpp(prm, kInfl);
+  const auto m = free_map();
+  const auto path = corner_path();
+  const Drive d = drive(rpp, {0, 0, 0}, {path, false, false, true}, m, 200);
+  for (std::size_t i = 0; i < d.poses.size(); ++i) {
+    const double before = 2.0 - d.poses[i].x_m;
+    if (d.poses[i].y_m > 0.01 || before < 0.0) break;
+    // Full speed until the braking distance, then v ≤ √(2·a·s) to the vertex.
+    if (i > 20 && before > 0.1) {
+      EXPECT_NEAR(d.cmds[i].v_mps, prm.desired_linear_vel_mps, 1e-9) << i;
+    }
+    EXPECT_LE(d.cmds[i].v_mps, std::sqrt(2.0 * prm.max_linear_decel_mps2 * (before + 0.02)) + 1e-9) << i;
+  }
+}
+
+TEST(Rpp, GentleVerticesAndPathsWithoutCornerStopsAreNotStoppedAt) {
+  const auto m = free_map();
+  // A 30° bend is followed at speed.
+  std::vector<Point2> bend = line({0, 0}, {2, 0}, 0.5);
+  for (const Point2& q : line({2, 0}, {2 + 2 * std::cos(0.52), 2 * std::sin(0.52)}, 0.5)) {
+    if (distance(q, bend.back()) > 1e-9) bend.push_back(q);
+  }
+  RegulatedPurePursuit a({}, kInfl);
+  const Drive gentle = drive(a, {0, 0, 0}, {bend, false, false, true}, m, 120);
+  // A sharp corner on a path that does not ask for corner stops is rounded as before.
+  RegulatedPurePursuit b({}, kInfl);
+  const auto path = corner_path();
+  const Drive rounded = drive(b, {0, 0, 0}, {path, false}, m, 120);
+  double min_v_gentle = 1e9, closest_rounded = 1e9;
+  for (std::size_t i = 20; i < gentle.cmds.size(); ++i) min_v_gentle = std::min(min_v_gentle, gentle.cmds[i].v_mps);
+  for (const Pose2& p : rounded.poses) closest_rounded = std::min(closest_rounded, distance(p.position(), {2.0, 0.0}));
+  EXPECT_GT(min_v_gentle, 0.3);
+  EXPECT_GT(closest_rounded, 0.05);
+}
+
 }  // namespace
 }  // namespace swath::nav

@@ -1,6 +1,6 @@
 # Issue 7's seq05 closed loop in the default suite: the office planner's real seq05 route
 # (`swath plan sites/seq05`), followed by the unchanged navigation classes in
-# navigator_loop_test's Seq05 case (cross-track RMS on swaths <= 5 cm, no waypoint skipped).
+# navigator_loop_test's Seq05 case (cross-track RMS on whole swaths <= 5 cm, no waypoint skipped).
 # Only when the planner is built. About 30 s CPU, 1 min wall on the shared machine.
 if(TARGET swath AND TARGET navigator_loop_test)
   add_test(NAME nav_seq05_test

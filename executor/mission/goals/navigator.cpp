@@ -38,6 +38,19 @@ class NavigatorGoalCost final : public GoalCostLookup {
 
 constexpr int kMaxPathPoints = 4096;
 
+// How far behind the front goal the robot's route segment is looked for: the goals pruned
+// within the pruning radius before the robot reached them (dense on turns).
+constexpr std::uint32_t kRouteBackWaypoints = 32;
+// The robot moves on to the next route segment once it is this much nearer to it than to the
+// current one: a robot stopped on a corner vertex (as near to both) stays before the corner.
+constexpr double kRouteAdvanceMarginM = 0.02;
+
+Point2 closest_on_segment(Point2 a, Point2 b, Point2 p) {
+  const Point2 d = b - a;
+  const double l2 = dot(d, d);
+  return l2 > 0.0 ? a + std::clamp(dot(p - a, d) / l2, 0.0, 1.0) * d : a;
+}
+
 // Each coarse cell takes the lowest cost of its block: optimistic on purpose, a gap the
 // coarse map closes would hide the way the local planner can still find.
 Costmap2D min_pooled(const Costmap2D& fine, int f) {
@@ -70,6 +83,7 @@ Navigator::Navigator(const GlobalCostmap& global, const LocalCostmap& local, Goa
   previous_plan_.reserve(kMaxPathPoints);
   truncated_.reserve(kMaxPathPoints);
   smoothed_.reserve(kMaxPathPoints);
+  route_path_.reserve(kMaxPathPoints);
   far_path_.reserve(kMaxPathPoints);
 }
 
@@ -133,6 +147,8 @@ void Navigator::reset(double t_s, const Pose2& robot) {
   last_plan_status_ = PlanStatus::ok;
   final_xy_reached_ = UINT32_MAX;
   far_goal_ = UINT32_MAX;
+  route_cursor_ = 0;
+  on_route_ = false;
   plan_.clear();
   controller_.reset();
   goals_.reset_progress(t_s, robot);
@@ -149,6 +165,87 @@ bool Navigator::path_blocked() const {
     }
   }
   return false;
+}
+
+bool Navigator::build_route_path(const Pose2& robot) {
+  route_path_.clear();
+  route_ends_at_final_ = false;
+  if (!params_.follow_route || goals_.done()) return false;
+  const std::uint32_t h0 = goals_.horizon_goal(0);
+  if (h0 == 0) return false;  // no route segment into the first goal: it is reached by a plan
+  // The horizon must be the route's next waypoints in order: no goal deferred in between and
+  // no link the planner has to route.
+  const int k = goals_.horizon_size();
+  for (int slot = 0; slot < k; ++slot) {
+    const std::uint32_t g = goals_.horizon_goal(slot);
+    if (g != h0 + static_cast<std::uint32_t>(slot) || goals_.waypoint(g).needs_routing) return false;
+  }
+  const std::uint32_t last = h0 + static_cast<std::uint32_t>(k - 1);
+  const Point2 me = robot.position();
+  auto seg_distance = [&](std::uint32_t j) {
+    return distance(closest_on_segment(goals_.waypoint(j - 1).p, goals_.waypoint(j).p, me), me);
+  };
+  const std::uint32_t lo = h0 > kRouteBackWaypoints ? h0 - kRouteBackWaypoints : 1;
+  if (route_cursor_ < lo || route_cursor_ > h0) {
+    // (Re)acquire: the nearest segment, the earlier one on a tie.
+    double best = 1e300;
+    for (std::uint32_t j = lo; j <= h0; ++j) {
+      const double d = seg_distance(j);
+      if (d < best) {
+        best = d;
+        route_cursor_ = j;
+      }
+    }
+  }
+  double d_now = seg_distance(route_cursor_);
+  while (route_cursor_ < h0) {
+    const double d_next = seg_distance(route_cursor_ + 1);
+    if (d_next + kRouteAdvanceMarginM >= d_now) break;
+    ++route_cursor_;
+    d_now = d_next;
+  }
+  if (d_now > params_.route_max_offset_m) return false;
+
+  // From the segment's start (so the controller sees the corner at its end even when the
+  // robot stands on it) to truncate_ahead_m past the robot's projection.
+  const std::size_t cap = route_path_.capacity();
+  route_projection_ = closest_on_segment(goals_.waypoint(route_cursor_ - 1).p, goals_.waypoint(route_cursor_).p, me);
+  route_path_.push_back(goals_.waypoint(route_cursor_ - 1).p);
+  double ahead = 0.0;
+  Point2 prev = route_projection_;
+  for (std::uint32_t j = route_cursor_; j <= last && route_path_.size() < cap; ++j) {
+    const Point2 p = goals_.waypoint(j).p;
+    const double len = distance(prev, p);
+    if (ahead + len >= params_.truncate_ahead_m) {
+      route_path_.push_back(prev + ((params_.truncate_ahead_m - ahead) / len) * (p - prev));
+      return route_path_.size() >= 2;
+    }
+    if (distance(route_path_.back(), p) > 1e-6) route_path_.push_back(p);
+    ahead += len;
+    prev = p;
+  }
+  route_ends_at_final_ = static_cast<std::size_t>(k) == goals_.remaining();
+  return route_path_.size() >= 2;
+}
+
+bool Navigator::route_path_free() const {
+  // From the robot's projection on (route_path_[0] is the segment's start, behind it); cells
+  // outside the local window are not judged (the truncated path reaches its edge at most).
+  auto blocked = [&](Point2 x) {
+    const Cell c = combined_.world_to_cell(x);
+    return combined_.in_bounds(c) && impassable(combined_.cost(c));
+  };
+  const double step = combined_.resolution_m();
+  Point2 prev = route_projection_;
+  for (std::size_t i = 1; i < route_path_.size(); ++i) {
+    const Point2 p = route_path_[i];
+    const double len = distance(prev, p);
+    for (double u = 0.0; u < len; u += step) {
+      if (blocked(prev + (u / len) * (p - prev))) return false;
+    }
+    prev = p;
+  }
+  return !blocked(prev);
 }
 
 PlanStatus Navigator::replan(const Pose2& robot) {
@@ -209,10 +306,13 @@ NavOutput Navigator::step(double t_s, const Pose2& robot, double v_now_mps) {
   combined_.set_origin(local_.costmap().origin());
   combine(global_.costmap(), local_.costmap(), combined_);
 
-  // Replan at the bounded rate, and at once when the current path became blocked (but a
-  // failing search is not repeated faster than the rate).
+  // The route itself wherever it can be followed, a grid plan elsewhere. Goals are checked for
+  // deferral at the bounded planning rate either way; a grid plan is made at that rate, at once
+  // when the route ahead stops being followable, and when the current plan became blocked (but
+  // a failing search is not repeated faster than the rate).
+  bool route = build_route_path(robot) && route_path_free();
   const bool due = t_s - last_plan_t_s_ >= params_.replan_period_s;
-  if (due || (last_plan_status_ == PlanStatus::ok && path_blocked())) {
+  if (due || (!route && last_plan_status_ == PlanStatus::ok && (on_route_ || path_blocked()))) {
     const NavigatorGoalCost cost(local_.costmap(), global_.costmap());
     goals_.defer_blocked(t_s, cost);
     if (goals_.done()) {
@@ -220,11 +320,20 @@ NavOutput Navigator::step(double t_s, const Pose2& robot, double v_now_mps) {
       controller_.reset();
       return out;
     }
-    last_plan_status_ = replan(robot);
+    route = build_route_path(robot) && route_path_free();
+    if (route) {
+      last_plan_status_ = PlanStatus::ok;
+    } else {
+      last_plan_status_ = replan(robot);
+      out.replanned = true;
+    }
     last_plan_t_s_ = t_s;
-    out.replanned = true;
   }
-  out.plan = last_plan_status_;
+  on_route_ = route;
+  out.on_route = route;
+  // The route is also the path to brake along should it and every plan become blocked next.
+  if (route) plan_.assign(route_path_.begin(), route_path_.end());
+  out.plan = route ? PlanStatus::ok : last_plan_status_;
   if (plan_.size() < 2) {
     out.status = NavStatus::blocked;
     controller_.reset();
@@ -246,6 +355,11 @@ NavOutput Navigator::step(double t_s, const Pose2& robot, double v_now_mps) {
     // robot does not drive back and forth around the goal (#3081) if turning moves it a bit.
     final_xy_reached_ = front_index;
     cmd = controller_.rotate_to(t_s, robot, front.yaw_rad);
+  } else if (route) {
+    // Not smoothed: the route is already laid out for the controller (resampled by the
+    // office), and its corners are where the swaths end.
+    const PathToFollow follow{route_path_, route_ends_at_final_, false, true};
+    cmd = controller_.compute(t_s, robot, v_now_mps, follow, combined_);
   } else {
     truncate_ahead(plan_, robot.position(), params_.truncate_ahead_m, truncated_);
     resample(truncated_, params_.resample_spacing_m, smoothed_);
@@ -258,7 +372,7 @@ NavOutput Navigator::step(double t_s, const Pose2& robot, double v_now_mps) {
   out.control = cmd.status;
   out.free_distance_m = cmd.free_distance_m;
   out.status = cmd.status == ControlStatus::collision_ahead ? NavStatus::collision_ahead : NavStatus::running;
-  if (last_plan_status_ != PlanStatus::ok && std::abs(cmd.v_mps) < 1e-3 &&
+  if (!route && last_plan_status_ != PlanStatus::ok && std::abs(cmd.v_mps) < 1e-3 &&
       cmd.status != ControlStatus::rotating) {
     out.status = NavStatus::blocked;  // braked to a stop on the old path; the tree recovers
   }

@@ -1,5 +1,9 @@
-// One plan-and-follow cycle, the behaviour tree's "navigate" action: goal management →
-// (re)plan at a bounded rate or when the path is blocked → truncate 5 m ahead → smooth → RPP.
+// One plan-and-follow cycle, the behaviour tree's "navigate" action: goal management, then
+// either the route itself (when the robot is on it and the route ahead is free: the office's
+// geometry, corners included, so goal pruning never decides where the robot turns) or, where
+// the route ahead is blocked, the robot is off it or a link needs routing, a grid plan through
+// the horizon goals (at a bounded rate or when the path is blocked) → truncate 5 m ahead →
+// smooth; then RPP.
 // The costmaps and the goal manager are owned by the caller (the executor updates the local
 // costmap from each scan and checkpoints the goal manager); the navigator owns the planner,
 // smoother and controller and every buffer they use. step() allocates nothing, throws nothing.
@@ -24,6 +28,10 @@ struct NavigatorParams {
   // an intermediate target on the straight line, this far out.
   double max_goal_distance_m = 4.5;
   int coarse_factor = 4;  // cells of the global costmap per coarse cell side, for far goals
+  // Follow the route polyline itself while the robot is within route_max_offset_m of it and it
+  // is free ahead; the grid planner only otherwise.
+  bool follow_route = true;
+  double route_max_offset_m = 0.5;
   GridPlannerParams planner;
   PathSmootherParams smoother;
   RppParams controller;
@@ -45,6 +53,7 @@ struct NavOutput {
   ControlStatus control = ControlStatus::invalid_path;
   PlanStatus plan = PlanStatus::ok;
   bool replanned = false;
+  bool on_route = false;  // the controller followed the route itself, not a grid plan
   double free_distance_m = 0.0;  // along the path to the first blocked point (controller)
 };
 
@@ -59,11 +68,14 @@ class Navigator {
 
   // What the last cycle used, for logs and tests.
   const std::vector<Point2>& plan() const { return plan_; }
-  const std::vector<Point2>& controller_path() const { return smoothed_; }
+  const std::vector<Point2>& controller_path() const { return on_route_ ? route_path_ : smoothed_; }
+
   const Costmap2D& combined_costmap() const { return combined_; }
 
  private:
   bool path_blocked() const;
+  bool build_route_path(const Pose2& robot);
+  bool route_path_free() const;
   PlanStatus replan(const Pose2& robot);
   bool far_target(const Pose2& robot, Point2 from, Point2 goal, std::uint32_t goal_index, Point2& target);
 
@@ -86,6 +98,13 @@ class Navigator {
   std::vector<Point2> previous_plan_;
   std::vector<Point2> truncated_;
   std::vector<Point2> smoothed_;
+  // Route following: the robot is on the route segment (route_cursor_ − 1 → route_cursor_);
+  // 0 while unknown. route_path_ runs from that segment's start through the horizon goals.
+  std::uint32_t route_cursor_ = 0;
+  std::vector<Point2> route_path_;
+  Point2 route_projection_;  // the robot's projection on its route segment
+  bool route_ends_at_final_ = false;
+  bool on_route_ = false;
   double last_plan_t_s_ = -1e9;
   PlanStatus last_plan_status_ = PlanStatus::ok;
   bool final_in_plan_ = false;

@@ -28,6 +28,7 @@ struct RunStats {
   double xte_max = 0.0;
   double xte_all_sq_sum = 0.0;  // whole swaths, turns' transients included
   int xte_all_n = 0;
+  double xte_all_max = 0.0;
   double min_gap_m = 1e9;  // robot body (footprint radius) to the nearest obstacle surface
   std::vector<double> wp_min_dist;
   std::uint32_t reached = 0, postponements = 0, dropped = 0;
@@ -98,29 +99,36 @@ RunStats run(const Route& route, const World& world, double t_max_s, double swat
     st.min_gap_m = std::min(st.min_gap_m, world.clearance(pose.position(), t) - 0.6);
     const std::size_t lo = front > 6 ? front - 6 : 0, hi = std::min<std::size_t>(w.size(), front + 12);
     for (std::size_t i = lo; i < hi; ++i) st.wp_min_dist[i] = std::min(st.wp_min_dist[i], distance(w[i].p, pose.position()));
-    // Cross-track error against the current swath segment.
+    // Cross-track error against the route segment the robot is on (the nearest one around the
+    // front goal, which is pruned up to 0.85 m ahead), taken while that is a swath segment:
+    // whole swaths, ends and the turns on them included; "interior" leaves out each swath's
+    // first and last swath_end_skip_m.
     double best = 1e9;
-    bool interior = false;
-    for (std::size_t i = front > 3 ? front - 3 : 0; i + 1 < w.size() && i <= front + 1; ++i) {
-      if (!w[i].swath_id || w[i].swath_id != w[i + 1].swath_id) continue;
+    bool on_swath = false, interior = false;
+    for (std::size_t i = front > 40 ? front - 40 : 0; i + 1 < w.size() && i <= front + 1; ++i) {
       const Point2 a = w[i].p, d = w[i + 1].p - a;
+      if (dot(d, d) < 1e-12) continue;
       const double tt = std::clamp(dot(pose.position() - a, d) / dot(d, d), 0.0, 1.0);
       const Point2 q = a + tt * d;
       const double e = distance(q, pose.position());
       if (e < best) {
         best = e;
-        const auto& se = ends[w[i].swath_id];
-        interior = distance(q, se.first) >= swath_end_skip_m && distance(q, se.second) >= swath_end_skip_m;
+        on_swath = w[i].swath_id && w[i].swath_id == w[i + 1].swath_id && w[i + 1].kind == SegmentKind::swath;
+        if (on_swath) {
+          const auto& se = ends[w[i].swath_id];
+          interior = distance(q, se.first) >= swath_end_skip_m && distance(q, se.second) >= swath_end_skip_m;
+        }
       }
     }
-    if (best < 0.45) {
+    if (on_swath && best < 0.45) {  // (not while detouring around an obstacle)
       st.xte_all_sq_sum += best * best;
       ++st.xte_all_n;
-    }
-    if (interior && best < 0.45) {
-      st.xte_sq_sum += best * best;
-      ++st.xte_n;
-      st.xte_max = std::max(st.xte_max, best);
+      st.xte_all_max = std::max(st.xte_all_max, best);
+      if (interior) {
+        st.xte_sq_sum += best * best;
+        ++st.xte_n;
+        st.xte_max = std::max(st.xte_max, best);
+      }
     }
   }
   st.reached = goals.goals_reached();
@@ -130,8 +138,8 @@ RunStats run(const Route& route, const World& world, double t_max_s, double swat
 }
 
 void report(const char* name, const RunStats& s) {
-  std::printf("[%s] complete=%d t=%.1fs xte_rms=%.4fm (whole swaths %.4fm) xte_max=%.3fm (n=%d) min_gap=%.3fm reached=%u postponements=%u dropped=%u recoveries=%d\n",
-              name, s.complete, s.t_end_s, s.xte_rms(), s.xte_all_rms(), s.xte_max, s.xte_n, s.min_gap_m, s.reached,
+  std::printf("[%s] complete=%d t=%.1fs xte_rms whole swaths=%.4fm (max %.3fm, n=%d), interior=%.4fm (max %.3fm) min_gap=%.3fm reached=%u postponements=%u dropped=%u recoveries=%d\n",
+              name, s.complete, s.t_end_s, s.xte_all_rms(), s.xte_all_max, s.xte_all_n, s.xte_rms(), s.xte_max, s.min_gap_m, s.reached,
               s.postponements, s.dropped, s.recoveries);
 }
 
@@ -149,8 +157,8 @@ TEST(NavigatorLoop, BoustrophedonFollowedWithinFiveCentimetres) {
   EXPECT_EQ(s.dropped, 0u);
   EXPECT_EQ(s.postponements, 0u);
   EXPECT_EQ(s.recoveries, 0);
-  EXPECT_LE(s.xte_rms(), 0.05);
-  EXPECT_GT(s.xte_n, 10000);
+  EXPECT_LE(s.xte_all_rms(), 0.05);
+  EXPECT_GT(s.xte_all_n, 10000);
   // No waypoint skipped: the robot passed within the pruning radius of every one.
   for (std::size_t i = 0; i < route.waypoints.size(); ++i) EXPECT_LE(s.wp_min_dist[i], 0.85) << i;
 }
@@ -169,7 +177,8 @@ TEST(NavigatorLoop, Seq05PlannedRouteFollowed) {
   report("seq05 planned route", s);
   ASSERT_TRUE(s.complete);
   EXPECT_EQ(s.dropped, 0u);
-  EXPECT_LE(s.xte_rms(), 0.05);
+  EXPECT_LE(s.xte_all_rms(), 0.05);  // whole swaths: no first/last-metre exclusion
+  EXPECT_GT(s.xte_all_n, 10000);
   EXPECT_GT(s.min_gap_m, 0.0);
   std::size_t skipped = 0;
   for (std::size_t i = 0; i < route.waypoints.size(); ++i) skipped += s.wp_min_dist[i] > 0.85;

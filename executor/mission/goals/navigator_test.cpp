@@ -177,5 +177,62 @@ TEST(Navigator, NoProgressWhenStuckBehindAWall) {
   EXPECT_LT(rig.pose.x_m, 2.0 - 0.6);
 }
 
+
+bool is_waypoint(const Route& r, Point2 p) {
+  for (const Waypoint& w : r.waypoints) {
+    if (distance(w.p, p) < 1e-9) return true;
+  }
+  return false;
+}
+
+TEST(Navigator, FollowsTheRouteItselfThroughAPrunedCornerAndTurnsOnIt) {
+  // Two 3 m swaths joined by a 0.9 m link: corners at (3, 0) and (3, 0.9).
+  Rig rig(testkit::boustrophedon({0, 0}, 3.0, 2, 0.9, 0.5, 1.5));
+  const Point2 corner{3.0, 0.0};
+  std::uint32_t corner_index = 0;
+  while (distance(rig.route.waypoints[corner_index].p, corner) > 1e-9) ++corner_index;
+  NavOutput out;
+  double t = 0.0, closest = 1e9;
+  int cycles = 0, on_route = 0;
+  bool corner_kept = false;  // in the controller's path after its goal was pruned
+  for (; cycles < 1000 && out.status != NavStatus::route_complete; ++cycles, t += 0.05) {
+    out = rig.cycle(t);
+    on_route += out.on_route;
+    if (out.on_route) {
+      const auto& p = rig.nav.controller_path();
+      // The route's own vertices, unsmoothed (the last point may be the 5 m truncation).
+      for (std::size_t i = 0; i + 1 < p.size(); ++i) EXPECT_TRUE(is_waypoint(rig.route, p[i])) << i;
+      if (rig.goals.next_goal_index() > corner_index && rig.pose.x_m < 2.9) {
+        for (const Point2& q : p) corner_kept |= distance(q, corner) < 1e-9;
+      }
+    }
+    closest = std::min(closest, distance(rig.pose.position(), corner));
+  }
+  ASSERT_EQ(out.status, NavStatus::route_complete);
+  EXPECT_GT(on_route, cycles * 9 / 10);
+  EXPECT_TRUE(corner_kept);
+  EXPECT_LT(closest, 0.05);  // the swath swept to its end, not rounded off 0.85 m before
+}
+
+TEST(Navigator, FallsBackToThePlannerWhereTheRouteIsBlockedThenReturnsToIt) {
+  Rig rig(testkit::boustrophedon({0, 0}, 10.0, 1, 0.9, 0.5, 1.5));
+  rig.world.boxes.push_back({{5.0, -0.1}, {5.2, 0.1}});  // unknown, on the swath
+  NavOutput out;
+  double t = 0.0, min_gap = 1e9;
+  bool planned_near_box = false, route_after_box = false;
+  for (int i = 0; i < 2000 && out.status != NavStatus::route_complete; ++i, t += 0.05) {
+    out = rig.cycle(t);
+    if (out.status != NavStatus::running) rig.nav.reset(t, rig.pose);
+    const bool near_box = rig.pose.x_m > 3.5 && rig.pose.x_m < 5.0;
+    planned_near_box |= near_box && !out.on_route && out.replanned;
+    route_after_box |= rig.pose.x_m > 7.5 && out.on_route;
+    min_gap = std::min(min_gap, rig.world.clearance(rig.pose.position(), t) - 0.6);
+  }
+  EXPECT_EQ(out.status, NavStatus::route_complete);
+  EXPECT_TRUE(planned_near_box);
+  EXPECT_TRUE(route_after_box);
+  EXPECT_GT(min_gap, 0.0);
+}
+
 }  // namespace
 }  // namespace swath::nav
