@@ -16,6 +16,10 @@
 namespace swath::coverage {
 namespace {
 
+// Weight of the transit home against coverage route, in the order and among candidates (the
+// transit from the dock weighs 1).
+constexpr double kEndWeight = 0.25;
+
 double bbox_area(const RegionIndex& index) {
   const Point2 d = index.max_corner() - index.min_corner();
   return std::max(d.x * d.y, 1.0);
@@ -330,11 +334,12 @@ CoverageResult plan_at_angle(const std::vector<PolygonWithHoles>& admissible, co
   const Point2 home = staging.position();
   // The transit from the dock weighs as much as coverage route, so the route starts beside the
   // dock (a headland loop passing it, or the cell corner nearest it) unless that costs more
-  // link than it saves transit. The transit home weighs half: the route ends near the dock
-  // where that is cheap, but does not buy it with a cross-field link.
+  // link than it saves transit. The transit home weighs a quarter: the route ends near the dock
+  // where that costs little route (seq05 does, with 0.5 its route was 2.4 m longer), and does
+  // not buy it with a cross-field link.
   OrderParams order_params;
   order_params.start_weight = 1.0;
-  order_params.end_weight = 0.5;
+  order_params.end_weight = kEndWeight;
 
   // Pieces in driving order -> the route: transit, pieces joined by straight links, transit
   // home, resampled; lengths counted.
@@ -497,33 +502,38 @@ CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, co
   // 1.206 -> 1.167 m/m² with plain cells, seq03 better merged); pv15's would break 3 s.
   //
   // Candidates are compared by route per planned m² (the measure; a shorter route that
-  // leaves corners uncut is no better), among those sweeping >= 98 % of A when any does.
+  // leaves corners uncut is no better), the transits weighed in as the order weighs them (so a
+  // route across the field from the dock does not win by 0.1 %), among those sweeping >= 98 %
+  // of A when any does.
   struct Candidate {
     CoverageResult plan;
     double planned_m2 = 0.0;
+    double ratio() const { return plan.route_length_m / std::max(planned_m2, 1e-9); }
   };
-  std::optional<Candidate> best;
-  auto consider = [&](CoverageResult r, bool compare) {
+  auto key = [&](const Candidate& k) {
+    const double weighed = k.plan.route_length_m + k.plan.start_transit_m +
+                           kEndWeight * (k.plan.transit_length_m - k.plan.start_transit_m);
+    return std::pair<bool, double>{k.planned_m2 < 0.98 * a_area, weighed / std::max(k.planned_m2, 1e-9)};
+  };
+  auto consider = [&](std::optional<Candidate>& best, CoverageResult r, bool compare) {
     Candidate c{std::move(r), 0.0};
     if (compare) {
       const metrics::RowGrid grid = metrics::grid_for(admissible, c.plan.swath_angle_rad);
       c.planned_m2 = metrics::sweep_route(c.plan.waypoints, w, grid).intersect(metrics::rasterize_region(admissible, grid)).area_m2();
     }
-    auto key = [&](const Candidate& k) {
-      return std::pair<bool, double>{k.planned_m2 < 0.98 * a_area, k.plan.route_length_m / std::max(k.planned_m2, 1e-9)};
-    };
     if (!best || (compare && key(c) < key(*best))) best = std::move(c);
   };
-  auto plan_angle = [&](double angle_rad, bool per_cell_angles, bool compare) {
+  auto plan_angle = [&](std::optional<Candidate>& best, double angle_rad, bool per_cell_angles, bool compare) {
     CoverageResult merged = plan_at_angle(admissible, index, staging, params, angle_rad, inset, end_trim, per_cell_angles, true);
     const bool split = merged.cells > 1 && a_area <= 8000.0;
-    consider(std::move(merged), compare);
+    consider(best, std::move(merged), compare);
     if (split) {
-      consider(plan_at_angle(admissible, index, staging, params, angle_rad, inset, end_trim, per_cell_angles, false), true);
+      consider(best, plan_at_angle(admissible, index, staging, params, angle_rad, inset, end_trim, per_cell_angles, false), true);
     }
   };
+  std::optional<Candidate> best;
   if (params.angle_rad) {
-    plan_angle(*params.angle_rad, false, a_area <= 8000.0);
+    plan_angle(best, *params.angle_rad, false, a_area <= 8000.0);
     return std::move(best->plan);
   }
 
@@ -540,15 +550,32 @@ CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, co
   // obstacles) it would break the 3 s budget. The layout estimate that picks them assumes
   // boustrophedon cells with the headland cut by its passes: with snake / spiral order or
   // without headland passes they made seq04's route longer (and spiral's sweep < 98 % of A).
-  const bool per_cell_angles = params.per_cell_angles && a_area <= 8000.0 &&
-                               params.order == Order::boustrophedon && params.headland_passes;
+  //
+  // Not asked for, they are still tried there, and taken when they cut the route per planned
+  // m² by per_cell_min_gain: more, shorter swaths at new angles are harder to track (seq05's
+  // 0.7 % gain cost 0.7 cm of cross-track RMS), a large gain is worth it (seq03: 3 %, its
+  // cells stay axis-aligned).
+  const bool per_cell_allowed = a_area <= 8000.0 && params.order == Order::boustrophedon && params.headland_passes;
   const bool compare = finalists > 1 || a_area <= 8000.0;
   std::string last_error;
-  for (std::size_t i = 0; i < std::min(finalists, angles.size()); ++i) {
-    try {
-      plan_angle(angles[i], per_cell_angles, compare);
-    } catch (const std::invalid_argument& e) {
-      last_error = e.what();
+  auto run_finalists = [&](std::optional<Candidate>& into, bool per_cell_angles, std::size_t count) {
+    for (std::size_t i = 0; i < std::min(count, angles.size()); ++i) {
+      try {
+        plan_angle(into, angles[i], per_cell_angles, compare);
+      } catch (const std::invalid_argument& e) {
+        last_error = e.what();
+      }
+    }
+  };
+  run_finalists(best, params.per_cell_angles && per_cell_allowed, finalists);
+  if (!params.per_cell_angles && per_cell_allowed && std::isfinite(params.per_cell_min_gain)) {
+    // Cells re-lay themselves at their own angles, so the global angle matters less here: the
+    // two best are enough (and keep seq04's plan near 1 s).
+    std::optional<Candidate> per_cell;
+    run_finalists(per_cell, true, std::min<std::size_t>(finalists, 2));
+    if (per_cell && best && !key(*per_cell).first &&
+        per_cell->ratio() < (1.0 - params.per_cell_min_gain) * best->ratio()) {
+      best = std::move(per_cell);
     }
   }
   if (!best) throw std::invalid_argument(last_error);

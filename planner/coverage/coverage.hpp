@@ -28,10 +28,13 @@ struct CoverageParams {
   Order order = Order::boustrophedon;
   Objective objective = Objective::length;
   bool headland_passes = true;
-  // Each decomposition cell searches its own swath angle. Off by default: on seq05 it saves
-  // 1 % of route but gives shorter swaths at new angles, which the executor followed at
+  // Each decomposition cell searches its own swath angle. Not forced by default: on seq05 it
+  // saves 1 % of route but gives shorter swaths at new angles, which the executor followed at
   // 5.20 cm cross-track RMS against 4.47 cm for the single-angle route (nav_seq05_test).
   bool per_cell_angles = false;
+  // Without per_cell_angles they are still tried on small fields and taken when they cut the
+  // route per planned m² by at least this fraction (infinity: never).
+  double per_cell_min_gain = 0.02;
   std::optional<double> angle_rad;  // one fixed swath angle for every cell instead of the search
   ResampleParams resample;
 };

@@ -2,6 +2,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 
 #include <gtest/gtest.h>
 
@@ -163,6 +165,64 @@ TEST(Coverage, LinksAcrossAnObstacleAreFlaggedAndCountTheDetour) {
 TEST(Coverage, RejectsEmptyAndTooNarrowRegions) {
   EXPECT_THROW(plan_coverage({}, {0, 0, 0}, {}), std::invalid_argument);
   EXPECT_THROW(plan_coverage({{rect(0, 0, 30, 0.5), {}}}, {0, 0, 0}, {}), std::invalid_argument);
+}
+
+TEST(Ordering, SmallInstancesAreSolvedExactly) {
+  // Five two-way items on a pseudo-random field, a cost with a wall to go around: the order
+  // must match brute force over every permutation and way of driving each item.
+  std::uint32_t seed = 12345;
+  auto rnd = [&]() {
+    seed = seed * 1664525u + 1013904223u;
+    return (seed >> 8) / static_cast<double>(1 << 24) * 40.0;
+  };
+  const CostFn cost = [](Point2 a, Point2 b) {
+    // A wall on x = 20 for y < 30: crossing it goes round its end.
+    if ((a.x < 20) == (b.x < 20) || (a.y >= 30 && b.y >= 30)) return distance(a, b);
+    const Point2 corner{20, 30};
+    return distance(a, corner) + distance(corner, b);
+  };
+  for (int trial = 0; trial < 5; ++trial) {
+    std::vector<Item> items(5);
+    for (Item& it : items) {
+      const Point2 a{rnd(), rnd()}, b{rnd(), rnd()};
+      it.variants.push_back({{{a, b}, SegmentKind::swath}});
+      it.variants.push_back({{{b, Point2{b.x + 1, b.y}, a}, SegmentKind::swath}});
+    }
+    OrderParams params;
+    params.start_weight = 1.0;
+    params.end_weight = 0.25;
+    const Point2 home{0, 0};
+    const double got = tour_cost(items, order_items(items, home, home, cost, params), home, home, cost, params);
+    std::vector<std::size_t> perm{0, 1, 2, 3, 4};
+    double best = std::numeric_limits<double>::infinity();
+    do {
+      for (int ways = 0; ways < (1 << 10); ++ways) {
+        std::vector<Visit> tour;
+        for (std::size_t k = 0; k < perm.size(); ++k) {
+          tour.push_back({perm[k], static_cast<std::size_t>((ways >> (2 * k)) & 1), ((ways >> (2 * k + 1)) & 1) != 0});
+        }
+        best = std::min(best, tour_cost(items, tour, home, home, cost, params));
+      }
+    } while (std::next_permutation(perm.begin(), perm.end()));
+    EXPECT_NEAR(got, best, 1e-9) << "trial " << trial;
+  }
+}
+
+TEST(Coverage, RouteStartsBesideTheDock) {
+  // The staging pose outside a corner of a field with two obstacles: the first coverage point
+  // is (nearly) the nearest point of the route to it, and the outer headland pass, split
+  // there, still cuts the whole band.
+  const std::vector<PolygonWithHoles> a{{rect(0, 0, 40, 24), {cw(rect(8, 6, 14, 12)), cw(rect(24, 10, 30, 18))}}};
+  const Pose2 staging{38.5, -0.7, M_PI / 2};
+  const auto c = check_plan(a, staging);
+  EXPECT_GE(c.planned_m2 / area(a), 0.98);
+  const auto& w = c.plan.waypoints;
+  std::size_t first = 1;
+  while (w[first + 1].kind == SegmentKind::transit) ++first;
+  double nearest = std::numeric_limits<double>::infinity();
+  for (std::size_t i = first; i + 1 < w.size(); ++i) nearest = std::min(nearest, distance(w[i].p, staging.position()));
+  EXPECT_LE(distance(w[first].p, staging.position()), nearest + 1.5);
+  EXPECT_NEAR(c.plan.start_transit_m, distance(w[first].p, staging.position()), 1e-6);
 }
 
 TEST(Ordering, FourHundredSwathsInCellsOrderQuickly) {

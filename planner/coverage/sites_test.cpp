@@ -1,10 +1,12 @@
 // Issue 4's acceptance on real inputs: every site in sites/ and the Fields2Cover parcels
 // (17 ha GML, a ring with a hole in local metres, GeoJSON parcels) are prepared and planned;
-// each plan keeps to A and sweeps >= 98 % of A; seq01-02 stay within 1.14 m of route per m².
+// each plan keeps to A and sweeps >= 98 % of A; seq01-03 and seq05 stay within 1.14 m of route
+// per m²; seq05's route starts beside the dock.
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <regex>
 #include <sstream>
 
@@ -24,6 +26,9 @@ namespace fs = std::filesystem;
 
 struct Outcome {
   double admissible_m2 = 0, planned_m2 = 0, route_m = 0, seconds = 0;
+  double start_transit_m = 0;     // staging -> first coverage point, as planned (detours counted)
+  double start_gap_m = 0;         // straight staging -> first coverage point
+  double nearest_m = 0;           // staging -> nearest coverage point of the route
 };
 
 Outcome plan_site(const fs::path& dir) {
@@ -41,6 +46,13 @@ Outcome plan_site(const fs::path& dir) {
   o.planned_m2 = testing::check_route(prepared.admissible, prepared.staging, plan, params.working_width_m);
   o.admissible_m2 = testing::area_m2(prepared.admissible);
   o.route_m = plan.route_length_m;
+  o.start_transit_m = plan.start_transit_m;
+  const auto& w = plan.waypoints;
+  std::size_t first = 1;
+  while (first + 1 < w.size() && w[first].kind == SegmentKind::transit && w[first + 1].kind == SegmentKind::transit) ++first;
+  o.start_gap_m = distance(w.front().p, w[first].p);
+  o.nearest_m = std::numeric_limits<double>::infinity();
+  for (std::size_t i = first; i + 1 < w.size(); ++i) o.nearest_m = std::min(o.nearest_m, distance(w.front().p, w[i].p));
   std::printf("%-14s A %9.1f m²  planned %9.1f m² (%.4f)  route %9.1f m  %.3f m/m²  %d swaths %d cells %d flagged  %.2f s\n",
               site->name.c_str(), o.admissible_m2, o.planned_m2, o.planned_m2 / o.admissible_m2, o.route_m,
               o.route_m / o.planned_m2, plan.swaths, plan.cells, plan.flagged_links, o.seconds);
@@ -52,15 +64,23 @@ TEST(Sites, EveryBundledSitePlansWithinTheBudgets) {
   for (const char* name : {"seq01", "seq02", "seq03", "seq04", "seq05", "pv15"}) {
     const Outcome o = plan_site(fs::path(SWATH_SOURCE_DIR) / "sites" / name);
     const std::string n = name;
-    if (n == "seq01" || n == "seq02") {
-      EXPECT_LE(o.route_m / o.planned_m2, 1.14) << name;
+    if (n == "seq04") {
+      // KNOWN GAP: seq04 runs 1.18 m of route per m² (13 cells around five obstacle groups,
+      // two of them dead-end pockets left by a drive around the obstacle; docs/planning.md).
+      // This bound only guards against regressions.
+      EXPECT_LE(o.route_m / o.planned_m2, 1.19) << name;
     } else if (n != "pv15") {
-      // KNOWN GAP: the issue's 1.14 is not reached on the obstacle sites yet (seq03 1.200,
-      // seq04 1.206, seq05 1.160 by default; 1.200 / 1.204 / 1.149 with per-cell angles; see
-      // docs/planning.md). This bound only guards against regressions.
-      EXPECT_LE(o.route_m / o.planned_m2, 1.22) << name;
+      EXPECT_LE(o.route_m / o.planned_m2, 1.14) << name;
     } else {
       EXPECT_LT(o.seconds, 3.0) << "pv15 prepare + plan";
+    }
+    if (n == "seq05") {
+      // Issue 4: the route starts beside the dock (the outer headland pass runs past it), and
+      // here, where the geometry allows, ends there too.
+      std::printf("seq05 staging -> first coverage point %.2f m (nearest %.2f m), transits %.2f m\n", o.start_gap_m,
+                  o.nearest_m, o.start_transit_m);
+      EXPECT_LE(o.start_gap_m, o.nearest_m + 1.0);
+      EXPECT_LE(o.start_transit_m, 2.0);
     }
   }
 }
