@@ -136,7 +136,9 @@ struct Executor::Impl {
   std::vector<LidarPoint> scan;
   std::size_t scan_n = 0;
   bool scan_new = false;
-  double last_lidar_s = -1e300, last_gnss_s = -1e300, nearest_m = 1e300;
+  double last_lidar_s = -1e300, last_gnss_s = -1e300;
+  std::vector<Point2> near_hits;  // this scan's obstacle hits the stop zone can reach (body frame)
+  double stop_reach_m = 0.0;
   MarkerObservation marker;
   bool marker_new = false;
   Pose2 pose_, odom_;
@@ -178,6 +180,10 @@ Executor::Impl::Impl(const Route& r, PlanHash h, const RobotConfig& c, fw::Trans
       cfg([&] {
         RobotConfig x = c;
         apply_route_robot(x, r.robot);
+        // A dock at the edge of the site: its access lane is plannable ground too.
+        const Corridor lane = dock_corridor(r, r.robot.footprint_radius_m);
+        x.global_costmap.corridor = lane.path;
+        x.global_costmap.corridor_half_width_m = lane.half_width_m;
         return x;
       }()),
       frame(r.origin),
@@ -193,10 +199,13 @@ Executor::Impl::Impl(const Route& r, PlanHash h, const RobotConfig& c, fw::Trans
       docking(cfg.docking),
       guard(global.costmap(), local.costmap()),
       undock(cfg.docking),
-      safety(cfg.safety, route.boundary),
+      safety(cfg.safety, route.boundary,
+             Corridor{cfg.global_costmap.corridor, cfg.global_costmap.corridor_half_width_m}),
       store(state_dir, route.waypoints.size() + 16),
       log(sink) {
   scan.resize(kMaxLidarPoints);
+  near_hits.reserve(kMaxLidarPoints);  // untouched pages until a scan fills them
+  stop_reach_m = safety.stop_zone_reach_m(cfg.base.max_wheel_speed_mps);
   goal_ckpt.deferred.reserve(route.waypoints.size());
   ckpt.deferred.reserve(route.waypoints.size());
   if (MarkerDetectorFactory f = marker_detector_factory()) detector = f(cfg.docking.camera, cfg.docking.geometry);
@@ -449,7 +458,14 @@ void Executor::Impl::run_safety(double t_s) {
   in.last_lidar_s = last_lidar_s;
   in.last_base_s = base.status().rx_t_s >= 0 ? base.status().rx_t_s : -1e300;
   // On and beside the dock the wall is within the stop zone by design.
-  in.nearest_obstacle_m = docking_active ? 1e300 : nearest_m;
+  if (!docking_active) in.obstacle_points = near_hits;
+  // The zone is swept along the last command, or the measured motion when that is faster.
+  in.v_mps = status.cmd_v_mps;
+  in.w_radps = status.cmd_w_radps;
+  if (std::fabs(v_now) > std::fabs(in.v_mps)) {
+    in.w_radps = std::fabs(in.v_mps) > 1e-3 ? in.w_radps * v_now / in.v_mps : 0.0;
+    in.v_mps = v_now;
+  }
   // A latched base fault (e-stop, motor) disables the drive: the mission must not carry on.
   in.estop = base.status().estop_input || base.status().faulted;
   safety.update(in);
@@ -634,14 +650,15 @@ void Executor::on_lidar(const LidarScan& scan) {
   m.scan_n = n;
   m.scan_new = true;
   m.last_lidar_s = scan.t_s;
-  double nearest = 1e300;
   const auto& lc = m.cfg.local_costmap;
+  const double reach2 = m.stop_reach_m * m.stop_reach_m;
+  m.near_hits.clear();
   for (std::size_t i = 0; i < n; ++i) {
     const LidarPoint& p = m.scan[i];
     if (!p.hit || p.z_m < lc.min_obstacle_z_m || p.z_m > lc.max_obstacle_z_m) continue;
-    nearest = std::min(nearest, std::hypot(static_cast<double>(p.x_m), static_cast<double>(p.y_m)));
+    const Point2 q{static_cast<double>(p.x_m), static_cast<double>(p.y_m)};
+    if (dot(q, q) < reach2) m.near_hits.push_back(q);  // within the reserved capacity
   }
-  m.nearest_m = nearest;
 }
 
 void Executor::on_camera(const GrayImage& image) {

@@ -106,7 +106,10 @@ std::vector<Key> keys(RobotConfig& c) {
       {"safety.max_pose_sigma_m", &s.max_pose_sigma_m},
       {"safety.max_yaw_sigma_rad", &s.max_yaw_sigma_rad},
       {"safety.stop_zone_enabled", &s.stop_zone_enabled},
-      {"safety.stop_zone_m", &s.stop_zone_m},
+      {"safety.stop_ring_m", &s.stop_ring_m},
+      {"safety.stop_time_s", &s.stop_time_s},
+      {"safety.stop_decel_mps2", &s.stop_decel_mps2},
+      {"safety.stop_min_points", &s.stop_min_points},
       {"safety.estop_enabled", &s.estop_enabled},
       {"safety.rearm_after_estop", &s.rearm_after_estop},
       {"safety.clear_hold_s", &s.clear_hold_s},
@@ -178,6 +181,9 @@ Result<RobotConfig> parse_robot_config(std::string_view text, const std::string&
   if (c.goals.horizon < 1) return bad("goals.horizon", "must be at least 1");
   if (c.recovery.retries < 0) return bad("recovery.retries", "must not be negative");
   if (c.docking.max_retries < 0) return bad("docking.max_retries", "must not be negative");
+  if (c.safety.stop_ring_m < 0 || c.safety.stop_time_s < 0)
+    return bad("safety.stop_ring_m", "stop_ring_m and stop_time_s must not be negative");
+  if (c.safety.stop_decel_mps2 <= 0) return bad("safety.stop_decel_mps2", "must be positive");
   if (c.localization.wheel_radius_m <= 0) return bad("localization.wheel_radius_m", "must be positive");
   if (c.localization.track_width_m <= 0) return bad("localization.track_width_m", "must be positive");
   if (c.localization.ticks_per_rev <= 0) return bad("localization.ticks_per_rev", "must be positive");
@@ -198,6 +204,7 @@ Result<RobotConfig> load_robot_config(const std::filesystem::path& file) {
 
 void apply_route_robot(RobotConfig& c, const RobotParams& robot) {
   c.global_costmap.inflation.inscribed_radius_m = robot.footprint_radius_m;
+  c.safety.footprint_radius_m = robot.footprint_radius_m;
   c.local_costmap.inflation = c.global_costmap.inflation;
   c.local_costmap.sensor_offset_m = {c.lidar.x_m, c.lidar.y_m};
 }

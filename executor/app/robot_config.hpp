@@ -57,7 +57,7 @@ Result<RobotConfig> load_robot_config(const std::filesystem::path& file);
 Result<RobotConfig> parse_robot_config(std::string_view toml_text, const std::string& name);
 
 // Aligns what depends on the route's robot parameters: the footprint radius is the costmaps'
-// inscribed radius.
+// inscribed radius and the stop zone's footprint.
 void apply_route_robot(RobotConfig& config, const RobotParams& robot);
 
 }  // namespace swath::exec

@@ -62,6 +62,17 @@ TEST(RobotConfig, RouteFootprintBecomesTheInscribedRadius) {
   apply_route_robot(c, p);
   EXPECT_DOUBLE_EQ(c.global_costmap.inflation.inscribed_radius_m, 0.45);
   EXPECT_DOUBLE_EQ(c.local_costmap.inflation.inscribed_radius_m, 0.45);
+  EXPECT_DOUBLE_EQ(c.safety.footprint_radius_m, 0.45);  // the stop zone sweeps the route's footprint
+}
+
+TEST(RobotConfig, StopZoneKeys) {
+  auto o = parse_robot_config("[safety]\nstop_ring_m = 0.01\nstop_min_points = 6\n", "x.toml");
+  ASSERT_TRUE(o.ok()) << o.error();
+  EXPECT_DOUBLE_EQ(o->safety.stop_ring_m, 0.01);
+  EXPECT_EQ(o->safety.stop_min_points, 6);
+  // The fixed radius is gone: an old file says so instead of keeping a radius silently.
+  EXPECT_EQ(error_of("[safety]\nstop_zone_m = 0.6\n"), "robot.toml: key 'safety.stop_zone_m': unknown key");
+  EXPECT_EQ(error_of("[safety]\nstop_decel_mps2 = 0\n"), "robot.toml: key 'safety.stop_decel_mps2': must be positive");
 }
 
 }  // namespace

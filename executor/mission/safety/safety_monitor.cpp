@@ -4,12 +4,27 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 
 namespace swath::exec {
 
 namespace {
 constexpr const char* kNames[] = {"geofence", "gnss_stale", "lidar_stale", "base_stale",
                                   "localization", "stop_zone", "estop"};
+// Below this speed the robot counts as standing (encoder and command noise).
+constexpr double kStandstill_mps = 0.01;
+// The swept footprint is sampled this densely: a 0.62 m circle then bulges less than 1 mm
+// between samples.
+constexpr double kSweepStep_m = 0.05;
+constexpr int kMaxSweepSamples = 64;
+
+// Distance from p to the ring's edges, negative inside.
+double outside_ring_m(const Ring& ring, Point2 p) {
+  const std::size_t n = ring.size();
+  double d = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0, j = n - 1; i < n; j = i++) d = std::min(d, point_segment_distance(p, ring[i], ring[j]));
+  return point_in_ring(ring, p) ? -d : d;
+}
 }  // namespace
 
 const char* describe_faults(std::uint16_t faults, char* out, std::size_t size) {
@@ -24,21 +39,80 @@ const char* describe_faults(std::uint16_t faults, char* out, std::size_t size) {
   return out;
 }
 
-SafetyMonitor::SafetyMonitor(const SafetyParams& p, Ring boundary) : p_(p), boundary_(std::move(boundary)) {
+double Corridor::signed_distance_m(Point2 p) const {
+  if (path.empty()) return std::numeric_limits<double>::infinity();
+  double d = distance(p, path.front());
+  for (std::size_t i = 1; i < path.size(); ++i) d = std::min(d, point_segment_distance(p, path[i - 1], path[i]));
+  return d - half_width_m;
+}
+
+Corridor dock_corridor(const Route& route, double half_width_m) {
+  Corridor c;
+  c.half_width_m = half_width_m;
+  if (route.boundary.size() < 3) return c;
+  auto well_inside = [&](Point2 p) { return -outside_ring_m(route.boundary, p) >= half_width_m; };
+  if (well_inside(route.dock.position()) && well_inside(route.staging.position())) return c;
+  c.path = {route.dock.position(), route.staging.position()};
+  // The route leaves from the staging pose; follow it until it is in the field.
+  for (const Waypoint& w : route.waypoints) {
+    if (distance(w.p, c.path.back()) > 1e-6) c.path.push_back(w.p);
+    if (well_inside(w.p)) break;
+  }
+  return c;
+}
+
+SafetyMonitor::SafetyMonitor(const SafetyParams& p, Ring boundary, Corridor corridor)
+    : p_(p), boundary_(std::move(boundary)), corridor_(std::move(corridor)) {
   std::fill(std::begin(last_bad_s_), std::end(last_bad_s_), -1e300);
 }
 
 double SafetyMonitor::outside_distance_m(Point2 p) const {
-  const std::size_t n = boundary_.size();
-  if (n < 3) return 0.0;
-  bool inside = false;
-  double d = 1e300;
-  for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
-    const Point2 a = boundary_[i], b = boundary_[j];
-    if ((a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x) inside = !inside;
-    d = std::min(d, point_segment_distance(p, a, b));
+  if (boundary_.size() < 3) return 0.0;
+  return std::min(outside_ring_m(boundary_, p), corridor_.signed_distance_m(p));
+}
+
+double SafetyMonitor::stop_zone_length_m(double v_mps) const {
+  const double s = std::fabs(v_mps);
+  if (s < kStandstill_mps) return 0.0;
+  return s * p_.stop_time_s + s * s / (2.0 * p_.stop_decel_mps2);
+}
+
+double SafetyMonitor::stop_zone_reach_m(double max_speed_mps) const {
+  return p_.footprint_radius_m + p_.stop_ring_m + stop_zone_length_m(max_speed_mps);
+}
+
+int SafetyMonitor::stop_zone_hits(std::span<const Point2> points, double v_mps, double w_radps) const {
+  const double radius = p_.footprint_radius_m + p_.stop_ring_m;
+  const double length = stop_zone_length_m(v_mps);
+  // Footprint centres along the arc the motion follows (body frame): heading κ·s after a signed
+  // distance s, κ = w / v.
+  Point2 centre[kMaxSweepSamples + 1];
+  int n = 1;
+  centre[0] = {0.0, 0.0};
+  if (length > 0.0) {
+    const double dir = v_mps > 0.0 ? 1.0 : -1.0;
+    const double kappa = w_radps / v_mps;
+    const int steps = std::clamp(static_cast<int>(std::ceil(length / kSweepStep_m)), 1, kMaxSweepSamples);
+    for (int k = 1; k <= steps; ++k) {
+      const double s = dir * length * k / steps;
+      centre[n++] = std::fabs(kappa * s) < 1e-9 ? Point2{s, 0.0}
+                                                : Point2{std::sin(kappa * s) / kappa, (1.0 - std::cos(kappa * s)) / kappa};
+    }
   }
-  return inside ? -d : d;
+  const double r2 = radius * radius;
+  const double reach2 = (radius + length) * (radius + length);
+  int hits = 0;
+  for (const Point2& p : points) {
+    if (dot(p, p) >= reach2) continue;
+    for (int k = 0; k < n; ++k) {
+      const Point2 d = p - centre[k];
+      if (dot(d, d) < r2) {
+        ++hits;
+        break;
+      }
+    }
+  }
+  return hits;
 }
 
 std::uint16_t SafetyMonitor::update(const SafetyInputs& in) {
@@ -57,7 +131,10 @@ std::uint16_t SafetyMonitor::update(const SafetyInputs& in) {
       (!(in.pose_sigma_m <= p_.max_pose_sigma_m) || !(in.yaw_sigma_rad <= p_.max_yaw_sigma_rad))) {
     now |= kFaultLocalization;
   }
-  if (p_.stop_zone_enabled && in.nearest_obstacle_m < p_.stop_zone_m) now |= kFaultStopZone;
+  if (p_.stop_zone_enabled &&
+      stop_zone_hits(in.obstacle_points, in.v_mps, in.w_radps) >= std::max(1, p_.stop_min_points)) {
+    now |= kFaultStopZone;
+  }
   if (p_.estop_enabled && in.estop) now |= kFaultEstop;
 
   // Hold each fault until it has been clear for clear_hold_s.

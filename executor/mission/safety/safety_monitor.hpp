@@ -4,8 +4,11 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
+#include <vector>
 
 #include "formats/geo/geometry.hpp"
+#include "formats/route/route.hpp"
 
 namespace swath::exec {
 
@@ -19,8 +22,20 @@ struct SafetyParams {
   bool localization_enabled = true;
   double max_pose_sigma_m = 0.30;
   double max_yaw_sigma_rad = 0.15;
+  // Stop zone in the style of Nav2's collision monitor: the footprint with a small ring around
+  // it, swept ahead along the current motion (v, w) for the distance driven in stop_time_s
+  // plus the braking distance (Nav2's time_before_collision). A fixed radius around the reference point
+  // cannot work: the planner may route the reference point δ = 0.65 m from a mapped obstacle,
+  // only 5 cm beyond the 0.60 m footprint, so anything wider than that freezes the robot beside
+  // obstacles the map already knows, while only what lies ahead can be driven into.
   bool stop_zone_enabled = true;
-  double stop_zone_m = 0.90;          // nearest LiDAR hit from the reference point
+  double stop_ring_m = 0.02;          // around the footprint; kept inside δ - footprint (5 cm)
+  // Proportional to speed, so a slow tight turn beside an obstacle at δ is not stopped for
+  // where the arc would be a second later.
+  double stop_time_s = 0.5;
+  double stop_decel_mps2 = 0.8;       // braking distance at this deceleration on top
+  int stop_min_points = 4;            // hits needed (Nav2's min_points): one noisy return is not an obstacle
+  double footprint_radius_m = 0.60;   // the route's (apply_route_robot)
   bool estop_enabled = true;          // the base's e-stop (a hardware stop also acts on its own)
   bool rearm_after_estop = true;      // re-arm the base once the e-stop is released
   double clear_hold_s = 1.0;
@@ -40,6 +55,21 @@ enum SafetyFault : std::uint16_t {
 // form: writes into `out` (at least 128 bytes) and returns it.
 const char* describe_faults(std::uint16_t faults, char* out, std::size_t size);
 
+// Ground outside the boundary the robot may use: a polyline and the half width around it.
+struct Corridor {
+  std::vector<Point2> path;
+  double half_width_m = 0.0;
+  // Signed distance from p to the band (negative inside); +inf when there is no corridor.
+  double signed_distance_m(Point2 p) const;
+};
+
+// The dock's access lane, for a dock at the edge of the site: from the contact plate to the
+// staging pose (the undocking path) and on along the route's leading transit until it is inside
+// the boundary by the half width, widened by `half_width_m` (the footprint radius). Empty when
+// the dock and the staging pose are inside the boundary by that much already: then nothing
+// outside the boundary becomes admissible.
+Corridor dock_corridor(const Route& route, double half_width_m);
+
 struct SafetyInputs {
   double t_s = 0.0;
   Pose2 pose;
@@ -48,26 +78,41 @@ struct SafetyInputs {
   double last_gnss_s = -1e300;   // times the sensor data last arrived
   double last_lidar_s = -1e300;
   double last_base_s = -1e300;
-  double nearest_obstacle_m = 1e300;
+  // LiDAR hits in the obstacle height band, body frame (x forward, y left, from the reference
+  // point), and the motion the stop zone is swept along.
+  std::span<const Point2> obstacle_points;
+  double v_mps = 0.0;
+  double w_radps = 0.0;
   bool estop = false;
 };
 
 class SafetyMonitor {
  public:
-  SafetyMonitor(const SafetyParams& p, Ring boundary);
+  SafetyMonitor(const SafetyParams& p, Ring boundary, Corridor corridor = {});
   // Returns the active faults (what stops the robot now).
   std::uint16_t update(const SafetyInputs& in);
   std::uint16_t faults() const { return active_; }
   bool stop() const { return active_ != kFaultNone; }
-  // How far outside the boundary the pose is (negative inside), metres.
+  // How far outside the admissible ground (boundary or dock corridor) the pose is (negative
+  // inside), metres.
   double outside_distance_m(Point2 p) const;
   std::uint32_t geofence_breaches() const { return breaches_; }
   // Clears the latched geofence stop (operator action).
   void reset_geofence() { latched_ &= static_cast<std::uint16_t>(~kFaultGeofence); }
 
+  // Length of the swept zone ahead of the footprint at speed |v_mps| (0 at a standstill, where
+  // only the ring counts: turning in place sweeps nothing beyond a round footprint).
+  double stop_zone_length_m(double v_mps) const;
+  // Farthest a point can be from the reference point and still be in the zone at `max_speed`:
+  // points beyond need not be kept.
+  double stop_zone_reach_m(double max_speed_mps) const;
+  // Number of points inside the zone for the motion (v, w).
+  int stop_zone_hits(std::span<const Point2> points, double v_mps, double w_radps) const;
+
  private:
   SafetyParams p_;
   Ring boundary_;
+  Corridor corridor_;
   std::uint16_t active_ = kFaultNone;
   std::uint16_t latched_ = kFaultNone;
   double last_bad_s_[8] = {};

@@ -4,11 +4,21 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <vector>
 
 namespace swath::exec {
 namespace {
 
 const Ring kField{{0, 0}, {20, 0}, {20, 10}, {0, 10}};
+
+// A pedestrian's legs: a 0.3 m wide cluster of hits, its near edge `ahead_m` in front.
+std::vector<Point2> person_at(double ahead_m, double lateral_m = 0.0) {
+  std::vector<Point2> pts;
+  for (int i = 0; i < 5; ++i)
+    for (int k = 0; k < 3; ++k) pts.push_back({ahead_m + 0.05 * k, lateral_m - 0.15 + 0.075 * i});
+  return pts;
+}
+const std::vector<Point2> kPersonAhead = person_at(0.80);
 
 // Healthy inputs at time t, well inside the field.
 SafetyInputs healthy(double t) {
@@ -18,7 +28,7 @@ SafetyInputs healthy(double t) {
   in.pose_sigma_m = 0.03;
   in.yaw_sigma_rad = 0.01;
   in.last_gnss_s = in.last_lidar_s = in.last_base_s = t;
-  in.nearest_obstacle_m = 5.0;
+  in.v_mps = 0.4;  // covering at the nominal speed, nothing near
   return in;
 }
 
@@ -46,7 +56,7 @@ const Case kCases[] = {
     {"localization", kFaultLocalization, [](SafetyParams& p) { p.localization_enabled = false; },
      [](SafetyInputs& in) { in.pose_sigma_m = 0.8; }},
     {"stop_zone", kFaultStopZone, [](SafetyParams& p) { p.stop_zone_enabled = false; },
-     [](SafetyInputs& in) { in.nearest_obstacle_m = 0.5; }},
+     [](SafetyInputs& in) { in.obstacle_points = kPersonAhead; }},
     {"estop", kFaultEstop, [](SafetyParams& p) { p.estop_enabled = false; },
      [](SafetyInputs& in) { in.estop = true; }},
 };
@@ -99,7 +109,7 @@ TEST(Safety, GeofenceUsesTheMarginAndLatches) {
 TEST(Safety, TransientFaultsClearAfterTheHoldTime) {
   SafetyMonitor m({}, kField);
   SafetyInputs in = healthy(0);
-  in.nearest_obstacle_m = 0.4;
+  in.obstacle_points = kPersonAhead;
   EXPECT_EQ(m.update(in), kFaultStopZone);
   EXPECT_EQ(m.update(healthy(0.5)), kFaultStopZone);  // held
   EXPECT_EQ(m.update(healthy(1.05)), kFaultNone);
@@ -117,6 +127,130 @@ TEST(Safety, NaNSigmaIsDegraded) {
   SafetyInputs in = healthy(0);
   in.pose_sigma_m = std::nan("");
   EXPECT_EQ(m.update(in), kFaultLocalization);
+}
+
+// Hits along a wall parallel to the path, `lateral_m` to the left, from 2 m behind to 2 m ahead.
+std::vector<Point2> wall_beside(double lateral_m) {
+  std::vector<Point2> pts;
+  for (double x = -2.0; x <= 2.0; x += 0.02) pts.push_back({x, lateral_m});
+  return pts;
+}
+
+TEST(StopZone, StopsForAPedestrianSteppingInFront) {
+  const SafetyMonitor m({}, kField);
+  // At 0.4 m/s the zone reaches 0.20 + 0.10 = 0.30 m ahead of the 0.62 m ring.
+  EXPECT_NEAR(m.stop_zone_length_m(0.4), 0.30, 1e-9);
+  EXPECT_GT(m.stop_zone_hits(person_at(0.85), 0.4, 0.0), 4);
+  EXPECT_GT(m.stop_zone_hits(person_at(0.70, 0.3), 0.4, 0.0), 4);  // half in the way
+  EXPECT_EQ(m.stop_zone_hits(person_at(1.10), 0.4, 0.0), 0);       // beyond the braking zone
+  // The zone grows with speed: the same person is in it at 1 m/s.
+  EXPECT_GT(m.stop_zone_hits(person_at(1.10), 1.0, 0.0), 4);
+}
+
+TEST(StopZone, DrivesAlongAnObstacleAtThePlannersMargin) {
+  const SafetyMonitor m({}, kField);
+  // The planner keeps the reference point δ = 0.65 m from mapped obstacles: no stop there,
+  // where a 0.90 m radius around the reference point froze the robot (seq03, seq04).
+  EXPECT_EQ(m.stop_zone_hits(wall_beside(0.65), 0.4, 0.0), 0);
+  EXPECT_EQ(m.stop_zone_hits(wall_beside(-0.65), 0.4, 0.0), 0);
+  // 1 cm from the body, it stops.
+  EXPECT_GT(m.stop_zone_hits(wall_beside(0.61), 0.4, 0.0), 4);
+  // Creeping round a corner towards it (seq04: 2.5 cm/s on a 0.16 m radius): the next half
+  // second brings the body no closer than 3 cm, so no stop; at 0.4 m/s on that arc it would.
+  EXPECT_EQ(m.stop_zone_hits(wall_beside(0.65), 0.025, 0.16), 0);
+  EXPECT_GT(m.stop_zone_hits(wall_beside(0.65), 0.4, 2.56), 4);
+}
+
+TEST(StopZone, IsSweptAlongTheMotion) {
+  const SafetyMonitor m({}, kField);
+  const auto ahead = person_at(0.70);
+  EXPECT_GT(m.stop_zone_hits(ahead, 0.4, 0.0), 4);
+  EXPECT_EQ(m.stop_zone_hits(ahead, 0.0, 0.0), 0);    // standing: nothing sweeps
+  EXPECT_EQ(m.stop_zone_hits(ahead, 0.0, 0.6), 0);    // turning in place: a round body sweeps nothing
+  EXPECT_EQ(m.stop_zone_hits(ahead, -0.15, 0.0), 0);  // backing away from it
+  const auto behind = person_at(-0.75);
+  EXPECT_GT(m.stop_zone_hits(behind, -0.15, 0.0), 4);  // backing into it
+  EXPECT_EQ(m.stop_zone_hits(behind, 0.4, 0.0), 0);
+  // Turning left (0.4 m radius) away from a post ahead on the right; straight on hits it.
+  const std::vector<Point2> post(5, Point2{0.80, -0.25});
+  EXPECT_GT(m.stop_zone_hits(post, 0.4, 0.0), 4);
+  EXPECT_EQ(m.stop_zone_hits(post, 0.4, 1.0), 0);
+  EXPECT_GT(m.stop_zone_hits(post, 0.4, -1.0), 4);
+}
+
+TEST(StopZone, TouchingTheRingStopsInAnyDirection) {
+  const SafetyMonitor m({}, kField);
+  const std::vector<Point2> touching(5, Point2{0.0, 0.61});
+  EXPECT_EQ(m.stop_zone_hits(touching, 0.0, 0.0), 5);
+  EXPECT_EQ(m.stop_zone_hits(touching, -0.15, 0.0), 5);
+}
+
+TEST(StopZone, NeedsMinPointsAndUsesTheRoutesFootprint) {
+  SafetyMonitor m({}, kField);
+  SafetyInputs in = healthy(0);
+  const std::vector<Point2> three(3, Point2{0.8, 0.0}), four(4, Point2{0.8, 0.0});
+  in.obstacle_points = three;  // a few noisy returns
+  EXPECT_EQ(m.update(in), kFaultNone);
+  in.obstacle_points = four;
+  EXPECT_EQ(m.update(in), kFaultStopZone);
+  // A bigger robot's footprint reaches what the default one does not.
+  SafetyParams big;
+  big.footprint_radius_m = 0.90;
+  EXPECT_GT(SafetyMonitor(big, kField).stop_zone_hits(wall_beside(0.65), 0.4, 0.0), 4);
+}
+
+// pv15-like: the dock stands 5 m west of the field, the route leaves east from staging.
+Route dock_outside_route() {
+  Route r;
+  r.boundary = kField;
+  r.dock = {-5.0, 5.0, 0.0};
+  r.staging = {-4.3, 5.0, 0.0};
+  for (double x = -4.3; x <= 3.0; x += 0.5) {
+    Waypoint w;
+    w.p = {x, 5.0};
+    r.waypoints.push_back(w);
+  }
+  return r;
+}
+
+TEST(Geofence, DockCorridorAdmitsTheLaneOnly) {
+  const Route r = dock_outside_route();
+  const Corridor c = dock_corridor(r, 0.60);
+  ASSERT_GE(c.path.size(), 3u);
+  EXPECT_EQ(c.path.front(), r.dock.position());
+  EXPECT_EQ(c.path[1], r.staging.position());
+  EXPECT_GE(c.path.back().x, 0.6);  // it ends inside the field by the half width
+  EXPECT_LT(c.path.back().x, 1.2);
+
+  SafetyMonitor fenced({}, kField, c);
+  auto breach = [&](Point2 p) {
+    SafetyMonitor m({}, kField, c);
+    SafetyInputs in = healthy(0);
+    in.pose = {p.x, p.y, 0.0};
+    return (m.update(in) & kFaultGeofence) != 0;
+  };
+  EXPECT_FALSE(breach({-4.9, 5.0}));   // docked
+  EXPECT_FALSE(breach({-4.3, 5.0}));   // staging
+  EXPECT_FALSE(breach({-2.0, 5.5}));   // on the lane, off its axis
+  EXPECT_FALSE(breach({5.0, 5.0}));    // in the field
+  EXPECT_TRUE(breach({-2.0, 6.0}));    // beside the lane: outside both
+  EXPECT_TRUE(breach({-2.0, 3.9}));
+  EXPECT_TRUE(breach({-6.0, 5.0}));    // behind the dock
+  EXPECT_TRUE(breach({20.5, 5.0}));    // the far side is fenced as before
+  EXPECT_TRUE(breach({-0.5, 8.0}));
+  EXPECT_NEAR(fenced.outside_distance_m({-2.0, 6.0}), 0.4, 1e-9);
+  // Without the corridor the dock itself is outside.
+  SafetyMonitor plain({}, kField);
+  SafetyInputs in = healthy(0);
+  in.pose = {-4.9, 5.0, 0.0};
+  EXPECT_EQ(plain.update(in), kFaultGeofence);
+}
+
+TEST(Geofence, DockInsideTheFieldAddsNoCorridor) {
+  Route r = dock_outside_route();
+  r.dock = {2.0, 5.0, 0.0};
+  r.staging = {2.7, 5.0, 0.0};
+  EXPECT_TRUE(dock_corridor(r, 0.60).path.empty());
 }
 
 }  // namespace
