@@ -54,6 +54,14 @@ void combine_bytes(std::uint8_t* d, const std::uint8_t* s, int n, Op op) {
   for (; i < n; ++i) d[i] = op(d[i], s[i]);
 }
 
+// Whether any of the 8 bytes at p is lethal (the classic has-zero-byte test on p ^ 0xFE…FE).
+bool has_lethal_byte(const std::uint8_t* p) {
+  std::uint64_t v;
+  std::memcpy(&v, p, sizeof v);
+  v ^= 0x0101010101010101ull * kCostLethal;
+  return ((v - 0x0101010101010101ull) & ~v & 0x8080808080808080ull) != 0;
+}
+
 }  // namespace
 
 Inflator::Inflator(double resolution_m, const InflationParams& params) : params_(params) {
@@ -89,6 +97,10 @@ void Inflator::inflate(const Costmap2D& obstacles, Costmap2D& out) const {
   for (int y = 0; y < h; ++y) {
     const std::uint8_t* row = in + static_cast<std::ptrdiff_t>(y) * w;
     for (int x = 0; x < w; ++x) {
+      if (x + 8 <= w && !has_lethal_byte(row + x)) {  // most of the window is free or unknown
+        x += 7;
+        continue;
+      }
       if (row[x] != kCostLethal) continue;
       dst[static_cast<std::ptrdiff_t>(y) * w + x] = kCostLethal;
       const bool edge = x == 0 || y == 0 || x == w - 1 || y == h - 1 || row[x - 1] != kCostLethal ||
@@ -298,7 +310,7 @@ void LocalCostmap::update(double t_s, const Pose2& robot, std::span<const exec::
       const double range = std::sqrt(rx * rx + ry * ry);
       if (!(range > 1e-6)) continue;
       const double clear_range = std::min(range, params_.raytrace_max_range_m);
-      const double f = clear_range / range;
+      const double f = clear_range < range ? clear_range / range : 1.0;  // range / range is 1 exactly
       const Cell end = obstacles_.world_to_cell(to_world(ox + rx * f, oy + ry * f));
       if (!obstacles_.in_bounds(end)) {
         raytrace_clear(sensor_cell, end);
