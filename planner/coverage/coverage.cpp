@@ -294,7 +294,8 @@ namespace {
 // The rest of the pipeline for one swath angle.
 CoverageResult plan_at_angle(const std::vector<PolygonWithHoles>& admissible, const RegionIndex& index,
                              const Pose2& staging, const CoverageParams& params, double angle_rad,
-                             double inset, double end_trim, bool per_cell_angles, bool merge_cells) {
+                             double inset, double end_trim, bool per_cell_angles, bool merge_cells,
+                             std::size_t exact_items) {
   const double w = params.working_width_m, ds = params.swath_spacing_m;
   const double area = bbox_area(index);
   CoverageResult result;
@@ -338,6 +339,7 @@ CoverageResult plan_at_angle(const std::vector<PolygonWithHoles>& admissible, co
   // where that costs little route (seq05 does, with 0.5 its route was 2.4 m longer), and does
   // not buy it with a cross-field link.
   OrderParams order_params;
+  order_params.exact_max_items = exact_items;
   order_params.start_weight = 1.0;
   order_params.end_weight = kEndWeight;
 
@@ -508,6 +510,8 @@ CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, co
   struct Candidate {
     CoverageResult plan;
     double planned_m2 = 0.0;
+    double angle_rad = 0.0;
+    bool per_cell = false, merged = true;
     double ratio() const { return plan.route_length_m / std::max(planned_m2, 1e-9); }
   };
   auto key = [&](const Candidate& k) {
@@ -515,21 +519,24 @@ CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, co
                            kEndWeight * (k.plan.transit_length_m - k.plan.start_transit_m);
     return std::pair<bool, double>{k.planned_m2 < 0.98 * a_area, weighed / std::max(k.planned_m2, 1e-9)};
   };
-  auto consider = [&](std::optional<Candidate>& best, CoverageResult r, bool compare) {
-    Candidate c{std::move(r), 0.0};
+  auto consider = [&](std::optional<Candidate>& best, Candidate c, bool compare) {
     if (compare) {
       const metrics::RowGrid grid = metrics::grid_for(admissible, c.plan.swath_angle_rad);
       c.planned_m2 = metrics::sweep_route(c.plan.waypoints, w, grid).intersect(metrics::rasterize_region(admissible, grid)).area_m2();
     }
     if (!best || (compare && key(c) < key(*best))) best = std::move(c);
   };
+  const std::size_t exact_items = OrderParams{}.exact_max_items;
+  auto plan_one = [&](double angle_rad, bool per_cell_angles, bool merge, std::size_t exact) {
+    return Candidate{plan_at_angle(admissible, index, staging, params, angle_rad, inset, end_trim, per_cell_angles,
+                                   merge, exact),
+                     0.0, angle_rad, per_cell_angles, merge};
+  };
   auto plan_angle = [&](std::optional<Candidate>& best, double angle_rad, bool per_cell_angles, bool compare) {
-    CoverageResult merged = plan_at_angle(admissible, index, staging, params, angle_rad, inset, end_trim, per_cell_angles, true);
-    const bool split = merged.cells > 1 && a_area <= 8000.0;
+    Candidate merged = plan_one(angle_rad, per_cell_angles, true, exact_items);
+    const bool split = merged.plan.cells > 1 && a_area <= 8000.0;
     consider(best, std::move(merged), compare);
-    if (split) {
-      consider(best, plan_at_angle(admissible, index, staging, params, angle_rad, inset, end_trim, per_cell_angles, false), true);
-    }
+    if (split) consider(best, plan_one(angle_rad, per_cell_angles, false, exact_items), true);
   };
   std::optional<Candidate> best;
   if (params.angle_rad) {
@@ -579,6 +586,13 @@ CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, co
     }
   }
   if (!best) throw std::invalid_argument(last_error);
+  // The winner alone, when its cells (and the dock arc) just exceed the exact order, is ordered
+  // exactly with two more items (seq04: 13 cells, 1.182 -> 1.170 m/m²; each extra item doubles
+  // the order's time, so not for every candidate).
+  if (a_area <= 8000.0 && static_cast<std::size_t>(best->plan.cells) + 1 > exact_items &&
+      static_cast<std::size_t>(best->plan.cells) + 1 <= exact_items + 2) {
+    consider(best, plan_one(best->angle_rad, best->per_cell, best->merged, exact_items + 2), true);
+  }
   return std::move(best->plan);
 }
 
