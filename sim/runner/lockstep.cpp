@@ -20,12 +20,6 @@
 namespace swath::sim {
 namespace {
 
-std::string fmt(const char* f, double a, double b, double c, double d = 0.0) {
-  char buf[160];
-  std::snprintf(buf, sizeof buf, f, a, b, c, d);
-  return buf;
-}
-
 bool terminal(exec::MissionState s) {
   return s == exec::MissionState::finished || s == exec::MissionState::failed;
 }
@@ -168,10 +162,7 @@ SimStats run_lockstep(const DecodedRoute& decoded, const exec::RobotConfig& conf
         ++st.battery_returns;
       prev_state = s.state;
       if (opt.write_mcap && k % (2 * exec_every) == 0) {
-        log.write_json("/sim/estimate", t,
-                       fmt(R"({"x":%.4f,"y":%.4f,"yaw":%.5f,"sigma":%.4f)", s.pose_estimate.x_m,
-                           s.pose_estimate.y_m, s.pose_estimate.yaw_rad, s.pose_sigma_m) +
-                           (s.tool_on ? R"(,"tool":true})" : R"(,"tool":false})"));
+        write_estimate(log, t, s.pose_estimate, s.pose_sigma_m, s.tool_on);
       }
       if (terminal(s.state)) {
         st.end_reason = to_string(s.state);

@@ -217,11 +217,8 @@ void merge_exec_log(const mcap::File& file, const std::vector<TruthSample>& trac
       if (first_motion_s >= 0.0 && m.t_s() >= first_motion_s && !track.empty())
         errors.add({j.value("x", 0.0), j.value("y", 0.0), j.value("yaw", 0.0)}, truth_at(track, m.t_s()));
     } else if (m.topic == "/cmd_vel" && !pose.is_null()) {
-      char buf[200];
-      std::snprintf(buf, sizeof buf, R"({"x":%.4f,"y":%.4f,"yaw":%.5f,"sigma":%.4f,"tool":%s})",
-                    pose.value("x", 0.0), pose.value("y", 0.0), pose.value("yaw", 0.0), pose.value("sigma", 0.0),
-                    j.value("tool", false) ? "true" : "false");
-      log.write_json("/sim/estimate", m.t_s(), buf);
+      write_estimate(log, m.t_s(), {pose.value("x", 0.0), pose.value("y", 0.0), pose.value("yaw", 0.0)},
+                     pose.value("sigma", 0.0), j.value("tool", false));
       pose = nullptr;
     } else if (m.topic == "/goals") {
       st.goals_total = j.value("total", 0u);

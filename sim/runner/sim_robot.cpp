@@ -191,6 +191,13 @@ void RunTimer::finish(SimStats& st) const {
   st.realtime_factor_cpu = st.sim_cpu_s > 0.0 ? st.sim_time_s / st.sim_cpu_s : 0.0;
 }
 
+void write_estimate(mcap::Writer& log, double t_s, const Pose2& estimate, double sigma_m, bool tool_on) {
+  log.write_json("/sim/estimate", t_s,
+                 fmt(R"({"x":%.4f,"y":%.4f,"yaw":%.5f,"sigma":%.4f)", estimate.x_m, estimate.y_m, estimate.yaw_rad,
+                     sigma_m) +
+                     (tool_on ? R"(,"tool":true})" : R"(,"tool":false})"));
+}
+
 void write_sim_raw(const std::filesystem::path& out_dir, const SimStats& st, std::string_view extra) {
   std::string text = to_json(st);
   if (!extra.empty()) {

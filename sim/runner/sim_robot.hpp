@@ -119,6 +119,9 @@ class RunTimer {
   double cpu0_;
 };
 
+// One /sim/estimate record: the executor's on-line estimate, as `swath eval` reads it.
+void write_estimate(mcap::Writer& log, double t_s, const Pose2& estimate, double sigma_m, bool tool_on);
+
 // OUT/sim_raw.json; `extra` (a JSON object, may be empty) adds runner-specific keys. Throws
 // std::runtime_error when it cannot be written.
 void write_sim_raw(const std::filesystem::path& out_dir, const SimStats& st, std::string_view extra = {});
