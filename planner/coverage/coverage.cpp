@@ -291,8 +291,10 @@ std::vector<Waypoint> resample_route(const std::vector<Waypoint>& route, const R
 
 namespace {
 
-// The rest of the pipeline for one swath angle.
-CoverageResult plan_at_angle(const std::vector<PolygonWithHoles>& admissible, const RegionIndex& index,
+// The rest of the pipeline for one swath angle. With plain cells (!merge_cells) only where
+// they are few enough for the exact order (or its re-run on the winner), which is what makes
+// them pay (nullopt otherwise).
+std::optional<CoverageResult> plan_at_angle(const std::vector<PolygonWithHoles>& admissible, const RegionIndex& index,
                              const Pose2& staging, const CoverageParams& params, double angle_rad,
                              double inset, double end_trim, bool per_cell_angles, bool merge_cells,
                              std::size_t exact_items) {
@@ -303,6 +305,7 @@ CoverageResult plan_at_angle(const std::vector<PolygonWithHoles>& admissible, co
   SwathLayout layout = layout_swaths(admissible, result.swath_angle_rad, ds, w, inset);
   trim_ends(layout, end_trim);
   const std::vector<Cell> cells = decompose(layout, merge_cells);
+  if (!merge_cells && cells.size() + 1 > exact_items + 2) return std::nullopt;
   std::vector<CellSweep> sweeps;
   if (per_cell_angles) {
     sweeps = sweep_cells(admissible, layout, cells, ds, w, inset, end_trim, params.objective);
@@ -421,26 +424,12 @@ CoverageResult plan_at_angle(const std::vector<PolygonWithHoles>& admissible, co
            order_params.end_weight * (r.transit_length_m - r.start_transit_m);
   };
 
-  OrderParams free_start = order_params;
-  free_start.start_weight = 0.5;
-  std::optional<CoverageResult> best;
-  Point2 first_entry;
-  for (const OrderParams& op : {order_params, free_start}) {
-  const std::vector<Visit> tour = order_items(items, home, home, cost_fn, op);
-  std::vector<Piece> sequence;
-  for (const Visit& v : tour) {
-    for (Piece& p : pieces_of(items[v.item], v)) sequence.push_back(std::move(p));
-  }
-  first_entry = sequence.front().points.front();
-  for (const Item& loop : loop_items) insert_loop(sequence, loop, home, order_params, cost_fn);
-  CoverageResult r = assemble(sequence);
-  if (!best || weighed(r) < weighed(*best) - 1e-9) best = std::move(r);
-  }
-
   // The outer headland loop passes the dock. Split at the dock, it starts the route there and
-  // carries it to where the best tour above begins (arc 1, cut anyway); the rest of the loop
-  // (arc 2, an open pass between that point and the dock) is ordered with the cells, so it
-  // may also bring the route back to the dock. Both ways round are tried.
+  // carries it to where the cheapest tour begins, counting the transit from the dock at half
+  // (arc 1, cut anyway); the rest of the loop (arc 2, an open pass between that point and the
+  // dock) is ordered with the cells, so it may also bring the route back to the dock. Both
+  // ways round are tried. Only where the order is exact: an extra item for a greedy order,
+  // and 500 loops inserted three times (pv15), buy nothing.
   std::size_t outer = loops.size();
   double outer_d = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < loops.size(); ++k) {
@@ -451,7 +440,28 @@ CoverageResult plan_at_angle(const std::vector<PolygonWithHoles>& admissible, co
       outer = k;
     }
   }
-  if (outer < loops.size() && !only_loops) {
+  const bool dock_split = outer < loops.size() && !only_loops && items.size() + 1 <= exact_items + 2;
+
+  std::vector<OrderParams> orders{order_params};
+  if (dock_split) {
+    orders.push_back(order_params);
+    orders.back().start_weight = 0.5;
+  }
+  std::optional<CoverageResult> best;
+  Point2 first_entry;
+  for (const OrderParams& op : orders) {
+    const std::vector<Visit> tour = order_items(items, home, home, cost_fn, op);
+    std::vector<Piece> sequence;
+    for (const Visit& v : tour) {
+      for (Piece& p : pieces_of(items[v.item], v)) sequence.push_back(std::move(p));
+    }
+    first_entry = sequence.front().points.front();
+    for (const Item& loop : loop_items) insert_loop(sequence, loop, home, order_params, cost_fn);
+    CoverageResult r = assemble(sequence);
+    if (!best || weighed(r) < weighed(*best) - 1e-9) best = std::move(r);
+  }
+
+  if (dock_split) {
     const Ring& ring = loops[outer].ring;
     const RingPos dock_pos = nearest_on_ring(ring, home);
     const RingPos split = nearest_on_ring(ring, first_entry);
@@ -527,16 +537,18 @@ CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, co
     if (!best || (compare && key(c) < key(*best))) best = std::move(c);
   };
   const std::size_t exact_items = OrderParams{}.exact_max_items;
-  auto plan_one = [&](double angle_rad, bool per_cell_angles, bool merge, std::size_t exact) {
-    return Candidate{plan_at_angle(admissible, index, staging, params, angle_rad, inset, end_trim, per_cell_angles,
-                                   merge, exact),
-                     0.0, angle_rad, per_cell_angles, merge};
+  auto plan_one = [&](double angle_rad, bool per_cell_angles, bool merge, std::size_t exact) -> std::optional<Candidate> {
+    auto plan = plan_at_angle(admissible, index, staging, params, angle_rad, inset, end_trim, per_cell_angles, merge, exact);
+    if (!plan) return std::nullopt;
+    return Candidate{std::move(*plan), 0.0, angle_rad, per_cell_angles, merge};
   };
   auto plan_angle = [&](std::optional<Candidate>& best, double angle_rad, bool per_cell_angles, bool compare) {
-    Candidate merged = plan_one(angle_rad, per_cell_angles, true, exact_items);
-    const bool split = merged.plan.cells > 1 && a_area <= 8000.0;
-    consider(best, std::move(merged), compare);
-    if (split) consider(best, plan_one(angle_rad, per_cell_angles, false, exact_items), true);
+    std::optional<Candidate> merged = plan_one(angle_rad, per_cell_angles, true, exact_items);
+    const bool split = merged->plan.cells > 1 && a_area <= 8000.0;
+    consider(best, std::move(*merged), compare);
+    if (split) {
+      if (auto plain = plan_one(angle_rad, per_cell_angles, false, exact_items)) consider(best, std::move(*plain), true);
+    }
   };
   std::optional<Candidate> best;
   if (params.angle_rad) {
@@ -575,7 +587,10 @@ CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, co
     }
   };
   run_finalists(best, params.per_cell_angles && per_cell_allowed, finalists);
-  if (!params.per_cell_angles && per_cell_allowed && std::isfinite(params.per_cell_min_gain)) {
+  // Like plain cells, only where the order is exact (a field of many small obstacles would
+  // re-lay dozens of cells over hundreds of edges for a greedy order).
+  if (!params.per_cell_angles && per_cell_allowed && std::isfinite(params.per_cell_min_gain) && best &&
+      static_cast<std::size_t>(best->plan.cells) + 1 <= exact_items + 2) {
     // Cells re-lay themselves at their own angles, so the global angle matters less here: the
     // two best are enough (and keep seq04's plan near 1 s).
     std::optional<Candidate> per_cell;
@@ -591,7 +606,9 @@ CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, co
   // the order's time, so not for every candidate).
   if (a_area <= 8000.0 && static_cast<std::size_t>(best->plan.cells) + 1 > exact_items &&
       static_cast<std::size_t>(best->plan.cells) + 1 <= exact_items + 2) {
-    consider(best, plan_one(best->angle_rad, best->per_cell, best->merged, exact_items + 2), true);
+    if (auto again = plan_one(best->angle_rad, best->per_cell, best->merged, exact_items + 2)) {
+      consider(best, std::move(*again), true);
+    }
   }
   return std::move(best->plan);
 }
