@@ -66,6 +66,14 @@ std::vector<Key> keys(RobotConfig& c) {
       {"controller.max_lookahead_m", &rpp.max_lookahead_m},
       {"controller.max_angular_vel_radps", &rpp.max_angular_vel_radps},
       {"controller.max_linear_accel_mps2", &rpp.max_linear_accel_mps2},
+      {"controller.max_linear_decel_mps2", &rpp.max_linear_decel_mps2},
+      {"controller.max_angular_accel_radps2", &rpp.max_angular_accel_radps2},
+      {"controller.rotate_to_heading_angular_vel_radps", &rpp.rotate_to_heading_angular_vel_radps},
+      {"controller.corner_angle_rad", &rpp.corner_angle_rad},
+      {"controller.corner_turn_radius_m", &rpp.corner_turn_radius_m},
+      {"controller.corner_arc_max_angle_rad", &rpp.corner_arc_max_angle_rad},
+      {"navigator.follow_route", &c.navigator.follow_route},
+      {"navigator.route_max_offset_m", &c.navigator.route_max_offset_m},
       {"recovery.retries", &c.recovery.retries},
       {"recovery.spin_rad", &c.recovery.spin_rad},
       {"recovery.wait_s", &c.recovery.wait_s},
@@ -179,6 +187,12 @@ Result<RobotConfig> parse_robot_config(std::string_view text, const std::string&
   if (c.battery.low_soc < 0 || c.battery.low_soc >= c.battery.resume_soc || c.battery.resume_soc > 1)
     return bad("battery.low_soc", "need 0 <= low_soc < resume_soc <= 1");
   if (c.goals.horizon < 1) return bad("goals.horizon", "must be at least 1");
+  if (c.navigator.controller.corner_turn_radius_m < 0)
+    return bad("controller.corner_turn_radius_m", "must not be negative (0 turns in place)");
+  if (c.navigator.controller.max_angular_accel_radps2 <= 0 || c.navigator.controller.max_linear_decel_mps2 <= 0 ||
+      c.navigator.controller.rotate_to_heading_angular_vel_radps <= 0)
+    return bad("controller.max_angular_accel_radps2",
+               "max_angular_accel_radps2, max_linear_decel_mps2 and rotate_to_heading_angular_vel_radps must be positive");
   if (c.recovery.retries < 0) return bad("recovery.retries", "must not be negative");
   if (c.docking.max_retries < 0) return bad("docking.max_retries", "must not be negative");
   if (c.safety.stop_ring_m < 0 || c.safety.stop_time_s < 0)

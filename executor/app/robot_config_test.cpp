@@ -40,6 +40,18 @@ TEST(RobotConfig, TheExampleFileParsesAndOverrides) {
   EXPECT_TRUE(o->safety.stop_zone_enabled);  // untouched keys keep their defaults
 }
 
+TEST(RobotConfig, RouteFollowingAndCornerKeys) {
+  auto r = parse_robot_config("[controller]\ncorner_turn_radius_m = 0.13\nmax_angular_accel_radps2 = 4.5\n"
+                              "[navigator]\nfollow_route = false\nroute_max_offset_m = 0.3\n", "x.toml");
+  ASSERT_TRUE(r.ok()) << r.error();
+  EXPECT_DOUBLE_EQ(r->navigator.controller.corner_turn_radius_m, 0.13);
+  EXPECT_DOUBLE_EQ(r->navigator.controller.max_angular_accel_radps2, 4.5);
+  EXPECT_FALSE(r->navigator.follow_route);
+  EXPECT_DOUBLE_EQ(r->navigator.route_max_offset_m, 0.3);
+  EXPECT_EQ(error_of("[controller]\ncorner_turn_radius_m = -0.1\n"),
+            "robot.toml: key 'controller.corner_turn_radius_m': must not be negative (0 turns in place)");
+}
+
 TEST(RobotConfig, ErrorsNameTheKey) {
   EXPECT_EQ(error_of("[safety]\ngeofence_margin = 1\n"), "robot.toml: key 'safety.geofence_margin': unknown key");
   EXPECT_EQ(error_of("[camera]\nwidth = \"wide\"\n"), "robot.toml: key 'camera.width': expected an integer");

@@ -125,9 +125,15 @@ ControlCommand RegulatedPurePursuit::compute(double t_s, const Pose2& pose, doub
   auto find_corner = [&]() {
     corner = 0;
     if (!path.stop_at_corners) return;
+    // Nothing up to the corner turned at last counts again, however the robot's nearest point
+    // moves while it turns (a hairpin's next segment runs back beside the one before it).
+    std::size_t first = 1;
+    for (std::size_t i = 1; i + 1 < pts.size(); ++i) {
+      if (distance(pts[i], corner_done_) <= 1e-3) first = i + 1;
+    }
     auto is_corner = [&](std::size_t i) {
       const Point2 din = pts[i] - pts[i - 1], dout = pts[i + 1] - pts[i];
-      if (norm(din) <= 1e-9 || norm(dout) <= 1e-9 || distance(pts[i], corner_done_) <= 1e-3) return false;
+      if (i < first || norm(din) <= 1e-9 || norm(dout) <= 1e-9) return false;
       corner_turn_rad = std::atan2(cross(din, dout), dot(din, dout));
       return std::abs(corner_turn_rad) > params_.corner_angle_rad;
     };
@@ -148,15 +154,19 @@ ControlCommand RegulatedPurePursuit::compute(double t_s, const Pose2& pose, doub
       along += distance(pts[i], pts[i + 1]);
     }
   };
-  // The turn: in place on the vertex (radius 0), or on an arc of corner_turn_radius_m tangent
-  // to both segments, at the speed that radius allows at the turning rate. It starts where that
-  // arc does (plus half the distance the turning rate takes to build up) and runs, latched,
-  // until the robot faces along the next segment.
+  // The turn: in place on the vertex, or (corner_turn_radius_m > 0, turns up to
+  // corner_arc_max_angle_rad) on an arc of that radius tangent to both segments, at the speed
+  // that radius allows at the turning rate. It starts where that arc does (plus half the
+  // distance the turning rate takes to build up) and runs, latched, until the robot faces along
+  // the next segment. (A near-reversal's arc would start metres before the vertex.)
   const double turn_w = params_.rotate_to_heading_angular_vel_radps;
-  const double turn_v = std::min(params_.corner_turn_radius_m * turn_w, params_.desired_linear_vel_mps);
+  auto turn_radius_m = [&]() {
+    return std::abs(corner_turn_rad) <= params_.corner_arc_max_angle_rad ? params_.corner_turn_radius_m : 0.0;
+  };
+  auto turn_v_mps = [&]() { return std::min(turn_radius_m() * turn_w, params_.desired_linear_vel_mps); };
   auto arc_start_m = [&]() {
-    return params_.corner_turn_radius_m * std::tan(0.5 * std::abs(corner_turn_rad)) +
-           0.5 * turn_v * turn_w / params_.max_angular_accel_radps2;
+    return turn_radius_m() * std::tan(0.5 * std::abs(corner_turn_rad)) +
+           0.5 * turn_v_mps() * turn_w / params_.max_angular_accel_radps2;
   };
   if (!path.stop_at_corners) turning_ = false;
   if (turning_) {
@@ -170,6 +180,7 @@ ControlCommand RegulatedPurePursuit::compute(double t_s, const Pose2& pose, doub
     turning_ = true;
     corner_at_ = pts[corner];
     corner_yaw_rad_ = std::atan2(dout.y, dout.x);
+    corner_turn_v_mps_ = turn_v_mps();
   }
   if (turning_) {
     const double err = wrap_angle_rad(corner_yaw_rad_ - pose.yaw_rad);
@@ -181,7 +192,7 @@ ControlCommand RegulatedPurePursuit::compute(double t_s, const Pose2& pose, doub
       r.carrot = corner_at_;
       r.free_distance_m = path_left_m;
       // In place, the braking profile left the robot the speed that stops it on the vertex.
-      return finish(t_s, turn_v, w, r);
+      return finish(t_s, corner_turn_v_mps_, w, r);
     }
     turning_ = false;
     corner_done_ = corner_at_;
@@ -301,7 +312,8 @@ ControlCommand RegulatedPurePursuit::compute(double t_s, const Pose2& pose, doub
       // Brake at the deceleration limit, as late as that still stops on the vertex.
       // (to the turn's speed where the turn starts).
       const double a = params_.max_linear_decel_mps2;
-      v = std::min(v, stopping_speed(std::max(0.0, corner_s_m - arc_start_m()) + turn_v * turn_v / (2.0 * a), a, dt(t_s)));
+      const double vt = turn_v_mps();
+      v = std::min(v, stopping_speed(std::max(0.0, corner_s_m - arc_start_m()) + vt * vt / (2.0 * a), a, dt(t_s)));
     }
     if (hit || path.stop_at_end) {
       const double room = free_m - params_.obstacle_stop_margin_m;

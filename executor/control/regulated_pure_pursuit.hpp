@@ -58,6 +58,7 @@ struct RppParams {
   // 0: stop on the vertex and turn in place; > 0: turn on an arc of this radius tangent to both
   // segments, at radius × rotate_to_heading_angular_vel (it cuts the vertex by r·(1/cos(θ/2) − 1)).
   double corner_turn_radius_m = 0.0;
+  double corner_arc_max_angle_rad = 1.92;  // 110°: sharper corners are turned in place
 };
 
 enum class ControlStatus : std::uint8_t {
@@ -121,6 +122,7 @@ class RegulatedPurePursuit {
   bool turning_ = false;  // turning at corner_at_ towards corner_yaw_rad_
   Point2 corner_at_;
   double corner_yaw_rad_ = 0.0;
+  double corner_turn_v_mps_ = 0.0;
 };
 
 }  // namespace swath::nav

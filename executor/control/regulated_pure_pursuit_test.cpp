@@ -235,6 +235,7 @@ std::vector<Point2> corner_path() {
 
 TEST(Rpp, CornerCarrotClampedAtTheVertexStopOnItTurnInPlaceGoOn) {
   RppParams prm;
+  prm.corner_turn_radius_m = 0.0;
   RegulatedPurePursuit rpp(prm, kInfl);
   const auto m = free_map();
   const auto path = corner_path();
@@ -269,6 +270,7 @@ TEST(Rpp, CornerCarrotClampedAtTheVertexStopOnItTurnInPlaceGoOn) {
 
 TEST(Rpp, CornerBrakesLateAtTheDecelerationLimit) {
   RppParams prm;
+  prm.corner_turn_radius_m = 0.0;
   RegulatedPurePursuit rpp(prm, kInfl);
   const auto m = free_map();
   const auto path = corner_path();
@@ -302,6 +304,51 @@ TEST(Rpp, GentleVerticesAndPathsWithoutCornerStopsAreNotStoppedAt) {
   for (const Pose2& p : rounded.poses) closest_rounded = std::min(closest_rounded, distance(p.position(), {2.0, 0.0}));
   EXPECT_GT(min_v_gentle, 0.3);
   EXPECT_GT(closest_rounded, 0.05);
+}
+
+
+TEST(Rpp, CornerArcTurnKeepsSpeedAndCutsTheVertexByItsFillet) {
+  RppParams prm;
+  prm.corner_turn_radius_m = 0.13;
+  prm.rotate_to_heading_angular_vel_radps = prm.max_angular_vel_radps = 3.0;
+  prm.max_angular_accel_radps2 = 4.5;
+  RegulatedPurePursuit rpp(prm, kInfl);
+  const auto m = free_map();
+  const auto path = corner_path();
+  const Drive d = drive(rpp, {0, 0, 0}, {path, false, false, true}, m, 300);
+  double closest = 1e9, min_v = 1e9;
+  bool went_on = false;
+  for (std::size_t i = 40; i < d.poses.size(); ++i) {
+    closest = std::min(closest, distance(d.poses[i].position(), {2.0, 0.0}));
+    min_v = std::min(min_v, d.cmds[i].v_mps);
+    if (d.poses[i].y_m > 1.0) {
+      went_on = true;
+      EXPECT_NEAR(d.poses[i].x_m, 2.0, 0.02);  // back on the second leg
+      break;
+    }
+  }
+  ASSERT_TRUE(went_on);
+  // Through the corner at the arc's speed (0.39 m/s), not onto the vertex: the fillet,
+  // r·(√2 − 1) = 5.4 cm, plus what the turning rate's build-up at 4.5 rad/s² adds.
+  EXPECT_GT(min_v, 0.3);
+  EXPECT_GT(closest, 0.13 * (std::sqrt(2.0) - 1.0) - 0.01);
+  EXPECT_LT(closest, 0.12);
+}
+
+TEST(Rpp, CornerSharperThanTheArcLimitIsTurnedInPlaceEvenWithAnArcRadius) {
+  RppParams prm;
+  prm.corner_turn_radius_m = 0.13;
+  RegulatedPurePursuit rpp(prm, kInfl);
+  const auto m = free_map();
+  // A 160° turn: its tangent arc would start 0.7 m before the vertex.
+  auto path = line({0, 0}, {2, 0}, 0.5);
+  for (const Point2& q : line({2, 0}, {2 - 2 * std::cos(0.35), 2 * std::sin(0.35)}, 0.5)) {
+    if (distance(q, path.back()) > 1e-9) path.push_back(q);
+  }
+  const Drive d = drive(rpp, {0, 0, 0}, {path, false, false, true}, m, 300);
+  double closest = 1e9;
+  for (const Pose2& p : d.poses) closest = std::min(closest, distance(p.position(), {2.0, 0.0}));
+  EXPECT_LT(closest, 0.03);
 }
 
 }  // namespace

@@ -34,7 +34,8 @@ namespace swath::nav {
 namespace {
 
 struct Rig {
-  explicit Rig(Route r) : route(std::move(r)), global(route), goals(route.waypoints), nav(global, local, goals) {
+  explicit Rig(Route r, const NavigatorParams& params = {})
+      : route(std::move(r)), global(route), goals(route.waypoints), nav(global, local, goals, params) {
     pts.reserve(4096);
   }
   NavOutput cycle(double t) {
@@ -186,8 +187,10 @@ bool is_waypoint(const Route& r, Point2 p) {
 }
 
 TEST(Navigator, FollowsTheRouteItselfThroughAPrunedCornerAndTurnsOnIt) {
-  // Two 3 m swaths joined by a 0.9 m link: corners at (3, 0) and (3, 0.9).
-  Rig rig(testkit::boustrophedon({0, 0}, 3.0, 2, 0.9, 0.5, 1.5));
+  // Two 3 m swaths joined by a 0.9 m link: corners at (3, 0) and (3, 0.9), turned in place.
+  NavigatorParams params;
+  params.controller.corner_turn_radius_m = 0.0;
+  Rig rig(testkit::boustrophedon({0, 0}, 3.0, 2, 0.9, 0.5, 1.5), params);
   const Point2 corner{3.0, 0.0};
   std::uint32_t corner_index = 0;
   while (distance(rig.route.waypoints[corner_index].p, corner) > 1e-9) ++corner_index;
