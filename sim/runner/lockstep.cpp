@@ -1,8 +1,13 @@
 #include "sim/runner/lockstep.hpp"
 
+#include <signal.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -23,6 +28,50 @@ namespace {
 bool terminal(exec::MissionState s) {
   return s == exec::MissionState::finished || s == exec::MissionState::failed;
 }
+
+// The executor's checkpoint folder. The store fsyncs every save, as it must on the robot; at
+// up to one save per simulated second that is milliseconds of wall time per simulated second,
+// a large part of a fast run. So the folder lives in memory (/dev/shm) where there is one,
+// for this run only: the executor writes and reads the same files. Else out_dir/state.
+// The folder is named after the process, so a run that was killed leaves one that the next
+// run removes.
+class CheckpointDir {
+ public:
+  explicit CheckpointDir(const std::filesystem::path& out_dir) {
+    namespace fs = std::filesystem;
+    const fs::path shm = "/dev/shm";
+    const std::string prefix = "swath-sim-state-";
+    std::error_code ec;
+    if (fs::is_directory(shm, ec)) {
+      for (const fs::directory_entry& e : fs::directory_iterator(shm, ec)) {
+        const std::string name = e.path().filename().string();
+        if (name.rfind(prefix, 0) != 0) continue;
+        const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
+        if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove_all(e.path(), ec);
+      }
+      std::string name = (shm / (prefix + std::to_string(::getpid()) + "-XXXXXX")).string();
+      if (::mkdtemp(name.data())) {
+        path_ = name;
+        owned_ = true;
+        return;
+      }
+    }
+    path_ = out_dir / "state";
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~CheckpointDir() {
+    std::error_code ec;
+    if (owned_) std::filesystem::remove_all(path_, ec);
+  }
+  CheckpointDir(const CheckpointDir&) = delete;
+  CheckpointDir& operator=(const CheckpointDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+  bool owned_ = false;
+};
 
 }  // namespace
 
@@ -100,9 +149,8 @@ SimStats run_lockstep(const DecodedRoute& decoded, const exec::RobotConfig& conf
 
   McapSink sink(log);
   exec::MissionLogSink* sink_ptr = opt.write_mcap ? &sink : nullptr;
-  const std::filesystem::path state_dir = opt.out_dir / "state";
-  std::filesystem::remove_all(state_dir);
-  std::filesystem::create_directories(state_dir);
+  const CheckpointDir checkpoints(opt.out_dir);
+  const std::filesystem::path& state_dir = checkpoints.path();
   auto executor = std::make_unique<exec::Executor>(route, decoded.plan_hash, config, *exec_end,
                                                    state_dir, sink_ptr);
 
