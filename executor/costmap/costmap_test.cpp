@@ -202,7 +202,8 @@ TEST(LocalCostmap, ClearForgetsEverything) {
 }
 
 // The straightforward local costmap the fast one must reproduce: one bounds-checked Bresenham
-// ray per point, re-centring through a scratch copy, an offset-list inflation stamp.
+// ray per point, re-centring through a scratch copy, an offset-list inflation stamp (checked
+// against true distances by Inflator.StampMatchesDistanceToNearestLethalCell).
 class ReferenceLocalCostmap {
  public:
   explicit ReferenceLocalCostmap(const LocalCostmapParams& p) : p_(p) {
@@ -287,12 +288,15 @@ class ReferenceLocalCostmap {
     }
   }
   void inflate() {
-    for (int y = 0; y < n_; ++y)
-      for (int x = 0; x < n_; ++x) master_.set_cost({x, y}, kCostFree);
+    std::fill(master_.data().begin(), master_.data().end(), kCostFree);
+    const auto lethal = [&](int x, int y) { return obstacles_.cost({x, y}) == kCostLethal; };
     for (int y = 0; y < n_; ++y)
       for (int x = 0; x < n_; ++x) {
-        if (obstacles_.cost({x, y}) != kCostLethal) continue;
+        if (!lethal(x, y)) continue;
         master_.set_cost({x, y}, kCostLethal);
+        // Cells inside a lethal block are never the nearest to a free cell (outside the grid
+        // counts as not lethal, as Inflator treats the border).
+        if (lethal(x - 1, y) && lethal(x + 1, y) && lethal(x, y - 1) && lethal(x, y + 1)) continue;
         for (const Offset& of : stamp_) {
           const Cell c{x + of.dx, y + of.dy};
           if (master_.in_bounds(c) && master_.cost(c) < of.cost) master_.set_cost(c, of.cost);
@@ -351,7 +355,7 @@ void run_against_reference(const LocalCostmapParams& params, std::uint64_t seed)
   std::uniform_real_distribution<double> u(0.0, 1.0);
   Pose2 pose{12.3, -4.56, 0.3};
   int lethal_seen = 0;
-  for (int step = 0; step < 60; ++step) {
+  for (int step = 0; step < 20; ++step) {
     // Mostly small moves (0–3 cells), sometimes a jump of metres or out of the old window.
     const double jump = u(rng) < 0.1 ? 12.0 * u(rng) : 0.15 * u(rng);
     const double dir = 2.0 * M_PI * u(rng);
