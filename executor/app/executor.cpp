@@ -184,6 +184,8 @@ Executor::Impl::Impl(const Route& r, PlanHash h, const RobotConfig& c, fw::Trans
         const Corridor lane = dock_corridor(r, r.robot.footprint_radius_m);
         x.global_costmap.corridor = lane.path;
         x.global_costmap.corridor_half_width_m = lane.half_width_m;
+        x.global_costmap.corridor_mouth = lane.mouth;
+        x.global_costmap.corridor_soft_margin_m = x.safety.geofence_margin_m;  // what the geofence tolerates
         return x;
       }()),
       frame(r.origin),
@@ -200,7 +202,7 @@ Executor::Impl::Impl(const Route& r, PlanHash h, const RobotConfig& c, fw::Trans
       guard(global.costmap(), local.costmap()),
       undock(cfg.docking),
       safety(cfg.safety, route.boundary,
-             Corridor{cfg.global_costmap.corridor, cfg.global_costmap.corridor_half_width_m}),
+             Corridor{cfg.global_costmap.corridor, cfg.global_costmap.corridor_half_width_m, {}}),
       store(state_dir, route.waypoints.size() + 16),
       log(sink) {
   scan.resize(kMaxLidarPoints);

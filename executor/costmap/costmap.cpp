@@ -145,15 +145,18 @@ void fill_ring(Costmap2D& map, const Ring& ring, std::uint8_t value) {
   }
 }
 
-// Cells whose centre lies within half_width_m of the polyline become free.
-void free_corridor(Costmap2D& map, const std::vector<Point2>& path, double half_width_m) {
+// Cells whose centre lies within half_width_m of the polyline become `value`; with
+// only_lethal, only cells that are lethal now.
+void paint_corridor(Costmap2D& map, const std::vector<Point2>& path, double half_width_m, std::uint8_t value,
+                    bool only_lethal) {
   for (std::size_t i = 1; i < path.size(); ++i) {
     const Point2 a = path[i - 1], b = path[i];
     const Cell lo = map.world_to_cell({std::min(a.x, b.x) - half_width_m, std::min(a.y, b.y) - half_width_m});
     const Cell hi = map.world_to_cell({std::max(a.x, b.x) + half_width_m, std::max(a.y, b.y) + half_width_m});
     for (int y = std::max(0, lo.y); y <= std::min(map.height() - 1, hi.y); ++y) {
       for (int x = std::max(0, lo.x); x <= std::min(map.width() - 1, hi.x); ++x) {
-        if (point_segment_distance(map.cell_centre({x, y}), a, b) <= half_width_m) map.set_cost({x, y}, kCostFree);
+        if (only_lethal && map.cost({x, y}) != kCostLethal) continue;
+        if (point_segment_distance(map.cell_centre({x, y}), a, b) <= half_width_m) map.set_cost({x, y}, value);
       }
     }
   }
@@ -186,7 +189,15 @@ GlobalCostmap::GlobalCostmap(const Route& route, const GlobalCostmapParams& para
   const bool has_boundary = route.boundary.size() >= 3;
   static_ = Costmap2D(w, h, res, origin, has_boundary ? kCostLethal : kCostFree);
   if (has_boundary) fill_ring(static_, route.boundary, kCostFree);
-  if (has_boundary) free_corridor(static_, params.corridor, params.corridor_half_width_m);
+  if (has_boundary && !params.corridor.empty()) {
+    // Outside ground just beside the lane's mouth is passable at the highest cost first: the
+    // mouth then has no lethal corner next to free ground, which shortest paths into the lane
+    // would hug and clip (the controller refuses a path through lethal cells). Only there: along
+    // the lane such a margin would be a shortcut out of it.
+    paint_corridor(static_, params.corridor_mouth, params.corridor_half_width_m + params.corridor_soft_margin_m,
+                   kCostMaxNonObstacle, true);
+    paint_corridor(static_, params.corridor, params.corridor_half_width_m, kCostFree, false);
+  }
   Costmap2D obstacles(w, h, res, origin, kCostFree);
   for (const Ring& o : route.obstacles) fill_ring(obstacles, o, kCostLethal);
   if (params.inflate_boundary) {

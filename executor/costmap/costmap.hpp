@@ -118,6 +118,10 @@ struct GlobalCostmapParams {
   // stay lethal.
   std::vector<Point2> corridor;
   double corridor_half_width_m = 0.0;
+  // Around this part of it (the lane's mouth at the boundary), outside ground up to the soft
+  // margin beyond the half width is passable at cost 252.
+  std::vector<Point2> corridor_mouth;
+  double corridor_soft_margin_m = 0.0;
 };
 
 // Static map: outside the route boundary (and the corridor) lethal, known obstacles lethal and

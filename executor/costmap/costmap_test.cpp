@@ -128,6 +128,16 @@ TEST(GlobalCostmap, DockCorridorOutsideTheBoundaryIsFree) {
   EXPECT_EQ(m.cost_at({-0.5, 8.0}), kCostLethal);
   // Without the corridor the lane is outside, as before.
   EXPECT_EQ(GlobalCostmap(r).costmap().cost_at({-0.5, 5.0}), kCostLethal);
+  // A soft margin beside the lane's mouth: passable at the highest cost, then lethal; along
+  // the rest of the lane and inside the boundary nothing changes.
+  p.corridor_mouth = {{-0.5, 5.0}, {0.0, 5.0}};
+  p.corridor_soft_margin_m = 0.3;
+  GlobalCostmap soft(r, p);
+  EXPECT_EQ(soft.costmap().cost_at({-0.3, 5.0}), kCostFree);
+  EXPECT_EQ(soft.costmap().cost_at({-0.3, 5.7}), kCostMaxNonObstacle);
+  EXPECT_EQ(soft.costmap().cost_at({-0.3, 5.95}), kCostLethal);
+  EXPECT_EQ(soft.costmap().cost_at({-2.0, 5.7}), kCostLethal);
+  EXPECT_EQ(soft.costmap().cost_at({0.5, 5.7}), kCostFree);
 }
 
 TEST(GlobalCostmap, ClearRestoresTheStaticMap) {

@@ -58,6 +58,29 @@ Corridor dock_corridor(const Route& route, double half_width_m) {
     if (distance(w.p, c.path.back()) > 1e-6) c.path.push_back(w.p);
     if (well_inside(w.p)) break;
   }
+  // Round the lane's mouth: where the lane meets the boundary at a slant, its edge and the
+  // boundary enclose a thin sliver of outside ground that a path into the lane clips (pv15's
+  // robot stalled on its tip). A loop of radius half_width around the crossing point, widened
+  // like the rest, frees a disc of twice the half width there; it meets the boundary square.
+  for (std::size_t i = 1; i < c.path.size(); ++i) {
+    Point2 out = c.path[i - 1], in = c.path[i];
+    if (outside_ring_m(route.boundary, out) <= 0.0 || outside_ring_m(route.boundary, in) > 0.0) continue;
+    for (int k = 0; k < 40; ++k) {
+      const Point2 mid = 0.5 * (out + in);
+      (outside_ring_m(route.boundary, mid) > 0.0 ? out : in) = mid;
+    }
+    const Point2 x = 0.5 * (out + in);
+    std::vector<Point2> loop{x};
+    constexpr int kLoopPoints = 16;
+    for (int k = 0; k <= kLoopPoints; ++k) {
+      const double a = 2.0 * M_PI * k / kLoopPoints;
+      loop.push_back(x + half_width_m * Point2{std::cos(a), std::sin(a)});
+    }
+    loop.push_back(x);
+    c.mouth = loop;
+    c.path.insert(c.path.begin() + static_cast<std::ptrdiff_t>(i), loop.begin(), loop.end());
+    break;
+  }
   return c;
 }
 

@@ -59,13 +59,15 @@ const char* describe_faults(std::uint16_t faults, char* out, std::size_t size);
 struct Corridor {
   std::vector<Point2> path;
   double half_width_m = 0.0;
+  std::vector<Point2> mouth;  // the part of `path` that rounds the mouth at the boundary
   // Signed distance from p to the band (negative inside); +inf when there is no corridor.
   double signed_distance_m(Point2 p) const;
 };
 
 // The dock's access lane, for a dock at the edge of the site: from the contact plate to the
 // staging pose (the undocking path) and on along the route's leading transit until it is inside
-// the boundary by the half width, widened by `half_width_m` (the footprint radius). Empty when
+// the boundary by the half width, widened by `half_width_m` (the footprint radius), its mouth at
+// the boundary rounded to a disc of twice the half width. Empty when
 // the dock and the staging pose are inside the boundary by that much already: then nothing
 // outside the boundary becomes admissible.
 Corridor dock_corridor(const Route& route, double half_width_m);

@@ -238,6 +238,10 @@ TEST(Geofence, DockCorridorAdmitsTheLaneOnly) {
   EXPECT_TRUE(breach({-6.0, 5.0}));    // behind the dock
   EXPECT_TRUE(breach({20.5, 5.0}));    // the far side is fenced as before
   EXPECT_TRUE(breach({-0.5, 8.0}));
+  // Its mouth at the boundary is rounded to a 1.2 m disc: no sliver of outside ground between
+  // lane and field, and no more than that.
+  EXPECT_FALSE(breach({-0.5, 6.0}));
+  EXPECT_TRUE(breach({-0.5, 6.6}));
   EXPECT_NEAR(fenced.outside_distance_m({-2.0, 6.0}), 0.4, 1e-9);
   // Without the corridor the dock itself is outside.
   SafetyMonitor plain({}, kField);
