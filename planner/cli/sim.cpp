@@ -1,4 +1,5 @@
-// `swath sim SITE_DIR|ROUTE [--scenario FILE] [--seed N] [--config robot.toml] [-o OUT]`: the
+// `swath sim SITE_DIR|ROUTE [--scenario FILE] [--seed N] [--config robot.toml] [-o OUT]
+// [--two-process [--duration S]]`: the
 // whole mission in simulation. A site is planned first (`swath plan`, same binary); the mission
 // runs in `swath-sim` (next to this binary: the planner never links the executor); then the
 // log is evaluated here: eta_c on the true and on the estimated trajectory, OUT/sim.json with
@@ -55,13 +56,17 @@ void add_sim(CLI::App& app) {
   auto* cmd = app.add_subcommand("sim", "Simulate the whole mission of a site or route and evaluate it");
   static std::string input, scenario, config, out;
   static std::int64_t seed = -1;
-  static bool progress = false;
+  static bool progress = false, two_process = false;
+  static double duration_s = -1.0;
   cmd->add_option("SITE_DIR|ROUTE", input, "a site folder (planned first) or a route.swr")->required();
   cmd->add_option("--scenario", scenario, "scenario TOML (faults, unknown obstacles, pedestrians)");
   cmd->add_option("--seed", seed, "random seed (overrides the scenario's)");
   cmd->add_option("--config", config, "robot.toml for the executor");
   cmd->add_option("-o,--out", out, "output folder (default out/<site>)");
   cmd->add_flag("--progress", progress, "print one line per simulated minute");
+  cmd->add_flag("--two-process", two_process,
+                "run the real swath-exec as a separate process over a pty, SEQPACKET CAN and UDP, in real time");
+  cmd->add_option("--duration", duration_s, "with --two-process: wall seconds before the executor is stopped");
   cmd->callback([] {
     const fs::path in(input);
     if (!fs::exists(in)) throw std::runtime_error(input + ": no such site folder or route file");
@@ -83,6 +88,8 @@ void add_sim(CLI::App& app) {
     if (!config.empty()) argv.insert(argv.end(), {"--config", config});
     if (seed >= 0) argv.insert(argv.end(), {"--seed", std::to_string(seed)});
     if (progress) argv.push_back("--progress");
+    if (two_process) argv.push_back("--two-process");
+    if (duration_s >= 0) argv.insert(argv.end(), {"--duration", std::to_string(duration_s)});
     if (run(argv) != 0) throw std::runtime_error("swath-sim failed on " + route_path.string());
 
     auto route = read_route_file(route_path);

@@ -207,6 +207,7 @@ void merge_exec_log(const mcap::File& file, const std::vector<TruthSample>& trac
   PoseErrors errors;
   nlohmann::json pose;
   bool started = false;
+  std::string prev_state;
   for (const mcap::Message& m : file.messages) {
     log.write_json(m.topic, m.t_s(), m.data);
     ++res.exec_log_messages;
@@ -231,7 +232,12 @@ void merge_exec_log(const mcap::File& file, const std::vector<TruthSample>& trac
       st.dockings = j.value("dockings", 0u);
       // The executor holds a safety stop at start-up until its sensors are fresh; what counts
       // is one after it set off.
-      if (st.final_state == "safety_stop" && started) res.safety_stop_after_start = true;
+      if (st.final_state == "safety_stop" && started && prev_state != "safety_stop") {
+        ++res.safety_stops_after_start;
+        if (!res.safety_stop_faults.empty()) res.safety_stop_faults += "; ";
+        res.safety_stop_faults += j.value("faults", std::string());
+      }
+      prev_state = st.final_state;
       if (st.final_state != "safety_stop" && st.final_state != "idle") started = true;
     }
   }
@@ -250,7 +256,9 @@ std::string extra_json(const TwoProcessResult& r) {
                           {"lidar_datagrams", r.lidar_datagrams},
                           {"lidar_scans", r.lidar_scans},
                           {"exec_log_messages", r.exec_log_messages},
-                          {"safety_stop_after_start", r.safety_stop_after_start}}}}
+                          {"watchdog_trips_before_sigterm", r.watchdog_trips_before_sigterm},
+                          {"safety_stops_after_start", r.safety_stops_after_start},
+                          {"safety_stop_faults", r.safety_stop_faults}}}}
       .dump();
 }
 
@@ -331,9 +339,7 @@ TwoProcessResult run_two_process(const DecodedRoute& decoded, const fs::path& ro
   // A backstop should this process hang: the child ends by itself a while after the run.
   argv.insert(argv.end(), {"--duration", std::to_string(run_s + opt.stop_grace_s + 30.0)});
   if (!opt.progress) argv.push_back("--quiet");
-  const pid_t pid = spawn(argv, child_end.fd);
-  ::close(child_end.fd);
-  child_end.fd = -1;
+  pid_t pid = -1;
 
   std::vector<TruthSample> track;
   double t = 0.0, t_prev = 0.0, next_sense_s = 0.0, t_signal = -1.0, t_exit = -1.0;
@@ -354,10 +360,15 @@ TwoProcessResult run_two_process(const DecodedRoute& decoded, const fs::path& ro
       if (robot.lidar_valid()) lidar.send(t, robot.lidar_points());
     }
     if (t_signal >= 0.0 && res.stop_latency_s < 0.0 && wheels < 1e-3) res.stop_latency_s = t - t_signal;
-    if (exited) {
+    if (pid < 0 && t >= opt.base_lead_s) {
+      pid = spawn(argv, child_end.fd);
+      ::close(child_end.fd);
+      child_end.fd = -1;
+    }
+    if (exited || pid < 0) {
       // The physics runs on a moment after the child has gone, so the log shows where the
       // wheels came to rest under the child's last command.
-      if (t - t_exit >= 0.5) break;
+      if (exited && t - t_exit >= 0.5) break;
       continue;
     }
     if (k % 5 == 0 && ::waitpid(pid, &status, WNOHANG) == pid) {
@@ -371,6 +382,7 @@ TwoProcessResult run_two_process(const DecodedRoute& decoded, const fs::path& ro
     if (t_signal < 0.0 && t >= run_s) {
       ::kill(pid, SIGTERM);
       t_signal = t;
+      res.watchdog_trips_before_sigterm = robot.base().stats().watchdog_trips;
       res.signalled_stop = true;
     }
     if (t_signal >= 0.0 && t - t_signal > opt.stop_grace_s) {

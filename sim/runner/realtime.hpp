@@ -30,6 +30,9 @@ struct TwoProcessOptions {
   double duration_s = 60.0;            // wall (= simulated) seconds before SIGTERM; 0: until the mission ends
   double physics_dt_s = 0.01;
   double stop_grace_s = 5.0;           // after SIGTERM, how long the child may take to exit
+  // The base firmware runs this long before swath-exec starts, as on a robot whose computer
+  // boots last: the executor's first cycle then finds the base's charger frame (docked) waiting.
+  double base_lead_s = 0.5;
   bool progress = false;               // the child's console status line
 };
 
@@ -40,10 +43,16 @@ struct TwoProcessResult {
   bool signalled_stop = false;        // the run ended with our SIGTERM (not the mission's end)
   double stop_latency_s = -1.0;       // SIGTERM to both wheels at rest at the base (< 0: never)
   bool wheels_stopped = false;        // base wheel speeds ~0 when the child had exited
-  std::uint64_t watchdog_trips = 0;   // the base's command watchdog (0: the child stopped the wheels)
+  // The base's command watchdog, when the child had exited and when we sent SIGTERM: equal
+  // means the child stopped the wheels itself. Trips during the run are missed 0.2 s command
+  // deadlines (a loaded machine stalls both processes); the child then sees a base fault.
+  std::uint64_t watchdog_trips = 0, watchdog_trips_before_sigterm = 0;
   std::uint64_t gnss_bytes = 0, lidar_datagrams = 0, lidar_scans = 0;
   std::uint64_t exec_log_messages = 0;
-  bool safety_stop_after_start = false;  // the child entered safety_stop after it had set off
+  // Safety stops the child entered after it had set off, and their faults ("estop,..." ; one
+  // entry per stop).
+  std::uint32_t safety_stops_after_start = 0;
+  std::string safety_stop_faults;
 };
 
 // Throws std::runtime_error when a resource cannot be created or an output cannot be written.
