@@ -63,6 +63,21 @@ Waypoint waypoint_at(const Pose2& p) {
   return w;
 }
 
+// The route's leading waypoints along the dock's lane (to its end in the field), as a path to
+// leave the lane by when coverage resumes further on; empty without a lane.
+std::vector<Waypoint> lane_waypoints(const Route& r, const std::vector<Point2>& lane) {
+  std::vector<Waypoint> out;
+  if (lane.empty()) return out;
+  for (const Waypoint& w : r.waypoints) {
+    Waypoint t = w;
+    t.kind = SegmentKind::transit;
+    t.tool_on = false;
+    out.push_back(t);
+    if (w.p == lane.back()) break;
+  }
+  return out;
+}
+
 // A staging approach must end close enough for the marker-guided stage (0.3 m, 15°).
 nav::GoalManagerParams staging_goal_params(nav::GoalManagerParams p) {
   p.horizon = 1;
@@ -119,6 +134,10 @@ struct Executor::Impl {
   std::vector<Waypoint> staging_wp;
   nav::GoalManager staging_goals;
   nav::Navigator staging_nav;
+  std::vector<Waypoint> lane_wp;
+  nav::GoalManager lane_goals;
+  nav::Navigator lane_nav;
+  bool leaving_lane = false;
   bt::Tree nav_tree;
   bt::Tree mission_tree;
   DockingController docking;
@@ -198,6 +217,9 @@ Executor::Impl::Impl(const Route& r, PlanHash h, const RobotConfig& c, fw::Trans
       staging_wp{waypoint_at(route.staging)},
       staging_goals(staging_wp, staging_goal_params(cfg.goals)),
       staging_nav(global, local, staging_goals, cfg.navigator),
+      lane_wp(lane_waypoints(route, cfg.global_costmap.corridor)),
+      lane_goals(lane_wp, cfg.goals),
+      lane_nav(global, local, lane_goals, cfg.navigator),
       docking(cfg.docking),
       guard(global.costmap(), local.costmap()),
       undock(cfg.docking),
@@ -274,31 +296,47 @@ std::unique_ptr<bt::Node> Executor::Impl::make_leaf(std::string_view name, const
     return std::make_unique<FunctionAction>(n, [](double, bool) { return Status::success; });
   }
   if (name == "Undock") {
-    return std::make_unique<FunctionAction>(n, [this](double, bool starting) {
+    return std::make_unique<FunctionAction>(n, [this](double t_s, bool starting) {
       if (starting) {
         if (!charging() && !near_dock()) return Status::success;  // not on the dock (e.g. after a reboot)
         undock.start(dock_prior_in_odom());
+        leaving_lane = false;
       }
       leaf_state_ = MissionState::undocking;
-      docking_active = true;
-      VelocityCommand c;
-      const StepResult r = undock.update(odom_, pose_, guard, c);
-      cmd_v = c.v_mps;
-      cmd_w = c.w_radps;
-      if (r == StepResult::failed) return Status::failure;  // the way out is blocked
-      return r == StepResult::succeeded ? Status::success : Status::running;
+      if (!leaving_lane) {
+        docking_active = true;
+        VelocityCommand c;
+        const StepResult r = undock.update(odom_, pose_, guard, c);
+        cmd_v = c.v_mps;
+        cmd_w = c.w_radps;
+        if (r == StepResult::failed) return Status::failure;  // the way out is blocked
+        if (r == StepResult::running) return Status::running;
+        // Coverage resumes beyond the dock's lane: drive the lane out first, along the route's
+        // own waypoints (a plan from the lane straight to a far goal clips its edges).
+        if (lane_wp.empty() || goals.next_goal_index() < lane_wp.size()) return Status::success;
+        leaving_lane = true;
+        lane_goals.restore(nav::GoalCheckpoint{});
+        lane_nav.reset(t_s, pose_);
+      }
+      const nav::NavOutput out = lane_nav.step(t_s, pose_, v_now);
+      cmd_v = out.v_mps;
+      cmd_w = out.w_radps;
+      if (out.status == nav::NavStatus::route_complete) return Status::success;
+      if (out.status != nav::NavStatus::running) lane_nav.reset(t_s, pose_);  // as on the way to staging
+      return Status::running;
     });
   }
   if (name == "NavigateRoute") return std::make_unique<bt::Subtree>(n, *nav_tree.root());
   if (name == "GetToRouteStart") {
     return std::make_unique<FunctionAction>(
         n,
-        [this, start_reached = std::uint32_t{0}](double t_s, bool starting) mutable {
+        [this, start_reached = std::uint32_t{0}, fails = 0, fail_at = Point2{}](double t_s, bool starting) mutable {
           if (goals.done()) return Status::success;
           if (starting) {
             goals.set_horizon(1);  // a single-goal horizon: straight to where coverage resumes
             nav.reset(t_s, pose_);
             start_reached = goals.goals_reached() + goals.goals_dropped();
+            fails = 0;
           }
           leaf_state_ = MissionState::to_route_start;
           const nav::NavOutput out = nav.step(t_s, pose_, v_now);
@@ -309,6 +347,14 @@ std::unique_ptr<bt::Node> Executor::Impl::make_leaf(std::string_view name, const
             return Status::success;
           }
           if (out.status == nav::NavStatus::running) return Status::running;
+          // A long transit (back from charging, pv15: 60 m through posts) meets blocked moments:
+          // plan again from here, as on the way to the dock, unless it keeps failing in one place.
+          if (fails == 0 || distance(pose_.position(), fail_at) > 1.0) fails = 0;
+          fail_at = pose_.position();
+          if (++fails <= cfg.recovery.retries) {
+            nav.reset(t_s, pose_);
+            return Status::running;
+          }
           goals.set_horizon(cfg.goals.horizon);
           return Status::failure;
         },
