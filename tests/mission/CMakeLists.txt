@@ -25,3 +25,8 @@ endforeach()
 swath_test(mission_smoother_vs_filter SOURCES smoother_vs_filter_test.cpp
   LINKS swath_eval swath_route nlohmann_json::nlohmann_json LABELS mission TIMEOUT 240)
 add_dependencies(mission_smoother_vs_filter swath-sim)
+
+# A dock outside the boundary (pv15's case): return, charge and resume through its lane.
+swath_test(mission_dock_outside SOURCES dock_outside_test.cpp
+  LINKS swath_eval swath_route nlohmann_json::nlohmann_json LABELS mission TIMEOUT 240)
+add_dependencies(mission_dock_outside swath-sim)
