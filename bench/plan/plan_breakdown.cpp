@@ -2,7 +2,7 @@
 // that the other kinds do not (a pass whose sweep others already cover is wasted length), the
 // transits, and how far the first / last coverage points are from the staging pose.
 //
-// usage: plan_breakdown SITE_DIR [--angle DEG] [--per-cell-angles] [--no-headland-passes] [--png FILE]
+// usage: plan_breakdown SITE_DIR [--angle DEG] [--per-cell-angles] [--no-headland-passes] [--runs] [--png FILE]
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -52,7 +52,7 @@ bool covered(const metrics::SpanSet& set, Point2 p) {
 
 int run(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: plan_breakdown SITE_DIR [--angle DEG] [--per-cell-angles] [--no-headland-passes] [--png FILE]\n");
+    std::fprintf(stderr, "usage: plan_breakdown SITE_DIR [--angle DEG] [--per-cell-angles] [--no-headland-passes] [--runs] [--png FILE]\n");
     return 2;
   }
   auto site = load_site(argv[1]);
@@ -62,6 +62,7 @@ int run(int argc, char** argv) {
   }
   coverage::CoverageParams params;
   std::string png;
+  bool runs = false;
   params.working_width_m = site->robot.working_width_m;
   params.swath_spacing_m = site->robot.swath_spacing_m;
   for (int i = 2; i < argc; ++i) {
@@ -71,6 +72,8 @@ int run(int argc, char** argv) {
       params.per_cell_angles = true;
     } else if (std::strcmp(argv[i], "--png") == 0 && i + 1 < argc) {
       png = argv[++i];
+    } else if (std::strcmp(argv[i], "--runs") == 0) {
+      runs = true;
     } else if (std::strcmp(argv[i], "--no-headland-passes") == 0) {
       params.headland_passes = false;
     } else {
@@ -111,6 +114,21 @@ int run(int argc, char** argv) {
     if (len > 3.0) {
       std::printf("  link %5.1f m (%.1f, %.1f) -> (%.1f, %.1f)%s\n", len, w[i - 1].p.x, w[i - 1].p.y, w[i].p.x, w[i].p.y,
                   w[i].needs_routing ? " flagged" : "");
+    }
+  }
+  // The route in driving order, one line per run of equal kind / swath / flag.
+  if (runs) {
+    for (std::size_t i = 1; i < w.size();) {
+      std::size_t j = i;
+      double len = distance(w[i - 1].p, w[i].p);
+      while (j + 1 < w.size() && w[j + 1].kind == w[i].kind && w[j + 1].swath_id == w[i].swath_id &&
+             w[j + 1].needs_routing == w[i].needs_routing) {
+        ++j;
+        len += distance(w[j - 1].p, w[j].p);
+      }
+      std::printf("  run %-8s %3u %6.1f m (%.1f, %.1f) -> (%.1f, %.1f)%s\n", w[i].kind == SegmentKind::swath ? "swath" : w[i].kind == SegmentKind::link ? "link" : w[i].kind == SegmentKind::headland ? "headland" : "transit", w[i].swath_id, len,
+                  w[i - 1].p.x, w[i - 1].p.y, w[j].p.x, w[j].p.y, w[i].needs_routing ? " flagged" : "");
+      i = j + 1;
     }
   }
   std::size_t first = 0, last = 0;

@@ -163,11 +163,12 @@ class TransitionCost {
   std::map<Key, double> memo_;
 };
 
-// Headland loops are driven where the route passes by: each is inserted into the piece
-// sequence at the gap (between any two pieces, swaths of one cell included) and with the start
-// point that lengthen the route least.
-void insert_loop(std::vector<Piece>& sequence, const Item& loop, Point2 home, const OrderParams& weights,
-                 const CostFn& cost) {
+// Headland loops (and cells of a single swath) are driven where the route passes by: each is
+// inserted into the piece sequence at the gap (between any two pieces, swaths of one cell
+// included) and with the variant (loop start point, swath direction) that lengthen the route
+// least. A variant is one piece, left at its last point (a loop's start).
+void insert_piece(std::vector<Piece>& sequence, const Item& loop, Point2 home, const OrderParams& weights,
+                  const CostFn& cost) {
   const std::size_t gaps = sequence.size() + 1;
   // Euclidean lower bound of every (gap, start) first; exact costs (which may need a path
   // search) only for candidates that can still beat the best found.
@@ -206,8 +207,8 @@ void insert_loop(std::vector<Piece>& sequence, const Item& loop, Point2 home, co
     double lower = std::numeric_limits<double>::infinity();
     std::size_t best_v = 0;
     for (std::size_t v = 0; v < loop.variants.size(); ++v) {
-      const Point2 s = loop.variants[v].front().points.front();
-      const double l = w_in * distance(prev, s) + w_out * distance(s, next);
+      const Point2 s = loop.variants[v].front().points.front(), e = loop.variants[v].front().points.back();
+      const double l = w_in * distance(prev, s) + w_out * distance(e, next);
       if (l < lower) {
         lower = l;
         best_v = v;
@@ -226,8 +227,8 @@ void insert_loop(std::vector<Piece>& sequence, const Item& loop, Point2 home, co
     const Point2 next = c.gap == sequence.size() ? home : sequence[c.gap].points.front();
     const double w_in = c.gap == 0 ? weights.start_weight : 1.0;
     const double w_out = c.gap == sequence.size() ? weights.end_weight : 1.0;
-    const Point2 s = loop.variants[c.variant].front().points.front();
-    const double delta = w_in * cost(prev, s) + w_out * cost(s, next) - c.base;
+    const Point2 s = loop.variants[c.variant].front().points.front(), e = loop.variants[c.variant].front().points.back();
+    const double delta = w_in * cost(prev, s) + w_out * cost(e, next) - c.base;
     if (delta < best) {
       best = delta;
       best_gap = c.gap;
@@ -316,6 +317,26 @@ std::optional<CoverageResult> plan_at_angle(const std::vector<PolygonWithHoles>&
 
   std::vector<Item> items;
   for (const CellSweep& c : sweeps) items.push_back(cell_item(c, params.order));
+  // A cell of one swath (a sliver beside an obstacle or in a corner) is a stepping stone for
+  // the cell order, which can only put it between cells (seq04's route went 17 m round an
+  // obstacle to end on a 0.7 m swath). After the order it is taken out and inserted like a
+  // loop, where it is cheapest: between two cells as before or between the swaths it lies
+  // beside.
+  std::vector<char> single(items.size(), 0);
+  for (std::size_t k = 0; k < sweeps.size(); ++k) single[k] = sweeps[k].intervals.size() == 1 ? 1 : 0;
+  auto sequence_of = [&](const std::vector<Item>& its, const std::vector<Visit>& tour) {
+    std::vector<Piece> seq;
+    std::vector<Item> singles;
+    for (const Visit& v : tour) {
+      if (v.item < single.size() && single[v.item] && tour.size() > 1) {
+        singles.push_back(its[v.item]);
+        singles.back().variants.resize(2);  // both directions
+        continue;
+      }
+      for (Piece& p : pieces_of(its[v.item], v)) seq.push_back(std::move(p));
+    }
+    return std::pair{std::move(seq), std::move(singles)};
+  };
   std::vector<Item> loop_items;
   std::vector<Loop> loops;
   if (params.headland_passes) {
@@ -451,12 +472,10 @@ std::optional<CoverageResult> plan_at_angle(const std::vector<PolygonWithHoles>&
   Point2 first_entry;
   for (const OrderParams& op : orders) {
     const std::vector<Visit> tour = order_items(items, home, home, cost_fn, op);
-    std::vector<Piece> sequence;
-    for (const Visit& v : tour) {
-      for (Piece& p : pieces_of(items[v.item], v)) sequence.push_back(std::move(p));
-    }
+    auto [sequence, singles] = sequence_of(items, tour);
     first_entry = sequence.front().points.front();
-    for (const Item& loop : loop_items) insert_loop(sequence, loop, home, order_params, cost_fn);
+    for (const Item& one : singles) insert_piece(sequence, one, home, order_params, cost_fn);
+    for (const Item& loop : loop_items) insert_piece(sequence, loop, home, order_params, cost_fn);
     CoverageResult r = assemble(sequence);
     if (!best || weighed(r) < weighed(*best) - 1e-9) best = std::move(r);
   }
@@ -471,11 +490,11 @@ std::optional<CoverageResult> plan_at_angle(const std::vector<PolygonWithHoles>&
         with_arc.push_back({{{{ring_path(ring, split, dock_pos, ccw), SegmentKind::headland}}}});
         const std::vector<Visit> t = order_items(with_arc, split.p, home, cost_fn, order_params);
         std::vector<Piece> seq{{ring_path(ring, dock_pos, split, ccw), SegmentKind::headland}};
-        for (const Visit& v : t) {
-          for (Piece& p : pieces_of(with_arc[v.item], v)) seq.push_back(std::move(p));
-        }
+        auto [rest, singles] = sequence_of(with_arc, t);
+        seq.insert(seq.end(), rest.begin(), rest.end());
+        for (const Item& one : singles) insert_piece(seq, one, home, order_params, cost_fn);
         for (std::size_t k = 0; k < loop_items.size(); ++k) {
-          if (k != outer) insert_loop(seq, loop_items[k], home, order_params, cost_fn);
+          if (k != outer) insert_piece(seq, loop_items[k], home, order_params, cost_fn);
         }
         CoverageResult r = assemble(seq);
         if (weighed(r) < weighed(*best) - 1e-9) best = std::move(r);

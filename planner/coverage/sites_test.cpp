@@ -65,10 +65,10 @@ TEST(Sites, EveryBundledSitePlansWithinTheBudgets) {
     const Outcome o = plan_site(fs::path(SWATH_SOURCE_DIR) / "sites" / name);
     const std::string n = name;
     if (n == "seq04") {
-      // KNOWN GAP: seq04 runs 1.17 m of route per m² (13 cells around five obstacle groups,
-      // two of them dead-end pockets left by a drive around the obstacle; docs/planning.md).
-      // This bound only guards against regressions.
-      EXPECT_LE(o.route_m / o.planned_m2, 1.18) << name;
+      // KNOWN GAP: seq04 runs 1.148 m of route per m² (13 cells around five obstacle groups,
+      // the pocket below the block left by a drive round it; docs/planning.md). This bound
+      // only guards against regressions.
+      EXPECT_LE(o.route_m / o.planned_m2, 1.15) << name;
     } else if (n != "pv15") {
       EXPECT_LE(o.route_m / o.planned_m2, 1.14) << name;
     }
