@@ -6,6 +6,7 @@
 #include <signal.h>
 #include <stdlib.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <termios.h>
@@ -327,6 +328,7 @@ TwoProcessResult run_two_process(const DecodedRoute& decoded, const fs::path& ro
   const std::uint16_t port = free_udp_port();
   LidarSender lidar(port, config.lidar);
 
+  ::setpriority(PRIO_PROCESS, 0, opt.nice);  // inherited by the child; ignored when not permitted
   // One time base for both processes: t = 0 at `epoch_us` on CLOCK_MONOTONIC.
   const std::int64_t epoch_us = fw::monotonic_now_us();
   fw::SeqpacketTransport base_link(fds[0], [epoch_us] { return fw::monotonic_now_us() - epoch_us; });

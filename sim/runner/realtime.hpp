@@ -33,6 +33,10 @@ struct TwoProcessOptions {
   // The base firmware runs this long before swath-exec starts, as on a robot whose computer
   // boots last: the executor's first cycle then finds the base's charger frame (docked) waiting.
   double base_lead_s = 0.5;
+  // Scheduling niceness for this process and the child (best effort: lowering it needs
+  // CAP_SYS_NICE). A robot runs its control processes ahead of everything else; on a machine
+  // busy with builds, default priority stalls both past the base's 0.2 s command watchdog.
+  int nice = -10;
   bool progress = false;               // the child's console status line
 };
 
