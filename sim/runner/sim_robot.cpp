@@ -71,6 +71,7 @@ SimRobot::SimRobot(const Route& route, const ConfigView& cv, const Scenario& sc,
       lidar_(world_, cv.lidar, sc.seed * 7919u + 3u),
       frame_(route.origin),
       footprint_m_(route.robot.footprint_radius_m),
+      lane_(exec::dock_corridor(route, route.robot.footprint_radius_m)),
       soc_done_(sc.faults.size(), false) {
   st_.min_obstacle_clearance_m = INFINITY;
   st_.min_boundary_margin_m = INFINITY;
@@ -118,7 +119,8 @@ void SimRobot::sense(double t) {
     st_.min_pedestrian_clearance_m = std::min(st_.min_pedestrian_clearance_m, c);
     if (c < 0.0 && std::abs(vehicle_.speed_mps()) > 0.05) ++st_.pedestrian_contacts_moving;
   }
-  const double margin = world_.boundary_margin_m(truth.position());
+  const double margin =
+      std::max(world_.boundary_margin_m(truth.position()), -lane_.signed_distance_m(truth.position()));
   st_.min_boundary_margin_m = std::min(st_.min_boundary_margin_m, margin);
   if (margin < 0.0 && !outside_) ++st_.geofence_breaches;
   outside_ = margin < 0.0;

@@ -22,6 +22,7 @@
 #include "formats/gnss/gnss_parser.hpp"
 #include "formats/mcap/mcap.hpp"
 #include "formats/route/route.hpp"
+#include "executor/mission/safety/safety_monitor.hpp"
 #include "sim/runner/can_log_transport.hpp"
 #include "sim/runner/config_view.hpp"
 #include "sim/runner/lockstep.hpp"
@@ -78,6 +79,9 @@ class SimRobot {
   LidarModel lidar_;
   LocalFrame frame_;
   double footprint_m_;
+  // The route's dock lane is ground the robot may use outside the boundary (a dock at the edge
+  // of the site, pv15): leaving the boundary inside it is no breach.
+  exec::Corridor lane_;
   std::vector<bool> soc_done_;
   std::string gnss_bytes_;
   bool lidar_valid_ = false;

@@ -45,8 +45,10 @@ TEST(DockOutside, ReturnsThroughTheLaneAndResumes) {
   EXPECT_GE(s["battery_returns"].get<int>(), 1);
   EXPECT_EQ(s["goals_dropped"], 0);
   EXPECT_GE(s["min_obstacle_clearance_m"].get<double>(), 0.0);
-  // It really drove outside (the simulator's own margin knows no lane): 3 m at the dock.
-  EXPECT_LT(s["min_boundary_margin_m"].get<double>(), -2.0);
+  // It drove to the dock 3 m outside the boundary and back, and never left boundary or lane.
+  EXPECT_GE(s["dockings"].get<int>(), 1);
+  EXPECT_EQ(s["geofence_breaches"], 0);
+  EXPECT_GE(s["min_boundary_margin_m"].get<double>(), 0.0);
   auto route = read_route_file(route_path);
   ASSERT_TRUE(route);
   const eval::MissionLog log = eval::read_mission_log(dir / "mission.mcap");

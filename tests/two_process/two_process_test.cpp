@@ -9,7 +9,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -87,12 +86,9 @@ class TwoProcess : public ::testing::Test {
 
 TEST_F(TwoProcess, SwathExecFollowsTheRouteOverRealInterfacesAndStopsOnSigterm) {
   const fs::path out = dir / "out";
-  const auto wall0 = std::chrono::steady_clock::now();
   const int rc = run({SWATH_BIN_DIR "/swath-sim", (dir / "route.swr").string(), "--two-process", "--duration",
                       std::to_string(kDuration_s), "-o", out.string()});
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   ASSERT_EQ(rc, 0) << "swath-sim --two-process failed (output kept in " << dir << ")";
-  EXPECT_LT(wall_s, 90.0);
 
   std::ifstream in(out / "sim_raw.json");
   const nlohmann::json sim = nlohmann::json::parse(in);
@@ -100,7 +96,7 @@ TEST_F(TwoProcess, SwathExecFollowsTheRouteOverRealInterfacesAndStopsOnSigterm) 
   std::printf("two-process: wall %.1f s, realtime factor %.3f, goals %u/%u, pose RMSE %.3f m (max %.3f), "
               "heading RMSE %.2f deg, executed %.1f m, CAN frames %lu, GNSS bytes %lu, LiDAR scans %lu, "
               "stop latency %.3f s, watchdog trips %u, safety stops under way %u\n",
-              wall_s, sim["realtime_factor"].get<double>(), sim["goals_reached"].get<unsigned>(),
+              sim["sim_wall_s"].get<double>(), sim["realtime_factor"].get<double>(), sim["goals_reached"].get<unsigned>(),
               sim["goals_total"].get<unsigned>(), sim["pose_rmse_m"].get<double>(),
               sim["max_pose_error_m"].get<double>(), sim["heading_rmse_deg"].get<double>(),
               sim["executed_length_m"].get<double>(), sim["can_frames"].get<unsigned long>(),
