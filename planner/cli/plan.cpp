@@ -168,7 +168,7 @@ void run_plan(const PlanArgs& args) {
       prepared.report.admissible_area_m2 > 0.0 ? planned_m2 / prepared.report.admissible_area_m2 : 0.0;
   j["order"] = args.order;
   j["objective"] = args.objective;
-  j["per_cell_angles"] = args.per_cell_angles;
+  j["per_cell_angles"] = plan.per_cell_angles;
   j["prepare_time_s"] = prepare_s;
   j["planning_time_s"] = planning_s;
   std::ofstream f(out / "plan.json");

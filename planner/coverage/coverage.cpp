@@ -629,6 +629,7 @@ CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, co
       consider(best, std::move(*again), true);
     }
   }
+  best->plan.per_cell_angles = best->per_cell;
   return std::move(best->plan);
 }
 

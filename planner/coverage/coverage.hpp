@@ -42,6 +42,7 @@ struct CoverageParams {
 struct CoverageResult {
   std::vector<Waypoint> waypoints;
   double swath_angle_rad = 0.0;  // the decomposition's angle; cells may take their own
+  bool per_cell_angles = false;  // whether they did (asked for, or taken for its gain)
   int swaths = 0;
   int cells = 0;
   int headland_loops = 0;
