@@ -369,7 +369,11 @@ std::unique_ptr<bt::Node> Executor::Impl::make_leaf(std::string_view name, const
       cmd_w = out.w_radps;
       if (out.status == nav::NavStatus::route_complete) return Status::success;
       if (out.status != nav::NavStatus::running) return Status::failure;
-      tool = goals.horizon_size() > 0 && goals.waypoint(goals.horizon_goal(0)).tool_on;
+      // The segment driven, not the front goal: that one is pruned 0.85 m before its vertex,
+      // which would switch the tool that early at the end of a swath.
+      const std::uint32_t seg_end = nav.route_segment_end();
+      tool = seg_end != 0 ? goals.waypoint(seg_end).tool_on
+                          : goals.horizon_size() > 0 && goals.waypoint(goals.horizon_goal(0)).tool_on;
       return Status::running;
     });
   }

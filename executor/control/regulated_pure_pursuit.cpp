@@ -159,14 +159,21 @@ ControlCommand RegulatedPurePursuit::compute(double t_s, const Pose2& pose, doub
   // that radius allows at the turning rate. It starts where that arc does (plus half the
   // distance the turning rate takes to build up) and runs, latched, until the robot faces along
   // the next segment. (A near-reversal's arc would start metres before the vertex.)
-  const double turn_w = params_.rotate_to_heading_angular_vel_radps;
   auto turn_radius_m = [&]() {
     return std::abs(corner_turn_rad) <= params_.corner_arc_max_angle_rad ? params_.corner_turn_radius_m : 0.0;
   };
-  auto turn_v_mps = [&]() { return std::min(turn_radius_m() * turn_w, params_.desired_linear_vel_mps); };
+  // On an arc the robot keeps the nominal speed unless the turning-rate limit forbids it, and
+  // turns at the rate that makes that speed follow the arc's radius.
+  auto turn_v_mps = [&]() {
+    return std::min(turn_radius_m() * params_.max_angular_vel_radps, params_.desired_linear_vel_mps);
+  };
+  auto turn_w_radps = [&]() {
+    const double r = turn_radius_m();
+    return r > 0.0 ? turn_v_mps() / r : params_.rotate_to_heading_angular_vel_radps;
+  };
   auto arc_start_m = [&]() {
     return turn_radius_m() * std::tan(0.5 * std::abs(corner_turn_rad)) +
-           0.5 * turn_v_mps() * turn_w / params_.max_angular_accel_radps2;
+           0.5 * turn_v_mps() * turn_w_radps() / params_.max_angular_accel_radps2;
   };
   if (!path.stop_at_corners) turning_ = false;
   if (turning_) {
@@ -181,12 +188,13 @@ ControlCommand RegulatedPurePursuit::compute(double t_s, const Pose2& pose, doub
     corner_at_ = pts[corner];
     corner_yaw_rad_ = std::atan2(dout.y, dout.x);
     corner_turn_v_mps_ = turn_v_mps();
+    corner_turn_w_radps_ = turn_w_radps();
   }
   if (turning_) {
     const double err = wrap_angle_rad(corner_yaw_rad_ - pose.yaw_rad);
     rotating_ = false;
     if (std::abs(err) > params_.corner_heading_tol_rad) {
-      const double w = std::copysign(std::min(turn_w, stopping_speed(std::abs(err), params_.max_angular_accel_radps2, dt(t_s))), err);
+      const double w = std::copysign(std::min(corner_turn_w_radps_, stopping_speed(std::abs(err), params_.max_angular_accel_radps2, dt(t_s))), err);
       ControlCommand r;
       r.status = ControlStatus::rotating;
       r.carrot = corner_at_;

@@ -9,9 +9,11 @@
 //   turn the path does not take), and the robot brakes to the first blocked path point with
 //   v ≤ √(2·a·s) instead of creeping at a minimum speed into it (#2766, #3115, #5595);
 // - on a path that asks for it (the route itself), a vertex turning more than corner_angle_rad
-//   is driven to, not rounded: the carrot never passes it, the robot brakes at the deceleration
-//   limit to stop on it, turns in place to the next segment's heading and goes on, so a swath
-//   is swept to its end and the turn sweeps the disk the plan assumes there.
+//   is a planned corner, not a surprise: the carrot never passes it and no curvature regulation
+//   applies; the robot turns on an arc of corner_turn_radius_m tangent to both segments at the
+//   nominal speed, entered at its tangent point (early by half the turning rate's build-up), so
+//   the leg is driven straight to there; a sharper corner (or radius 0) is driven onto, braking
+//   at the deceleration limit, and turned in place, sweeping the disk the plan assumes there.
 // compute() is allocation-free and never throws.
 #pragma once
 
@@ -34,10 +36,12 @@ struct RppParams {
   double max_corner_cut_m = 0.05;
   double rotate_to_heading_min_angle_rad = 0.785;
   double rotate_to_heading_stop_angle_rad = 0.35;  // hysteresis: stop turning in place below
-  double rotate_to_heading_angular_vel_radps = 1.8;
-  double max_angular_accel_radps2 = 3.2;
-  double max_angular_vel_radps = 1.8;
-  double max_linear_accel_mps2 = 0.5;
+  // Turning and acceleration limits inside what the base allows (wheels 1.5 m/s and 1.5 m/s²,
+  // track 0.6 m: 5 rad/s, 5 rad/s² in place): corners cost little time over the polyline.
+  double rotate_to_heading_angular_vel_radps = 3.0;
+  double max_angular_accel_radps2 = 4.5;
+  double max_angular_vel_radps = 3.0;
+  double max_linear_accel_mps2 = 1.0;
   double max_linear_decel_mps2 = 1.0;
   double regulated_linear_scaling_min_radius_m = 0.9;
   double regulated_linear_scaling_min_speed_mps = 0.15;  // Nav2 0.25 with 0.5 m/s desired
@@ -56,8 +60,9 @@ struct RppParams {
   double corner_reach_m = 0.04;            // the vertex counts as reached this close (arc length)
   double corner_heading_tol_rad = 0.05;    // turn until the next segment's heading is this close
   // 0: stop on the vertex and turn in place; > 0: turn on an arc of this radius tangent to both
-  // segments, at radius × rotate_to_heading_angular_vel (it cuts the vertex by r·(1/cos(θ/2) − 1)).
-  double corner_turn_radius_m = 0.0;
+  // segments, at the nominal speed (at most radius × max_angular_vel) and the turning rate that
+  // speed needs on that radius (it cuts the vertex by r·(1/cos(θ/2) − 1)).
+  double corner_turn_radius_m = 0.3;
   double corner_arc_max_angle_rad = 1.92;  // 110°: sharper corners are turned in place
 };
 
@@ -123,6 +128,7 @@ class RegulatedPurePursuit {
   Point2 corner_at_;
   double corner_yaw_rad_ = 0.0;
   double corner_turn_v_mps_ = 0.0;
+  double corner_turn_w_radps_ = 0.0;
 };
 
 }  // namespace swath::nav

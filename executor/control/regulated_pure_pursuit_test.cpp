@@ -335,6 +335,39 @@ TEST(Rpp, CornerArcTurnKeepsSpeedAndCutsTheVertexByItsFillet) {
   EXPECT_LT(closest, 0.12);
 }
 
+// The default corner: an arc driven at (nearly) the nominal speed, entered at its tangent point
+// so the first leg (a swath's end) is driven straight to there.
+TEST(Rpp, DefaultCornerArcKeepsNominalSpeedAndDrivesTheLegToTheTangentPoint) {
+  const RppParams prm;
+  ASSERT_GT(prm.corner_turn_radius_m, 0.0);
+  RegulatedPurePursuit rpp(prm, kInfl);
+  const auto m = free_map();
+  const auto path = corner_path();
+  const Drive d = drive(rpp, {0, 0, 0}, {path, false, false, true}, m, 300);
+  const double r = prm.corner_turn_radius_m;
+  double min_v = 1e9, max_off_before_tangent = 0.0, closest = 1e9;
+  bool went_on = false;
+  for (std::size_t i = 0; i < d.poses.size(); ++i) {
+    const Pose2& p = d.poses[i];
+    if (p.x_m > 0.5) min_v = std::min(min_v, d.cmds[i].v_mps);  // after the start-up ramp
+    if (p.x_m <= 2.0 - r) max_off_before_tangent = std::max(max_off_before_tangent, std::abs(p.y_m));
+    closest = std::min(closest, distance(p.position(), {2.0, 0.0}));
+    if (p.y_m > 1.0) {
+      went_on = true;
+      EXPECT_NEAR(p.x_m, 2.0, 0.02);
+      EXPECT_NEAR(p.yaw_rad, 0.5 * M_PI, 0.05);
+      break;
+    }
+  }
+  ASSERT_TRUE(went_on);
+  EXPECT_GE(min_v, 0.9 * prm.desired_linear_vel_mps);
+  EXPECT_LT(max_off_before_tangent, 0.01);
+  // Not onto the vertex (that would need a stop), but no wider than the fillet and the
+  // turning rate's build-up add.
+  EXPECT_GT(closest, r * (std::sqrt(2.0) - 1.0) - 0.01);
+  EXPECT_LT(closest, r * (std::sqrt(2.0) - 1.0) + 0.05);
+}
+
 TEST(Rpp, CornerSharperThanTheArcLimitIsTurnedInPlaceEvenWithAnArcRadius) {
   RppParams prm;
   prm.corner_turn_radius_m = 0.13;

@@ -71,6 +71,9 @@ class Navigator {
   const std::vector<Point2>& controller_path() const { return on_route_ ? route_path_ : smoothed_; }
 
   const Costmap2D& combined_costmap() const { return combined_; }
+  // The route waypoint ending the segment the robot follows (its tool state is the one to
+  // drive with), 0 while the robot is not following the route itself.
+  std::uint32_t route_segment_end() const { return on_route_ ? route_cursor_ : 0; }
 
  private:
   bool path_blocked() const;
