@@ -72,6 +72,7 @@ std::vector<Key> keys(RobotConfig& c) {
       {"controller.corner_angle_rad", &rpp.corner_angle_rad},
       {"controller.corner_turn_radius_m", &rpp.corner_turn_radius_m},
       {"controller.corner_arc_max_angle_rad", &rpp.corner_arc_max_angle_rad},
+      {"controller.corner_in_place_angle_rad", &rpp.corner_in_place_angle_rad},
       {"navigator.follow_route", &c.navigator.follow_route},
       {"navigator.route_max_offset_m", &c.navigator.route_max_offset_m},
       {"recovery.retries", &c.recovery.retries},

@@ -155,12 +155,19 @@ ControlCommand RegulatedPurePursuit::compute(double t_s, const Pose2& pose, doub
     }
   };
   // The turn: in place on the vertex, or (corner_turn_radius_m > 0, turns up to
-  // corner_arc_max_angle_rad) on an arc of that radius tangent to both segments, at the speed
-  // that radius allows at the turning rate. It starts where that arc does (plus half the
-  // distance the turning rate takes to build up) and runs, latched, until the robot faces along
-  // the next segment. (A near-reversal's arc would start metres before the vertex.)
+  // corner_in_place_angle_rad) on an arc tangent to both segments. It starts where that arc
+  // does (plus half the distance the turning rate takes to build up) and runs, latched, until
+  // the robot faces along the next segment. (A full-radius arc on a near-reversal would start
+  // metres before the vertex, hence the smaller radius beyond corner_arc_max_angle_rad.)
   auto turn_radius_m = [&]() {
-    return std::abs(corner_turn_rad) <= params_.corner_arc_max_angle_rad ? params_.corner_turn_radius_m : 0.0;
+    const double r = params_.corner_turn_radius_m;
+    const double half = 0.5 * std::abs(corner_turn_rad), half_max = 0.5 * params_.corner_arc_max_angle_rad;
+    if (half <= half_max) return r;
+    if (half > 0.5 * params_.corner_in_place_angle_rad) return 0.0;
+    // Sharper: the radius that cuts the vertex no more than the sharpest full-radius arc does.
+    const double cut_m = r * (1.0 / std::cos(half_max) - 1.0);
+    const double sharp_r = cut_m / (1.0 / std::cos(half) - 1.0);
+    return sharp_r;
   };
   // On an arc the robot keeps the nominal speed unless the turning-rate limit forbids it, and
   // turns at the rate that makes that speed follow the arc's radius.

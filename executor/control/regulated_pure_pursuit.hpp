@@ -63,7 +63,11 @@ struct RppParams {
   // segments, at the nominal speed (at most radius × max_angular_vel) and the turning rate that
   // speed needs on that radius (it cuts the vertex by r·(1/cos(θ/2) − 1)).
   double corner_turn_radius_m = 0.3;
-  double corner_arc_max_angle_rad = 1.92;  // 110°: sharper corners are turned in place
+  // Sharper than this (110°) the radius shrinks so the arc cuts the vertex no more than at
+  // this angle; sharper than corner_in_place_angle_rad (a near-reversal, whose legs run a few
+  // cm apart) the corner is driven onto and turned in place.
+  double corner_arc_max_angle_rad = 1.92;
+  double corner_in_place_angle_rad = 2.62;  // 150°
 };
 
 enum class ControlStatus : std::uint8_t {

@@ -368,20 +368,48 @@ TEST(Rpp, DefaultCornerArcKeepsNominalSpeedAndDrivesTheLegToTheTangentPoint) {
   EXPECT_LT(closest, r * (std::sqrt(2.0) - 1.0) + 0.05);
 }
 
-TEST(Rpp, CornerSharperThanTheArcLimitIsTurnedInPlaceEvenWithAnArcRadius) {
+// Sharper than corner_arc_max_angle_rad: a smaller arc that cuts the vertex no more than the
+// full radius does at that limit (not a stop); a near-reversal is turned in place.
+TEST(Rpp, CornerSharperThanTheArcLimitGetsASmallerArcAndANearReversalATurnInPlace) {
   RppParams prm;
   prm.corner_turn_radius_m = 0.13;
-  RegulatedPurePursuit rpp(prm, kInfl);
+  const double cut_m = prm.corner_turn_radius_m * (1.0 / std::cos(0.5 * prm.corner_arc_max_angle_rad) - 1.0);
   const auto m = free_map();
-  // A 160° turn: its tangent arc would start 0.7 m before the vertex.
-  auto path = line({0, 0}, {2, 0}, 0.5);
-  for (const Point2& q : line({2, 0}, {2 - 2 * std::cos(0.35), 2 * std::sin(0.35)}, 0.5)) {
-    if (distance(q, path.back()) > 1e-9) path.push_back(q);
+  auto sharp = [](double turn_rad) {
+    auto path = line({0, 0}, {2, 0}, 0.5);
+    for (const Point2& q : line({2, 0}, {2 + 2 * std::cos(turn_rad), 2 * std::sin(turn_rad)}, 0.5)) {
+      if (distance(q, path.back()) > 1e-9) path.push_back(q);
+    }
+    return path;
+  };
+  {
+    RegulatedPurePursuit rpp(prm, kInfl);
+    const auto path = sharp(140.0 * M_PI / 180.0);
+    const Drive d = drive(rpp, {0, 0, 0}, {path, false, false, true}, m, 300);
+    double closest = 1e9, min_v = 1e9;
+    bool went_on = false;
+    for (std::size_t i = 0; i < d.poses.size(); ++i) {
+      const Pose2& p = d.poses[i];
+      closest = std::min(closest, distance(p.position(), {2.0, 0.0}));
+      if (p.x_m > 0.5) min_v = std::min(min_v, d.cmds[i].v_mps);
+      if (p.y_m > 0.4) {
+        went_on = true;
+        break;
+      }
+    }
+    ASSERT_TRUE(went_on);
+    EXPECT_GT(min_v, 0.02);  // never stopped
+    EXPECT_GT(closest, 0.5 * cut_m);
+    EXPECT_LT(closest, cut_m + 0.05);  // plus what the turning rate's build-up adds
   }
-  const Drive d = drive(rpp, {0, 0, 0}, {path, false, false, true}, m, 300);
-  double closest = 1e9;
-  for (const Pose2& p : d.poses) closest = std::min(closest, distance(p.position(), {2.0, 0.0}));
-  EXPECT_LT(closest, 0.03);
+  {
+    RegulatedPurePursuit rpp(prm, kInfl);
+    const auto path = sharp(160.0 * M_PI / 180.0);
+    const Drive d = drive(rpp, {0, 0, 0}, {path, false, false, true}, m, 300);
+    double closest = 1e9;
+    for (const Pose2& p : d.poses) closest = std::min(closest, distance(p.position(), {2.0, 0.0}));
+    EXPECT_LT(closest, 0.03);
+  }
 }
 
 }  // namespace
