@@ -167,12 +167,12 @@ UpdateResult Ekf::update_yaw(double z_yaw_rad, double r_rad2, double gate) {
 }
 
 UpdateResult Ekf::update_twist(double v_mps, double w_radps, const Eigen::Matrix2d& r,
-                               double gate) {
+                               double gate, const Eigen::Matrix2d* gate_cov) {
   Eigen::Matrix<double, 2, kStateDim> h = Eigen::Matrix<double, 2, kStateDim>::Zero();
   h(0, kVx) = 1.0;
   h(1, kWz) = 1.0;
   const Eigen::Vector2d nu(v_mps - x_[kVx], w_radps - x_[kWz]);
-  return update<2>(nu, h, r, gate, nullptr, -1);
+  return update<2>(nu, h, r, gate, gate_cov, -1);
 }
 
 void Ekf::wrap_angles() {

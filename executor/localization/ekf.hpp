@@ -58,8 +58,10 @@ class Ekf {
                                           const Eigen::Vector2d& lever_body_m) const;
   // Yaw (ENU, rad) with variance r_rad2; the innovation is wrapped.
   UpdateResult update_yaw(double z_yaw_rad, double r_rad2, double gate);
-  // Wheel odometry in differential mode: forward speed and yaw rate (body frame).
-  UpdateResult update_twist(double v_mps, double w_radps, const Eigen::Matrix2d& r, double gate);
+  // Wheel odometry in differential mode: forward speed and yaw rate (body frame). gate_cov, when
+  // given, replaces S in the gate test only.
+  UpdateResult update_twist(double v_mps, double w_radps, const Eigen::Matrix2d& r, double gate,
+                            const Eigen::Matrix2d* gate_cov = nullptr);
 
   // Transition Jacobian at the current state for a step dt_s (exposed for tests).
   StateCov jacobian(double dt_s) const;

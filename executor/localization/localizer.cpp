@@ -186,22 +186,25 @@ void Localizer::apply_yaw(double yaw_rad, double var_rad2, double gate, SensorCo
   have_yaw_ = true;
 }
 
-void Localizer::on_wheel_ticks(double t_s, std::int64_t left_ticks, std::int64_t right_ticks) {
-  if (!have_ticks_) {
+void Localizer::on_wheel_ticks(double t_s, double sample_t_s, std::int64_t left_ticks,
+                               std::int64_t right_ticks) {
+  // First sample, or the sensor's clock went back (the base restarted): start differentiating
+  // afresh.
+  if (!have_ticks_ || sample_t_s < last_ticks_t_s_) {
     have_ticks_ = true;
     last_left_ = left_ticks;
     last_right_ = right_ticks;
-    last_ticks_t_s_ = t_s;
+    last_ticks_t_s_ = last_twist_t_s_ = sample_t_s;
     predict_to(t_s);
     return;
   }
-  const double dt = t_s - last_ticks_t_s_;
+  const double dt = sample_t_s - last_ticks_t_s_;
   if (dt <= 1e-6) return;  // same instant: let the ticks accumulate into the next sample
   const double dl = static_cast<double>(left_ticks - last_left_);
   const double dr = static_cast<double>(right_ticks - last_right_);
   last_left_ = left_ticks;
   last_right_ = right_ticks;
-  last_ticks_t_s_ = t_s;
+  last_ticks_t_s_ = sample_t_s;
   predict_to(t_s);
   if (dt > config_.odom_max_gap_s) return;
 
@@ -219,10 +222,18 @@ void Localizer::on_wheel_ticks(double t_s, std::int64_t left_ticks, std::int64_t
   r(0, 0) = config_.odom_sigma_v_mps * config_.odom_sigma_v_mps + 0.5 * wheel_var;
   r(1, 1) = config_.odom_sigma_w_radps * config_.odom_sigma_w_radps +
             2.0 * wheel_var / (config_.track_width_m * config_.track_width_m);
-  const UpdateResult res = ekf_.update_twist(v, w, r, config_.gate_odom);
+  const StateCov& p = ekf_.covariance();
+  const double since_s = sample_t_s - last_twist_t_s_;
+  const double dv = config_.odom_gate_accel_mps2 * since_s;
+  const double dw = config_.odom_gate_ang_accel_radps2 * since_s;
+  Eigen::Matrix2d gate_cov;
+  gate_cov << p(kVx, kVx) + r(0, 0) + dv * dv, p(kVx, kWz),
+              p(kWz, kVx), p(kWz, kWz) + r(1, 1) + dw * dw;
+  const UpdateResult res = ekf_.update_twist(v, w, r, config_.gate_odom, &gate_cov);
   if (res.accepted) {
     ++health_.odometry.accepted;
     last_odom_t_s_ = t_s_;
+    last_twist_t_s_ = sample_t_s;
   } else {
     ++health_.odometry.rejected;
   }

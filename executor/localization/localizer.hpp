@@ -33,6 +33,15 @@ struct LocalizerConfig {
   double odom_sigma_v_mps = 0.01;     // plus the tick quantisation, computed per sample
   double odom_sigma_w_radps = 0.01;
   double odom_max_gap_s = 0.5;        // a longer gap between tick samples is not differentiated
+  // The base's acceleration limits (fw::BaseEmulatorConfig: 1.5 m/s^2 per wheel, so
+  // 2 * 1.5 / track rad/s^2 turning in place). Table 1's Q_omega grows the yaw rate sigma by
+  // 0.03 rad/s in 50 ms while the base can change it by 0.25 rad/s: the twist gate (tau_odom,twist)
+  // refused a turn's start or reversal as soon as a cycle came late, and a refused sample left the
+  // rate state behind, so the next one was refused too; the yaw then ran away for seconds. The
+  // gate allows what the base can do since the last accepted sample as one more sigma (gate only:
+  // the update's weights stay Table 1's).
+  double odom_gate_accel_mps2 = 1.5;
+  double odom_gate_ang_accel_radps2 = 5.0;
 
   EkfConfig ekf;                      // Table 1 Q
   double gate_odom = 10.0;            // tau_odom,twist (Mahalanobis distance, d^2 < tau^2)
@@ -109,8 +118,18 @@ class Localizer : private gnss::GnssSink {
 
   // Receiver bytes as they arrive, any split; t_s is the arrival time.
   void on_gnss_bytes(double t_s, std::span<const std::uint8_t> bytes);
-  // Cumulative encoder counts (fw::EncoderState), forward positive on both wheels.
-  void on_wheel_ticks(double t_s, std::int64_t left_ticks, std::int64_t right_ticks);
+  // Cumulative encoder counts (fw::EncoderState), forward positive on both wheels. t_s is the
+  // host time the sample is applied at; sample_t_s the time the counts were taken on the
+  // sensor's own clock (fw::EncoderState::base_time_s), which the speeds are differentiated
+  // over. In real time the host stamp (the control cycle that read the frames) jitters by a
+  // frame period or more against the counts, which turned an in-place turn's 1.5 rad/s into
+  // 0.7-3 rad/s samples that the gate accepted or refused at random. The three-argument form
+  // is for sources whose host stamp is the sample time (lockstep, replays).
+  void on_wheel_ticks(double t_s, double sample_t_s, std::int64_t left_ticks,
+                      std::int64_t right_ticks);
+  void on_wheel_ticks(double t_s, std::int64_t left_ticks, std::int64_t right_ticks) {
+    on_wheel_ticks(t_s, t_s, left_ticks, right_ticks);
+  }
   void predict_to(double t_s);
   // Known pose (e.g. docked on the charger); marks the filter initialised.
   void reset(double t_s, const Pose2& pose, double sigma_xy_m, double sigma_yaw_rad);
@@ -150,7 +169,8 @@ class Localizer : private gnss::GnssSink {
   // Odometry differentiation and the integrated odometry heading for the fallback.
   bool have_ticks_ = false;
   std::int64_t last_left_ = 0, last_right_ = 0;
-  double last_ticks_t_s_ = 0.0;
+  double last_ticks_t_s_ = 0.0;  // sample clock
+  double last_twist_t_s_ = 0.0;  // sample clock of the last accepted (or first) sample
   double odom_v_mps_ = 0.0;
   double odom_yaw_rad_ = 0.0;
   CourseHeading course_;

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -342,6 +343,77 @@ TEST(Localizer, GstSigmaIsNotCarriedAcrossAFixChange) {
   EXPECT_GT(sigma_after_float, 0.15);
   EXPECT_LT(sigma_after_fixed, 0.03);
   EXPECT_LT(loc.health().sigma_x_m, 0.02);
+}
+
+// swath-exec's timing (executor/cli/run.cpp), not lockstep's: the base samples its encoders
+// every 10 ms on its own clock, the control cycle that reads the frames runs at 20 Hz but wakes
+// up to 45 ms late under load (then early, to keep its schedule), GNSS bytes arrive 2 ms after
+// their epoch. In-place turns that reverse between -1.5 and +1.0 rad/s at the base's
+// acceleration limit. Differentiated over the host's cycle times, a cycle 40 ms late followed by
+// one 10 ms after it read 2x or 0.5x the turn rate; the gate took some and refused the next,
+// the yaw rate state stuck at the old direction and the yaw ran away by up to 1 rad (the
+// two-process simulator's localization stops on seq01). Over the encoder's own clock it follows.
+TEST(Localizer, InPlaceTurnsWithJitteredControlCycles) {
+  const LocalizerConfig lc;
+  const LocalFrame frame(kOrigin);
+  Localizer loc(lc, frame);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  const double m_per_tick = 2 * M_PI * lc.wheel_radius_m / lc.ticks_per_rev;
+  const double half_track = 0.5 * lc.track_width_m;
+  const double accel_radps2 = 2.0 * 1.5 / lc.track_width_m;  // fw::BaseEmulatorConfig 1.5 m/s^2
+
+  Pose2 truth{2.0, 3.0, 0.3};
+  loc.reset(0.0, truth, 0.03, 0.03);
+  double w = 0.0, left_m = 0.0, right_m = 0.0;
+  std::int64_t sample_l = 0, sample_r = 0;
+  double sample_t = 0.0;
+  double next_cycle = 0.05, wake = 0.05;
+  double max_yaw_err = 0.0;
+  int yaw_degraded_cycles = 0;
+  const double dt = 0.001;
+  for (long ms = 1; ms <= 12000; ++ms) {
+    const double now = ms * dt;
+    const double target = std::fmod(now, 3.0) < 1.5 ? -1.5 : 1.0;
+    w += std::clamp(target - w, -accel_radps2 * dt, accel_radps2 * dt);
+    truth.yaw_rad = wrap_angle_rad(truth.yaw_rad + w * dt);
+    left_m -= w * half_track * dt;
+    right_m += w * half_track * dt;
+    if (ms % 10 == 0) {  // the base's encoder frame
+      sample_l = static_cast<std::int64_t>(std::floor(left_m / m_per_tick));
+      sample_r = static_cast<std::int64_t>(std::floor(right_m / m_per_tick));
+      sample_t = now;
+    }
+    if (ms % 100 == 2) {  // epoch 2 ms ago: dual-antenna heading and the master antenna
+      const double epoch = now - 0.002;
+      const double c = std::cos(truth.yaw_rad), sn = std::sin(truth.yaw_rad);
+      const Point2 ant{truth.x_m + c * lc.master_antenna_x_m + 0.015 * n01(rng),
+                       truth.y_m + sn * lc.master_antenna_x_m + 0.015 * n01(rng)};
+      const double h = heading_deg_from_yaw(truth.yaw_rad) + 0.3 * n01(rng);
+      feed(loc, now, gga(epoch, frame.to_geo(ant), 4) +
+                         uniheading(epoch, std::fmod(h + 360.0, 360.0), 0.3, 0.60));
+    }
+    if (now + 1e-9 >= wake) {  // the control cycle
+      loc.on_wheel_ticks(now, sample_t, sample_l, sample_r);
+      loc.predict_to(now);
+      max_yaw_err = std::max(max_yaw_err, std::abs(wrap_angle_rad(loc.pose().yaw_rad - truth.yaw_rad)));
+      if (loc.health().degraded_reasons & kYawSigma) ++yaw_degraded_cycles;
+      next_cycle += 0.05;
+      if (next_cycle < now) next_cycle = now + 0.05;
+      const double late_s = u01(rng) < 0.3 ? 0.045 * u01(rng) : 0.003 * u01(rng);
+      wake = std::max(now + dt, next_cycle + late_s);
+    }
+  }
+  const LocalizerHealth h = loc.health();
+  std::printf("[figure] in-place turns, jittered 20 Hz cycles: max yaw error %.4f rad, odometry "
+              "%u accepted / %u rejected, dual-antenna yaw %u / %u\n", max_yaw_err,
+              h.odometry.accepted, h.odometry.rejected, h.dual_antenna_yaw.accepted,
+              h.dual_antenna_yaw.rejected);
+  EXPECT_LT(max_yaw_err, 0.05);
+  EXPECT_EQ(yaw_degraded_cycles, 0);
+  EXPECT_LT(h.odometry.rejected, h.odometry.accepted / 20);
+  EXPECT_LT(h.dual_antenna_yaw.rejected, h.dual_antenna_yaw.accepted / 10);
 }
 
 }  // namespace
