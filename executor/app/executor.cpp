@@ -478,7 +478,7 @@ void Executor::Impl::integrate_odometry(double t_s) {
   const fw::EncoderState& e = base.encoders();
   if (e.samples == last_samples) return;
   last_samples = e.samples;
-  loc.on_wheel_ticks(t_s, e.left_ticks, e.right_ticks);
+  loc.on_wheel_ticks(t_s, e.base_time_s, e.left_ticks, e.right_ticks);
   if (have_ticks) {
     const auto& lc = cfg.localization;
     const double m_per_tick = 2.0 * M_PI * lc.wheel_radius_m / lc.ticks_per_rev;
@@ -503,6 +503,7 @@ void Executor::Impl::run_safety(double t_s) {
   const loc::LocalizerHealth h = loc.health();
   SafetyInputs in;
   in.t_s = t_s;
+  in.pose_valid = h.initialised;
   in.pose = pose_;
   in.pose_sigma_m = h.initialised ? std::max(h.sigma_x_m, h.sigma_y_m) : 1e9;
   in.yaw_sigma_rad = h.initialised ? h.sigma_yaw_rad : 1e9;

@@ -134,5 +134,29 @@ TEST(Executor, EstopStopsTheWheelsAndTheMissionContinuesAfterRelease) {
   EXPECT_EQ(rig.status().state, MissionState::finished);
 }
 
+// swath-exec run started off the dock, its first cycles before the first GNSS fix: the pose is
+// then (0, 0), here 0.5 m outside the field (as on seq01). The robot holds still as "no pose
+// yet" and goes on once the fix comes; before, the geofence judged (0, 0) and latched a stop
+// for good.
+TEST(Executor, NoPoseBeforeTheFirstFixHoldsWithoutLatchingTheGeofence) {
+  Route route = small_route();
+  for (Point2& p : route.boundary) p.x = std::max(p.x, 0.5);
+  Rig rig(route);
+  rig.vehicle = std::make_unique<sim::DiffDrive>(rig.route.staging, rig.config.localization.track_width_m,
+                                                 rig.scenario.vehicle, 7);
+  rig.scenario.faults.push_back({sim::FaultKind::gnss_outage, 0.0, 1.0});
+  rig.run([] { return false; }, 0.9);
+  EXPECT_EQ(rig.status().state, MissionState::safety_stop);
+  EXPECT_EQ(rig.status().cmd_v_mps, 0.0);
+  EXPECT_EQ(rig.status().cmd_w_radps, 0.0);
+  bool no_pose_logged = false;
+  for (const auto& [topic, json] : rig.log.records) {
+    if (topic == "/mission/state" && json.find("no_pose") != std::string::npos) no_pose_logged = true;
+    EXPECT_EQ(json.find("geofence"), std::string::npos) << topic << " " << json;
+  }
+  EXPECT_TRUE(no_pose_logged);
+  ASSERT_TRUE(rig.run([&] { return rig.status().goals_reached >= 3; }, 120));
+}
+
 }  // namespace
 }  // namespace swath::exec

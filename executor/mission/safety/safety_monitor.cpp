@@ -10,7 +10,7 @@ namespace swath::exec {
 
 namespace {
 constexpr const char* kNames[] = {"geofence", "gnss_stale", "lidar_stale", "base_stale",
-                                  "localization", "stop_zone", "estop"};
+                                  "localization", "stop_zone", "estop", "no_pose"};
 // Below this speed the robot counts as standing (encoder and command noise).
 constexpr double kStandstill_mps = 0.01;
 // The swept footprint is sampled this densely: a 0.62 m circle then bulges less than 1 mm
@@ -30,7 +30,7 @@ double outside_ring_m(const Ring& ring, Point2 p) {
 const char* describe_faults(std::uint16_t faults, char* out, std::size_t size) {
   std::size_t n = 0;
   if (size > 0) out[0] = '\0';
-  for (int i = 0; i < 7; ++i) {
+  for (int i = 0; i < 8; ++i) {
     if ((faults & (1u << i)) == 0) continue;
     const int w = std::snprintf(out + n, size - n, "%s%s", n ? "," : "", kNames[i]);
     if (w < 0 || static_cast<std::size_t>(w) >= size - n) break;
@@ -140,7 +140,8 @@ int SafetyMonitor::stop_zone_hits(std::span<const Point2> points, double v_mps, 
 
 std::uint16_t SafetyMonitor::update(const SafetyInputs& in) {
   std::uint16_t now = kFaultNone;
-  if (p_.geofence_enabled && boundary_.size() >= 3 &&
+  if (!in.pose_valid) now |= kFaultNoPose;
+  if (in.pose_valid && p_.geofence_enabled && boundary_.size() >= 3 &&
       outside_distance_m(in.pose.position()) > p_.geofence_margin_m) {
     if ((latched_ & kFaultGeofence) == 0) ++breaches_;
     latched_ |= kFaultGeofence;
@@ -150,7 +151,7 @@ std::uint16_t SafetyMonitor::update(const SafetyInputs& in) {
     if (in.t_s - in.last_lidar_s > p_.lidar_timeout_s) now |= kFaultLidarStale;
     if (in.t_s - in.last_base_s > p_.base_timeout_s) now |= kFaultBaseStale;
   }
-  if (p_.localization_enabled &&
+  if (in.pose_valid && p_.localization_enabled &&
       (!(in.pose_sigma_m <= p_.max_pose_sigma_m) || !(in.yaw_sigma_rad <= p_.max_yaw_sigma_rad))) {
     now |= kFaultLocalization;
   }

@@ -50,6 +50,10 @@ enum SafetyFault : std::uint16_t {
   kFaultLocalization = 1u << 4,
   kFaultStopZone = 1u << 5,
   kFaultEstop = 1u << 6,
+  // The localizer has no pose yet (no fix, not docked): the robot holds still. Not a geofence
+  // or localization fault: those judge a pose, and (0, 0) before the first fix may lie outside
+  // the field, which latched a geofence stop for good. Clears as soon as a pose exists.
+  kFaultNoPose = 1u << 7,
 };
 // A comma-separated list of the fault names in `faults` ("" for none), in a static buffer-free
 // form: writes into `out` (at least 128 bytes) and returns it.
@@ -74,6 +78,7 @@ Corridor dock_corridor(const Route& route, double half_width_m);
 
 struct SafetyInputs {
   double t_s = 0.0;
+  bool pose_valid = true;  // false until the localizer is initialised: pose and sigmas mean nothing
   Pose2 pose;
   double pose_sigma_m = 0.0;
   double yaw_sigma_rad = 0.0;
@@ -117,7 +122,7 @@ class SafetyMonitor {
   Corridor corridor_;
   std::uint16_t active_ = kFaultNone;
   std::uint16_t latched_ = kFaultNone;
-  double last_bad_s_[8] = {};
+  double last_bad_s_[8] = {};  // per held fault bit (1..6)
   std::uint32_t breaches_ = 0;
 };
 

@@ -106,6 +106,27 @@ TEST(Safety, GeofenceUsesTheMarginAndLatches) {
   EXPECT_EQ(m.update(healthy(11)), kFaultNone);
 }
 
+// swath-exec's first cycle may come before the first GNSS fix: the localizer's pose is then
+// (0, 0), which on seq01 lies outside the field. That must hold the robot as "no pose yet",
+// not latch a geofence stop for good, and the pose's sigmas must not count either.
+TEST(Safety, NoPoseYetHoldsWithoutJudgingThePose) {
+  SafetyMonitor m({}, Ring{{2, 2}, {20, 2}, {20, 10}, {2, 10}});
+  SafetyInputs in = healthy(0);
+  in.pose_valid = false;
+  in.pose = {0, 0, 0};
+  in.pose_sigma_m = in.yaw_sigma_rad = 1e9;
+  EXPECT_EQ(m.update(in), kFaultNoPose);
+  EXPECT_TRUE(m.stop());
+  EXPECT_EQ(names(m.faults()), "no_pose");
+  EXPECT_EQ(m.geofence_breaches(), 0u);
+  // The first fix: the pose is inside and the robot may go at once.
+  EXPECT_EQ(m.update(healthy(0.05)), kFaultNone);
+  // A valid pose outside the field still latches.
+  in = healthy(0.1);
+  in.pose = {0, 0, 0};
+  EXPECT_EQ(m.update(in), kFaultGeofence);
+}
+
 TEST(Safety, TransientFaultsClearAfterTheHoldTime) {
   SafetyMonitor m({}, kField);
   SafetyInputs in = healthy(0);
