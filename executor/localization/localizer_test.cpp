@@ -349,10 +349,12 @@ TEST(Localizer, GstSigmaIsNotCarriedAcrossAFixChange) {
 // every 10 ms on its own clock, the control cycle that reads the frames runs at 20 Hz but wakes
 // up to 45 ms late under load (then early, to keep its schedule), GNSS bytes arrive 2 ms after
 // their epoch. In-place turns that reverse between -1.5 and +1.0 rad/s at the base's
-// acceleration limit. Differentiated over the host's cycle times, a cycle 40 ms late followed by
-// one 10 ms after it read 2x or 0.5x the turn rate; the gate took some and refused the next,
-// the yaw rate state stuck at the old direction and the yaw ran away by up to 1 rad (the
-// two-process simulator's localization stops on seq01). Over the encoder's own clock it follows.
+// acceleration limit. Against Table 1's Q_omega alone, the twist gate refused the sample of a
+// late cycle (the rate changed by more than the prior allowed), the rate state stayed behind,
+// later samples were refused too and the yaw ran away (0.18 rad here, up to 1.3 rad in the
+// two-process simulator on seq01, where it ended in localization stops). With the gate's
+// acceleration allowance every sample is taken. (Differentiating over the host's cycle times
+// also misreads the rate by up to one 10 ms frame per cycle: the base clock is passed too.)
 TEST(Localizer, InPlaceTurnsWithJitteredControlCycles) {
   const LocalizerConfig lc;
   const LocalFrame frame(kOrigin);
