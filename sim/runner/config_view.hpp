@@ -1,6 +1,6 @@
 // What the simulator takes from the executor's configuration: the configured (not the true)
 // wheel radius and track, the controller's limits for the time-optimal bound, the antenna
-// and LiDAR mountings. One place, so the sim and the robot's robot.toml cannot disagree.
+// and LiDAR mountings, the geofence margin. One place, so the sim and the robot's robot.toml cannot disagree.
 #pragma once
 
 #include "executor/app/robot_config.hpp"
@@ -17,6 +17,7 @@ struct ConfigView {
   MotionLimits limits;
   Antennas antennas;
   LidarParams lidar;
+  double geofence_margin_m = 0.30;  // how far outside its ground the robot's geofence tolerates
 };
 
 inline ConfigView view_of(const exec::RobotConfig& c) {
@@ -31,6 +32,7 @@ inline ConfigView view_of(const exec::RobotConfig& c) {
   v.limits.alpha_max_radps2 = rpp.max_angular_accel_radps2;
   v.antennas.master_x_m = c.localization.master_antenna_x_m;
   v.antennas.slave_x_m = c.localization.master_antenna_x_m + c.localization.baseline_m;
+  v.geofence_margin_m = c.safety.geofence_margin_m;
   v.lidar.sensor_x_m = c.lidar.x_m;
   v.lidar.sensor_z_m = c.lidar.z_m;
   // The local costmap uses 5 m; casting further only costs time.

@@ -47,7 +47,7 @@ struct SimStats {
   // what the robot must never do is drive while touching one.
   double min_pedestrian_clearance_m = 0.0;
   std::uint32_t pedestrian_contacts_moving = 0;
-  std::uint32_t geofence_breaches = 0;    // times the reference point left the boundary
+  std::uint32_t geofence_breaches = 0;    // times the true pose went beyond the geofence margin outside boundary and dock lane
   double min_boundary_margin_m = 0.0;
   double pose_rmse_m = 0.0, heading_rmse_deg = 0.0, max_pose_error_m = 0.0;
   double sim_wall_s = 0.0, realtime_factor = 0.0;

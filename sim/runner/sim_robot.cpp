@@ -72,6 +72,7 @@ SimRobot::SimRobot(const Route& route, const ConfigView& cv, const Scenario& sc,
       frame_(route.origin),
       footprint_m_(route.robot.footprint_radius_m),
       lane_(exec::dock_corridor(route, route.robot.footprint_radius_m)),
+      geofence_margin_m_(cv.geofence_margin_m),
       soc_done_(sc.faults.size(), false) {
   st_.min_obstacle_clearance_m = INFINITY;
   st_.min_boundary_margin_m = INFINITY;
@@ -122,8 +123,9 @@ void SimRobot::sense(double t) {
   const double margin =
       std::max(world_.boundary_margin_m(truth.position()), -lane_.signed_distance_m(truth.position()));
   st_.min_boundary_margin_m = std::min(st_.min_boundary_margin_m, margin);
-  if (margin < 0.0 && !outside_) ++st_.geofence_breaches;
-  outside_ = margin < 0.0;
+  const bool outside = margin < -geofence_margin_m_;
+  if (outside && !outside_) ++st_.geofence_breaches;
+  outside_ = outside;
   st_.min_soc = std::min(st_.min_soc, base_.soc());
   if (log_ == nullptr) return;
 

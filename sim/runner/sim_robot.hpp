@@ -82,6 +82,9 @@ class SimRobot {
   // The route's dock lane is ground the robot may use outside the boundary (a dock at the edge
   // of the site, pv15): leaving the boundary inside it is no breach.
   exec::Corridor lane_;
+  // A breach is the true pose beyond the margin the executor's geofence tolerates outside
+  // boundary and lane, i.e. where the geofence failed; min_boundary_margin_m stays strict.
+  double geofence_margin_m_;
   std::vector<bool> soc_done_;
   std::string gnss_bytes_;
   bool lidar_valid_ = false;

@@ -35,20 +35,18 @@ TEST(DockOutside, ReturnsThroughTheLaneAndResumes) {
   ASSERT_TRUE(bytes) << bytes.error();
   ASSERT_FALSE(write_route_file(route_path, *bytes));
   const fs::path scenario = fs::path(SWATH_SOURCE_DIR) / "tests/mission/scenarios/low_battery.toml";
-  const int rc = run({std::string(SWATH_BIN_DIR) + "/swath-sim", route_path.string(), "--scenario",
-                      scenario.string(), "-o", dir.string()},
-                     dir / "swath-sim.log");
-  ASSERT_EQ(rc, 0) << "swath-sim failed, see " << (dir / "swath-sim.log");
+  ASSERT_EQ(run_sim(route_path, scenario, dir), 0) << "swath-sim failed, see " << (dir / "swath-sim.log");
   const nlohmann::json s = read_json(dir / "sim_raw.json");
   SCOPED_TRACE(s.dump(1));
   EXPECT_TRUE(s["mission_success"].get<bool>()) << "ended: " << s["end_reason"];
   EXPECT_GE(s["battery_returns"].get<int>(), 1);
   EXPECT_EQ(s["goals_dropped"], 0);
   EXPECT_GE(s["min_obstacle_clearance_m"].get<double>(), 0.0);
-  // It drove to the dock 3 m outside the boundary and back, and never left boundary or lane.
+  // It drove to the dock 3 m outside the boundary and back, never beyond the geofence's margin
+  // outside boundary and lane (the lane's mouth has a passable soft band of that width).
   EXPECT_GE(s["dockings"].get<int>(), 1);
   EXPECT_EQ(s["geofence_breaches"], 0);
-  EXPECT_GE(s["min_boundary_margin_m"].get<double>(), 0.0);
+  EXPECT_GT(s["min_boundary_margin_m"].get<double>(), -0.30);
   auto route = read_route_file(route_path);
   ASSERT_TRUE(route);
   const eval::MissionLog log = eval::read_mission_log(dir / "mission.mcap");

@@ -21,10 +21,7 @@ TEST_P(FaultMatrix, MeetsItsExpectation) {
   ASSERT_TRUE(sc) << sc.error();
   const fs::path dir = work_dir("fault_" + name);
   const fs::path route_path = write_small_route(dir);
-  const int rc = run({std::string(SWATH_BIN_DIR) + "/swath-sim", route_path.string(), "--scenario",
-                      scenario.string(), "-o", dir.string()},
-                     dir / "swath-sim.log");
-  ASSERT_EQ(rc, 0) << "swath-sim failed, see " << (dir / "swath-sim.log");
+  ASSERT_EQ(run_sim(route_path, scenario, dir), 0) << "swath-sim failed, see " << (dir / "swath-sim.log");
   const nlohmann::json s = read_json(dir / "sim_raw.json");
   SCOPED_TRACE(s.dump(1));
   EXPECT_EQ(s["geofence_breaches"], 0);

@@ -92,6 +92,14 @@ inline int run(const std::vector<std::string>& argv, const fs::path& log_file = 
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
+// The real swath-sim on a route file and a scenario, its output in `dir`, its console in
+// dir/swath-sim.log; returns its exit status.
+inline int run_sim(const fs::path& route_path, const fs::path& scenario, const fs::path& dir) {
+  return run({std::string(SWATH_BIN_DIR) + "/swath-sim", route_path.string(), "--scenario", scenario.string(), "-o",
+              dir.string()},
+             dir / "swath-sim.log");
+}
+
 inline nlohmann::json read_json(const fs::path& p) {
   std::ifstream in(p);
   if (!in) throw std::runtime_error(p.string() + ": missing");

@@ -39,10 +39,7 @@ kind = "heading_loss"
 start_s = 200
 end_s = 260
 )";
-  ASSERT_EQ(run({std::string(SWATH_BIN_DIR) + "/swath-sim", route_path.string(), "--scenario",
-                 scenario.string(), "-o", dir.string()},
-                dir / "swath-sim.log"),
-            0);
+  ASSERT_EQ(run_sim(route_path, scenario, dir), 0);
   const eval::MissionLog log = eval::read_mission_log(dir / "mission.mcap");
   ASSERT_FALSE(log.truth.empty());
   ASSERT_FALSE(log.estimate.empty());
