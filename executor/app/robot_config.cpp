@@ -114,6 +114,8 @@ std::vector<Key> keys(RobotConfig& c) {
       {"safety.localization_enabled", &s.localization_enabled},
       {"safety.max_pose_sigma_m", &s.max_pose_sigma_m},
       {"safety.max_yaw_sigma_rad", &s.max_yaw_sigma_rad},
+      {"safety.max_heading_dead_reckoning_m", &s.max_heading_dead_reckoning_m},
+      {"safety.max_heading_dead_reckoning_turn_rad", &s.max_heading_dead_reckoning_turn_rad},
       {"safety.stop_zone_enabled", &s.stop_zone_enabled},
       {"safety.stop_ring_m", &s.stop_ring_m},
       {"safety.stop_time_s", &s.stop_time_s},
@@ -199,6 +201,9 @@ Result<RobotConfig> parse_robot_config(std::string_view text, const std::string&
   if (c.safety.stop_ring_m < 0 || c.safety.stop_time_s < 0)
     return bad("safety.stop_ring_m", "stop_ring_m and stop_time_s must not be negative");
   if (c.safety.stop_decel_mps2 <= 0) return bad("safety.stop_decel_mps2", "must be positive");
+  if (c.safety.max_heading_dead_reckoning_m < 0 || c.safety.max_heading_dead_reckoning_turn_rad < 0)
+    return bad("safety.max_heading_dead_reckoning_m",
+               "max_heading_dead_reckoning_m and max_heading_dead_reckoning_turn_rad must not be negative");
   if (c.localization.wheel_radius_m <= 0) return bad("localization.wheel_radius_m", "must be positive");
   if (c.localization.track_width_m <= 0) return bad("localization.track_width_m", "must be positive");
   if (c.localization.ticks_per_rev <= 0) return bad("localization.ticks_per_rev", "must be positive");

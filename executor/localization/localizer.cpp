@@ -136,6 +136,7 @@ void Localizer::on_gga(const gnss::Gga& g) {
   ++health_.gnss_position.accepted;
   last_position_t_s_ = t_s_;
   if (std::max(sigma.x(), sigma.y()) <= config_.course_max_position_sigma_m) {
+    last_course_fed_t_s_ = t_s_;
     feed_course(z, std::max(sigma.x(), sigma.y()));
   }
 }
@@ -184,6 +185,7 @@ void Localizer::apply_yaw(double yaw_rad, double var_rad2, double gate, SensorCo
   ++counts.accepted;
   last_t_s = t_s_;
   have_yaw_ = true;
+  health_.heading_dead_reckoning_m = health_.heading_dead_reckoning_turn_rad = 0.0;
 }
 
 void Localizer::on_wheel_ticks(double t_s, double sample_t_s, std::int64_t left_ticks,
@@ -214,6 +216,8 @@ void Localizer::on_wheel_ticks(double t_s, double sample_t_s, std::int64_t left_
   const double w = (vr - vl) / config_.track_width_m;
   odom_v_mps_ = v;
   odom_yaw_rad_ = wrap_angle_rad(odom_yaw_rad_ + w * dt);
+  health_.heading_dead_reckoning_m += std::abs(v) * dt;
+  health_.heading_dead_reckoning_turn_rad += std::abs(w) * dt;
 
   // One tick of quantisation per wheel and sample: uniform, variance q^2 / 12.
   const double q = m_per_tick / dt;
@@ -250,6 +254,7 @@ void Localizer::reset(double t_s, const Pose2& pose, double sigma_xy_m, double s
   p(kYaw, kYaw) = sigma_yaw_rad * sigma_yaw_rad;
   ekf_.set_state(x, p);
   have_position_ = have_yaw_ = true;
+  health_.heading_dead_reckoning_m = health_.heading_dead_reckoning_turn_rad = 0.0;
   streak_ = false;
   course_.clear();
 }
@@ -280,6 +285,7 @@ LocalizerHealth Localizer::health() const {
   h.dual_antenna_yaw_in_use = t_s_ - last_dual_t_s_ <= kInUseWindow_s;
   h.course_yaw_in_use = t_s_ - last_course_t_s_ <= kInUseWindow_s;
   h.odometry_in_use = t_s_ - last_odom_t_s_ <= kInUseWindow_s;
+  h.course_fallback_ready = t_s_ - last_course_fed_t_s_ <= kInUseWindow_s;
   std::uint8_t reasons = 0;
   if (!h.initialised) reasons |= kNotInitialised;
   if (t_s_ - last_position_t_s_ > config_.max_position_gap_s) reasons |= kNoPosition;

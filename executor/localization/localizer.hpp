@@ -99,6 +99,16 @@ struct LocalizerHealth {
   bool odometry_in_use = false;
   SensorCounts gnss_position, dual_antenna_yaw, course_yaw, odometry;
   std::uint32_t gnss_resets = 0;       // rejection streaks ended by gnss_reject_reset_s
+  // Wheel-odometry motion since the last accepted absolute heading (dual antenna or course):
+  // what the heading rests on dead reckoning alone. Table 1's Q_rpy grows the yaw sigma by
+  // 0.17 rad/sqrt(s) whatever the robot does, so the sigma cannot tell a robot that stood or
+  // drove straight for 20 s (heading still good to a fraction of a degree) from one that
+  // turned all the while on a mis-calibrated track; the safety monitor bounds these instead.
+  double heading_dead_reckoning_m = 0.0;
+  double heading_dead_reckoning_turn_rad = 0.0;
+  // Positions accepted within the last second were good enough to feed the course window
+  // (course_max_position_sigma_m): the fallback can restore the heading by driving.
+  bool course_fallback_ready = false;
   double last_position_d2 = 0.0;
   double last_position_t_s = -1.0;     // time of the last accepted position
   // Pose covariance [x, y, yaw] row-major (m^2, m*rad, rad^2) and its square roots.
@@ -182,7 +192,7 @@ class Localizer : private gnss::GnssSink {
 
   LocalizerHealth health_;
   double last_position_t_s_ = -1e9, last_dual_t_s_ = -1e9, last_course_t_s_ = -1e9,
-         last_odom_t_s_ = -1e9;
+         last_odom_t_s_ = -1e9, last_course_fed_t_s_ = -1e9;
 };
 
 }  // namespace swath::loc

@@ -74,6 +74,8 @@ TEST(Localizer, CourseFallbackWhileDualAntennaMissing60s) {
   std::uint32_t course_before = 0;
   int course_updates = 0, course_while_not_driving = 0;
   double max_err_deg = 0, max_sigma_deg = 0, degraded_s = 0;
+  double max_dr_m = 0, max_dr_turn_rad = 0, max_dr_after_m = 0;
+  int not_ready = 0;  // RTK-fixed positions all along: the fallback must count as ready
   for (const auto& s : samples) {
     if (s.health.course_yaw.accepted > course_before) {
       ++course_updates;
@@ -84,7 +86,11 @@ TEST(Localizer, CourseFallbackWhileDualAntennaMissing60s) {
       max_err_deg = std::max(max_err_deg, std::abs(yaw_err(s)) / kDeg);
       max_sigma_deg = std::max(max_sigma_deg, s.health.sigma_yaw_rad / kDeg);
       degraded_s += s.health.degraded ? 0.02 : 0.0;
+      max_dr_m = std::max(max_dr_m, s.health.heading_dead_reckoning_m);
+      max_dr_turn_rad = std::max(max_dr_turn_rad, s.health.heading_dead_reckoning_turn_rad);
+      not_ready += s.health.course_fallback_ready ? 0 : 1;
     }
+    if (s.t_s > 85 && s.t_s < 180) max_dr_after_m = std::max(max_dr_after_m, s.health.heading_dead_reckoning_m);
   }
   const Rmse tail = rmse(samples, 180.0, 1e9);
   std::printf("[figure] dual-antenna yaw missing 60 s (boustrophedon, 0.4 m/s): fallback heading"
@@ -97,6 +103,16 @@ TEST(Localizer, CourseFallbackWhileDualAntennaMissing60s) {
   EXPECT_GT(course_updates, 20);
   EXPECT_EQ(course_while_not_driving, 0);
   EXPECT_LE(tail.yaw_rad / kDeg, 2.0);
+  // The safety monitor lets a large yaw sigma drive on within 10 m and 2 pi of odometry since
+  // the last absolute heading (SafetyParams): the fallback must stay inside that while the
+  // robot drives, and the dual-antenna yaw must restart the count.
+  std::printf("[figure] heading on odometry alone between absolute headings: up to %.2f m and"
+              " %.2f rad in the outage, %.2f m after it\n",
+              max_dr_m, max_dr_turn_rad, max_dr_after_m);
+  EXPECT_LT(max_dr_m, 10.0);
+  EXPECT_LT(max_dr_turn_rad, 2.0 * M_PI);
+  EXPECT_LT(max_dr_after_m, 1.0);
+  EXPECT_EQ(not_ready, 0);
 }
 
 TEST(Localizer, GnssOutage30sStaysHonest) {
@@ -114,7 +130,7 @@ TEST(Localizer, GnssOutage30sStaysHonest) {
       worst_ratio = std::max({worst_ratio, std::abs(ex) / s.health.sigma_x_m,
                               std::abs(ey) / s.health.sigma_y_m});
       degraded_in_outage = degraded_in_outage && s.health.degraded &&
-                           (s.health.degraded_reasons & kNoPosition);
+                           (s.health.degraded_reasons & kNoPosition) && !s.health.course_fallback_ready;
       end_err = pos_err(s);
     }
     if (s.t_s > 62.0) degraded_after = degraded_after || s.health.degraded;

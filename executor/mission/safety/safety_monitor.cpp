@@ -151,9 +151,15 @@ std::uint16_t SafetyMonitor::update(const SafetyInputs& in) {
     if (in.t_s - in.last_lidar_s > p_.lidar_timeout_s) now |= kFaultLidarStale;
     if (in.t_s - in.last_base_s > p_.base_timeout_s) now |= kFaultBaseStale;
   }
-  if (in.pose_valid && p_.localization_enabled &&
-      (!(in.pose_sigma_m <= p_.max_pose_sigma_m) || !(in.yaw_sigma_rad <= p_.max_yaw_sigma_rad))) {
-    now |= kFaultLocalization;
+  if (in.pose_valid && p_.localization_enabled) {
+    const bool dead_reckoned_too_long =
+        !(in.heading_dead_reckoning_m <= p_.max_heading_dead_reckoning_m) ||
+        !(in.heading_dead_reckoning_turn_rad <= p_.max_heading_dead_reckoning_turn_rad) ||
+        !in.course_fallback_ready;
+    if (!(in.pose_sigma_m <= p_.max_pose_sigma_m) ||
+        (!(in.yaw_sigma_rad <= p_.max_yaw_sigma_rad) && dead_reckoned_too_long)) {
+      now |= kFaultLocalization;
+    }
   }
   if (p_.stop_zone_enabled &&
       stop_zone_hits(in.obstacle_points, in.v_mps, in.w_radps) >= std::max(1, p_.stop_min_points)) {

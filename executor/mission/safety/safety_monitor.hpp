@@ -3,6 +3,7 @@
 // been gone for `clear_hold_s`, so a flickering sensor cannot make the robot lurch.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -21,7 +22,21 @@ struct SafetyParams {
   double base_timeout_s = 0.3;
   bool localization_enabled = true;
   double max_pose_sigma_m = 0.30;
+  // A yaw sigma above max_yaw_sigma_rad stops the robot only once the heading has also rested
+  // on wheel odometry for more than these since the last absolute heading (loc::LocalizerHealth).
+  // With Table 1's Q_rpy the sigma passes 0.15 rad within a second of losing the dual-antenna
+  // yaw, so a sigma bound alone stopped the robot before the course-over-ground fallback could
+  // collect its 5 steps of 0.3 m: the fallback never ran in a mission, and the robot waited for
+  // the receiver (60 s in the heading-loss scenario). What odometry really loses is a fraction
+  // of the turned angle (the track-width error: a full turn at 2 % costs 0.13 rad, inside the
+  // 0.15 rad bound) and little per metre straight (slip and a wheel-radius difference between
+  // the sides); on a boustrophedon the fallback is back about 1.5 m after each turn.
+  // Only while the fallback can work (RTK-fixed positions feed it): in RTK float the fixes
+  // are decimetres off (seq04, allowed to drive on in float for 20 s, weaved ±0.2 rad chasing
+  // them, the pose up to 0.26 m off), so there a large yaw sigma stops the robot at once.
   double max_yaw_sigma_rad = 0.15;
+  double max_heading_dead_reckoning_m = 10.0;
+  double max_heading_dead_reckoning_turn_rad = 2.0 * M_PI;
   // Stop zone in the style of Nav2's collision monitor: the footprint with a small ring around
   // it, swept ahead along the current motion (v, w) for the distance driven in stop_time_s
   // plus the braking distance (Nav2's time_before_collision). A fixed radius around the reference point
@@ -82,6 +97,9 @@ struct SafetyInputs {
   Pose2 pose;
   double pose_sigma_m = 0.0;
   double yaw_sigma_rad = 0.0;
+  double heading_dead_reckoning_m = 0.0;        // odometry motion since the last absolute heading
+  double heading_dead_reckoning_turn_rad = 0.0;
+  bool course_fallback_ready = false;  // recent positions are good enough to feed the fallback
   double last_gnss_s = -1e300;   // times the sensor data last arrived
   double last_lidar_s = -1e300;
   double last_base_s = -1e300;

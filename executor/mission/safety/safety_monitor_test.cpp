@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,7 @@ SafetyInputs healthy(double t) {
   in.pose = {5, 5, 0};
   in.pose_sigma_m = 0.03;
   in.yaw_sigma_rad = 0.01;
+  in.course_fallback_ready = true;
   in.last_gnss_s = in.last_lidar_s = in.last_base_s = t;
   in.v_mps = 0.4;  // covering at the nominal speed, nothing near
   return in;
@@ -88,6 +90,41 @@ TEST(Safety, EachFailsafeIsSilentWhenDisabled) {
     c.break_it(bad);
     EXPECT_EQ(m.update(bad) & c.fault, 0) << c.name;
   }
+}
+
+// A large yaw sigma alone (the dual-antenna yaw lost a second ago) must let the robot drive on,
+// or the course-over-ground fallback, which needs 1.5 m of motion, can never take over; it
+// stops once the heading has rested on odometry too far or through too much turning.
+TEST(Safety, YawSigmaStopsOnlyBeyondTheDeadReckoningBudget) {
+  const SafetyParams p;
+  SafetyMonitor m(p, kField);
+  SafetyInputs in = healthy(0);
+  in.yaw_sigma_rad = 0.5;
+  in.heading_dead_reckoning_m = 3.0;
+  in.heading_dead_reckoning_turn_rad = M_PI;
+  EXPECT_EQ(m.update(in), kFaultNone);
+  in.t_s = in.last_gnss_s = in.last_lidar_s = in.last_base_s = 0.05;
+  in.heading_dead_reckoning_m = p.max_heading_dead_reckoning_m + 0.1;
+  EXPECT_EQ(m.update(in), kFaultLocalization);
+
+  SafetyMonitor turned(p, kField);
+  in = healthy(0);
+  in.yaw_sigma_rad = 0.5;
+  in.heading_dead_reckoning_turn_rad = p.max_heading_dead_reckoning_turn_rad + 0.1;
+  EXPECT_EQ(turned.update(in), kFaultLocalization);
+
+  // In RTK float the course fallback cannot restore the heading: no odometry allowance.
+  SafetyMonitor floating(p, kField);
+  in = healthy(0);
+  in.yaw_sigma_rad = 0.5;
+  in.course_fallback_ready = false;
+  EXPECT_EQ(floating.update(in), kFaultLocalization);
+
+  // Far on odometry but with a small sigma (just reset on the dock): nothing to stop for.
+  SafetyMonitor docked(p, kField);
+  in = healthy(0);
+  in.heading_dead_reckoning_m = 50.0;
+  EXPECT_EQ(docked.update(in), kFaultNone);
 }
 
 TEST(Safety, GeofenceUsesTheMarginAndLatches) {
