@@ -78,6 +78,39 @@ std::vector<Waypoint> lane_waypoints(const Route& r, const std::vector<Point2>& 
   return out;
 }
 
+// The records of the cycles since the last flush_log(), in memory reserved at construction: the
+// sink may write a file (closing a 1 MiB MCAP chunk took ~7 ms here) and allocate, neither of
+// which belongs in the control step.
+class LogQueue {
+ public:
+  LogQueue(std::size_t max_records, std::size_t max_bytes) : records_(max_records), bytes_(max_bytes) {}
+  // False when full (the driver does not flush): the record is dropped.
+  bool push(const char* topic, double t_s, std::string_view json) {
+    if (count_ == records_.size() || json.size() > bytes_.size() - used_) return false;
+    std::copy(json.begin(), json.end(), bytes_.begin() + static_cast<std::ptrdiff_t>(used_));
+    records_[count_++] = {topic, t_s, used_, json.size()};
+    used_ += json.size();
+    return true;
+  }
+  void drain(MissionLogSink& sink) {
+    for (std::size_t i = 0; i < count_; ++i) {
+      const Record& r = records_[i];
+      sink.write(r.topic, r.t_s, std::string_view(bytes_.data() + r.offset, r.size));
+    }
+    count_ = used_ = 0;
+  }
+
+ private:
+  struct Record {
+    const char* topic;
+    double t_s;
+    std::size_t offset, size;
+  };
+  std::vector<Record> records_;
+  std::vector<char> bytes_;
+  std::size_t count_ = 0, used_ = 0;
+};
+
 // A staging approach must end close enough for the marker-guided stage (0.3 m, 15°).
 nav::GoalManagerParams staging_goal_params(nav::GoalManagerParams p) {
   p.horizon = 1;
@@ -147,6 +180,7 @@ struct Executor::Impl {
   CheckpointStore store;
   std::unique_ptr<MarkerDetector> detector;
   MissionLogSink* log;
+  LogQueue log_queue{256, 64 * 1024};  // minutes of records, should a driver flush late
   ExecutorStatus status;
   std::string checkpoint_note;  // what happened to the checkpoint at start-up (logged once)
   bool checkpoint_enabled = true;
@@ -507,9 +541,6 @@ void Executor::Impl::run_safety(double t_s) {
   in.pose = pose_;
   in.pose_sigma_m = h.initialised ? std::max(h.sigma_x_m, h.sigma_y_m) : 1e9;
   in.yaw_sigma_rad = h.initialised ? h.sigma_yaw_rad : 1e9;
-  in.heading_dead_reckoning_m = h.heading_dead_reckoning_m;
-  in.heading_dead_reckoning_turn_rad = h.heading_dead_reckoning_turn_rad;
-  in.course_fallback_ready = h.course_fallback_ready;
   in.last_gnss_s = last_gnss_s;
   in.last_lidar_s = last_lidar_s;
   in.last_base_s = base.status().rx_t_s >= 0 ? base.status().rx_t_s : -1e300;
@@ -580,7 +611,9 @@ void Executor::Impl::maybe_checkpoint(double t_s, bool force) {
 void Executor::Impl::log_cycle(double t_s) {
   if (log == nullptr) return;
   auto put = [&](const char* topic, int n) {
-    if (n > 0 && static_cast<std::size_t>(n) < sizeof json) log->write(topic, t_s, std::string_view(json, static_cast<std::size_t>(n)));
+    if (n > 0 && static_cast<std::size_t>(n) < sizeof json &&
+        !log_queue.push(topic, t_s, std::string_view(json, static_cast<std::size_t>(n))))
+      ++status.log_records_dropped;
   };
   if (!checkpoint_note.empty()) {
     put("/mission/checkpoint", std::snprintf(json, sizeof json, R"({"plan_hash":"%016)" PRIx64 R"(","note":"%.400s"})",
@@ -691,7 +724,7 @@ Executor::Executor(const Route& route, PlanHash plan_hash, const RobotConfig& co
                    std::filesystem::path state_dir, MissionLogSink* log)
     : impl_(std::make_unique<Impl>(route, plan_hash, config, base, std::move(state_dir), log)) {}
 
-Executor::~Executor() = default;
+Executor::~Executor() { flush_log(); }
 
 void Executor::on_gnss_bytes(double t_s, std::span<const std::uint8_t> bytes) {
   if (bytes.empty()) return;
@@ -729,6 +762,10 @@ void Executor::on_camera(const GrayImage& image) {
 }
 
 void Executor::step(double t_s) { impl_->step(t_s); }
+
+void Executor::flush_log() {
+  if (impl_->log != nullptr) impl_->log_queue.drain(*impl_->log);
+}
 
 void Executor::shutdown(double t_s) {
   Impl& m = *impl_;

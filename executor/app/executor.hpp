@@ -53,10 +53,12 @@ struct ExecutorStatus {
   double cmd_v_mps = 0.0;
   double cmd_w_radps = 0.0;
   double last_cycle_us = 0.0;  // CPU time of the last step(), for benchmarks
+  std::uint32_t log_records_dropped = 0;  // the log queue was full: flush_log() is not called
 };
 
 // Where the executor's log records go (the simulator and swath-exec write them to MCAP).
-// `json` is one message; the sink copies it before returning. Topics are stable names such
+// `json` is one message; the sink copies it before returning. The sink is called from
+// Executor::flush_log(), never inside step(), so it may write files and allocate. Topics are stable names such
 // as "/estimate/pose", "/mission/state", "/goals", "/cmd_vel".
 class MissionLogSink {
  public:
@@ -81,8 +83,11 @@ class Executor {
   void on_lidar(const LidarScan& scan);
   void on_camera(const GrayImage& image);
   // The 20 Hz cycle: drain base frames, localize, run the behaviour tree, plan, control,
-  // send the wheel and tool commands.
+  // send the wheel and tool commands. Log records are queued, not written.
   void step(double t_s);
+  // Hands the records queued since the last call to the log sink. Call it after step(),
+  // outside the control step (the sink does file I/O); the destructor flushes the rest.
+  void flush_log();
   // Orderly stop (SIGINT/SIGTERM): halts the mission, commands zero wheel speeds and the tool
   // off, and sends them now. Call it for a few cycles before exiting; step() is not needed.
   void shutdown(double t_s);

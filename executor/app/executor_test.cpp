@@ -40,7 +40,6 @@ TEST(Executor, CoveringAllocatesNothingPerCycle) {
   Rig rig(small_route());
   ASSERT_TRUE(rig.run([&] { return rig.status().state == MissionState::covering; }, 300));
   rig.run([] { return false; }, 2.0);  // past the first plans, buffers at their working size
-  rig.log.record = false;
   rig.allocations = &swath::testing::allocations;
   const long tick0 = rig.tick;
   const std::uint32_t reached0 = rig.status().goals_reached;
@@ -49,6 +48,36 @@ TEST(Executor, CoveringAllocatesNothingPerCycle) {
                                    << to_string(rig.status().state);
   EXPECT_GE(rig.status().goals_reached, reached0 + 5);
   EXPECT_EQ(rig.step_allocations, 0) << "heap allocations in step/on_gnss_bytes/on_lidar while covering";
+}
+
+// Every state of a mission and the transitions between them (undocking, to the route start,
+// covering, back to the dock, docking, charging, finished) after the first cycles, with the log
+// sink recording: step() queues the records, flush_log() hands them over outside the count.
+TEST(Executor, AWholeMissionAllocatesNothingPerCycleAfterStartUp) {
+  Rig rig(small_route());
+  rig.run([] { return false; }, 0.5);  // start-up: the first plans size their buffers
+  rig.allocations = &swath::testing::allocations;
+  ASSERT_TRUE(rig.run([&] { return terminal(rig.status().state); }, 600.0));
+  EXPECT_EQ(rig.status().state, MissionState::finished);
+  for (auto st : {MissionState::undocking, MissionState::to_route_start, MissionState::covering,
+                  MissionState::returning_to_dock, MissionState::docking}) {
+    EXPECT_TRUE(saw(rig, st)) << to_string(st);
+  }
+  EXPECT_FALSE(rig.log.records.empty());
+  EXPECT_EQ(rig.status().log_records_dropped, 0u);
+  EXPECT_EQ(rig.step_allocations, 0) << "heap allocations in step/on_gnss_bytes/on_lidar over the mission";
+}
+
+TEST(Executor, LogRecordsWaitForFlushLog) {
+  Rig rig(small_route());
+  rig.run([] { return false; }, 0.05);
+  const std::size_t after_one = rig.log.writes;
+  EXPECT_GT(after_one, 0u);  // the checkpoint note, the first pose and state
+  // Without flush_log() the records stay queued: nothing reaches the sink from step().
+  for (int i = 0; i < 40; ++i) rig.executor->step(rig.t + 0.05 * (i + 1));
+  EXPECT_EQ(rig.log.writes, after_one);
+  rig.executor->flush_log();
+  EXPECT_GT(rig.log.writes, after_one);  // the poses of those 2 s
 }
 
 TEST(Executor, LowBatteryDocksChargesAndResumesWithoutSkippingAGoal) {

@@ -32,10 +32,11 @@ inline Route small_route() {
 }
 
 struct Recorder : MissionLogSink {
-  std::vector<std::pair<std::string, std::string>> records;
-  bool record = true;  // off while a test counts the executor's allocations
+  std::vector<std::pair<std::string, std::string>> records;  // all but the periodic topics
+  std::size_t writes = 0;
   void write(std::string_view topic, double, std::string_view json) override {
-    if (record && topic != "/estimate/pose" && topic != "/cmd_vel") records.emplace_back(topic, json);
+    ++writes;
+    if (topic != "/estimate/pose" && topic != "/cmd_vel") records.emplace_back(topic, json);
   }
 };
 
@@ -77,6 +78,7 @@ class Rig {
       const long before = allocations ? allocations() : 0;
       executor->step(t);
       if (allocations) step_allocations += allocations() - before;
+      executor->flush_log();  // the sink's own allocations are outside the control step
       ++tick;
       states.push_back(executor->status().state);
       if (each) each();

@@ -171,6 +171,7 @@ void run(const RunArgs& a) {
     if (a.duration_s > 0 && t - t0 >= a.duration_s) break;
     if (t >= next_step) {
       executor.step(t - t0);
+      executor.flush_log();  // the MCAP writes, outside the control step
       next_step += period;
       if (next_step < t) next_step = t + period;  // overran: do not try to catch up
       const auto st = executor.status().state;

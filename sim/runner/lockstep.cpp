@@ -73,6 +73,14 @@ class CheckpointDir {
   bool owned_ = false;
 };
 
+// The q-quantile (nearest rank) of `v`, reordering it; 0 when empty.
+double percentile(std::vector<float>& v, double q) {
+  if (v.empty()) return 0.0;
+  const auto k = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) - (q > 0.0 ? 1 : 0);
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
 }  // namespace
 
 std::string to_json(const SimStats& s) {
@@ -107,6 +115,8 @@ std::string to_json(const SimStats& s) {
       {"realtime_factor_cpu", s.realtime_factor_cpu},
       {"exec_cycle_mean_us", s.exec_cycle_mean_us},
       {"exec_cycle_max_us", s.exec_cycle_max_us},
+      {"exec_cycle_p50_us", s.exec_cycle_p50_us},
+      {"exec_cycle_p99_us", s.exec_cycle_p99_us},
       {"min_soc", s.min_soc},
       {"gnss_fixed_fraction", s.gnss_fixed_fraction},
       {"can_frames", s.can_frames},
@@ -160,6 +170,7 @@ SimStats run_lockstep(const DecodedRoute& decoded, const exec::RobotConfig& conf
   PoseErrors errors;
   double cycle_sum = 0.0;
   std::uint64_t cycles = 0;
+  std::vector<float> cycle_us;  // every step's CPU time, for the percentiles
   exec::MissionState prev_state = exec::MissionState::idle;
   double next_progress_s = 60.0;
   double safety_stop_since = -1.0;
@@ -199,9 +210,11 @@ SimStats run_lockstep(const DecodedRoute& decoded, const exec::RobotConfig& conf
 
     if (k % exec_every == 0) {
       executor->step(t);
+      executor->flush_log();
       const exec::ExecutorStatus& s = executor->status();
       cycle_sum += s.last_cycle_us;
       st.exec_cycle_max_us = std::max(st.exec_cycle_max_us, s.last_cycle_us);
+      cycle_us.push_back(static_cast<float>(s.last_cycle_us));
       ++cycles;
       if (robot.moved()) errors.add(s.pose_estimate, truth);
       // A return to the dock with goals left is a return to charge (the final one is not).
@@ -248,6 +261,8 @@ SimStats run_lockstep(const DecodedRoute& decoded, const exec::RobotConfig& conf
   st.dockings = s.dockings;
   errors.finish(st);
   st.exec_cycle_mean_us = cycles ? cycle_sum / static_cast<double>(cycles) : 0.0;
+  st.exec_cycle_p50_us = percentile(cycle_us, 0.50);
+  st.exec_cycle_p99_us = percentile(cycle_us, 0.99);
   timer.finish(st);
   executor.reset();
   if (opt.write_mcap) {

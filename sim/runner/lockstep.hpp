@@ -53,7 +53,11 @@ struct SimStats {
   double sim_wall_s = 0.0, realtime_factor = 0.0;
   // The same on this process's CPU time: on a loaded machine the wall clock also counts others.
   double sim_cpu_s = 0.0, realtime_factor_cpu = 0.0;
+  // The executor's thread CPU time per step(). On a virtual machine a single cycle can be
+  // charged for time the host took (a fixed loop shows 2-25 ms outliers here): compare p99 and
+  // max across repeated runs before calling a cycle long.
   double exec_cycle_mean_us = 0.0, exec_cycle_max_us = 0.0;
+  double exec_cycle_p50_us = 0.0, exec_cycle_p99_us = 0.0;
   double min_soc = 1.0;
   double gnss_fixed_fraction = 0.0;
   std::uint64_t can_frames = 0;

@@ -10,6 +10,7 @@ GoalManager::GoalManager(std::span<const Waypoint> waypoints, const GoalManagerP
   ring_.resize(std::max<std::size_t>(waypoints.size(), 1));
   postponed_.assign(waypoints.size(), 0);
   is_deferred_.assign(waypoints.size(), 0);
+  listed_.assign(waypoints.size(), 0);
   for (std::size_t i = 0; i < waypoints.size(); ++i) ring_[i] = static_cast<std::uint32_t>(i);
   count_ = waypoints.size();
 }
@@ -144,7 +145,9 @@ void GoalManager::checkpoint(GoalCheckpoint& out) const {
 bool GoalManager::restore(const GoalCheckpoint& cp) {
   const std::size_t n = waypoints_.size();
   if (cp.next_in_order > n) return false;
-  std::vector<std::uint8_t> listed(n, 0);  // restore runs once at start-up
+  // The executor restarts the staging goal this way at every return to the dock: no allocation.
+  std::vector<std::uint8_t>& listed = listed_;
+  std::fill(listed.begin(), listed.end(), 0);
   for (const DeferredGoal& d : cp.deferred) {
     if (d.waypoint >= n || listed[d.waypoint] || d.postponements > params_.max_postponements) return false;
     listed[d.waypoint] = 1;

@@ -111,6 +111,7 @@ class GoalManager {
   std::vector<std::uint32_t> ring_;
   std::vector<std::uint8_t> postponed_;
   std::vector<std::uint8_t> is_deferred_;  // currently in the deferred tail
+  std::vector<std::uint8_t> listed_;       // restore()'s scratch
   std::size_t head_ = 0;
   std::size_t count_ = 0;
   std::uint32_t reached_ = 0;
