@@ -118,6 +118,7 @@ std::string to_json(const SimStats& s) {
       {"exec_cycle_p50_us", s.exec_cycle_p50_us},
       {"exec_cycle_p99_us", s.exec_cycle_p99_us},
       {"min_soc", s.min_soc},
+      {"safety_stop_s", s.safety_stop_s},
       {"gnss_fixed_fraction", s.gnss_fixed_fraction},
       {"can_frames", s.can_frames},
   };
@@ -166,12 +167,13 @@ SimStats run_lockstep(const DecodedRoute& decoded, const exec::RobotConfig& conf
 
   const int gnss_every = static_cast<int>(std::lround(GnssEmitter::kPeriod_s / opt.physics_dt_s));
   const int exec_every = static_cast<int>(std::lround(opt.exec_period_s / opt.physics_dt_s));
+  const double exec_dt_s = exec_every * opt.physics_dt_s;
   std::vector<bool> reboot_done(sc.faults.size(), false);
   PoseErrors errors;
   double cycle_sum = 0.0;
   std::uint64_t cycles = 0;
   std::vector<float> cycle_us;  // every step's CPU time, for the percentiles
-  exec::MissionState prev_state = exec::MissionState::idle;
+  bool covered = false, on_charger = false;
   double next_progress_s = 60.0;
   double safety_stop_since = -1.0;
 
@@ -217,11 +219,17 @@ SimStats run_lockstep(const DecodedRoute& decoded, const exec::RobotConfig& conf
       cycle_us.push_back(static_cast<float>(s.last_cycle_us));
       ++cycles;
       if (robot.moved()) errors.add(s.pose_estimate, truth);
-      // A return to the dock with goals left is a return to charge (the final one is not).
-      if (s.state == exec::MissionState::returning_to_dock && prev_state != s.state &&
-          prev_state != exec::MissionState::docking && s.goals_reached + s.goals_dropped < s.goals_total)
+      // A battery return is a charge begun with goals left after covering, counted once per stay
+      // on the charger. Counting entries into returning_to_dock gave pv15 17 returns for 10
+      // charges: a safety stop on the way or a localization stop while docking re-enters it,
+      // and a coverage sequence that fails falls back to the return leaf with a full battery.
+      if (s.state == exec::MissionState::covering) covered = true;
+      if (s.state == exec::MissionState::charging && !on_charger && covered &&
+          s.goals_reached + s.goals_dropped < s.goals_total) {
         ++st.battery_returns;
-      prev_state = s.state;
+        on_charger = true;
+      }
+      if (s.state == exec::MissionState::undocking) on_charger = false;
       if (opt.write_mcap && k % (2 * exec_every) == 0) {
         write_estimate(log, t, s.pose_estimate, s.pose_sigma_m, s.tool_on);
       }
@@ -231,6 +239,7 @@ SimStats run_lockstep(const DecodedRoute& decoded, const exec::RobotConfig& conf
       }
       // A safety stop that never clears ends the run: the robot stopped safely.
       if (s.state == exec::MissionState::safety_stop) {
+        st.safety_stop_s += exec_dt_s;
         if (safety_stop_since < 0.0) safety_stop_since = t;
         if (t - safety_stop_since > 120.0) {
           st.end_reason = "safety stop held for 120 s";

@@ -59,6 +59,7 @@ struct SimStats {
   double exec_cycle_mean_us = 0.0, exec_cycle_max_us = 0.0;
   double exec_cycle_p50_us = 0.0, exec_cycle_p99_us = 0.0;
   double min_soc = 1.0;
+  double safety_stop_s = 0.0;       // time in the safety_stop state, whatever the fault
   double gnss_fixed_fraction = 0.0;
   std::uint64_t can_frames = 0;
 };

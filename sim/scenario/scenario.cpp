@@ -144,12 +144,16 @@ Result<Scenario> parse_scenario(std::string_view toml_text, const std::string& o
     r.number(*g, "[gnss]", "heading_sigma_deg", s.gnss.heading_sigma_deg, 0.0, 90.0);
   }
   if (const toml::table* e = root["expect"].as_table()) {
-    r.known_keys(*e, "[expect]", {"complete", "min_eta_c"});
+    r.known_keys(*e, "[expect]", {"complete", "min_eta_c", "max_safety_stop_s", "min_battery_returns"});
     if (const toml::node* n = e->get("complete")) {
       if (auto b = n->value<bool>()) s.expect.complete = *b;
       else r.fail("[expect]", "'complete' must be true or false");
     }
     r.number(*e, "[expect]", "min_eta_c", s.expect.min_eta_c, 0.0, 1.0);
+    r.number(*e, "[expect]", "max_safety_stop_s", s.expect.max_safety_stop_s, 0.0, 1e9);
+    double returns = s.expect.min_battery_returns;
+    r.number(*e, "[expect]", "min_battery_returns", returns, 0.0, 1e6);
+    s.expect.min_battery_returns = static_cast<int>(returns);
   }
   auto each_table = [&](std::string_view key, auto&& fn) {
     const toml::node* n = root.get(key);

@@ -87,6 +87,10 @@ struct GnssModel {
 struct Expectation {
   bool complete = true;         // false: the mission may instead stop safely
   double min_eta_c = 0.95;      // where it completes
+  // Longest the robot may stand in safety stops in all: a fault the executor is meant to ride
+  // through (heading loss: the course-over-ground fallback) must not become a wait.
+  double max_safety_stop_s = 1e9;
+  int min_battery_returns = 0;   // charges begun with goals left
 };
 
 struct Scenario {

@@ -19,6 +19,8 @@ fixed_sigma_m = 0.03
 [expect]
 complete = false
 min_eta_c = 0.9
+max_safety_stop_s = 12.5
+min_battery_returns = 2
 [[box]]
 at_route = 0.4
 offset = [0.0, 0.5]
@@ -55,6 +57,8 @@ value = 0.3
   EXPECT_DOUBLE_EQ(s->vehicle.track_error, 0.01);  // default kept
   EXPECT_DOUBLE_EQ(s->gnss.fixed_sigma_m, 0.03);
   EXPECT_FALSE(s->expect.complete);
+  EXPECT_DOUBLE_EQ(s->expect.max_safety_stop_s, 12.5);
+  EXPECT_EQ(s->expect.min_battery_returns, 2);
   ASSERT_EQ(s->boxes.size(), 2u);
   EXPECT_DOUBLE_EQ(*s->boxes[0].at.route_fraction, 0.4);
   EXPECT_DOUBLE_EQ(s->boxes[0].at.offset.y, 0.5);

@@ -27,6 +27,8 @@ TEST_P(FaultMatrix, MeetsItsExpectation) {
   EXPECT_EQ(s["geofence_breaches"], 0);
   EXPECT_GE(s["min_obstacle_clearance_m"].get<double>(), 0.0);
   EXPECT_EQ(s["pedestrian_contacts_moving"], 0);
+  EXPECT_LE(s["safety_stop_s"].get<double>(), sc->expect.max_safety_stop_s);
+  EXPECT_GE(s["battery_returns"].get<int>(), sc->expect.min_battery_returns);
   const bool success = s["mission_success"].get<bool>();
   if (sc->expect.complete) {
     EXPECT_TRUE(success) << "ended: " << s["end_reason"];
