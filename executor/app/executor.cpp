@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "executor/app/checkpoint_writer.hpp"
 #include "executor/app/robot_config.hpp"
 #include "executor/mission/checkpoint/checkpoint.hpp"
 #include "executor/mission/recovery/recovery_motions.hpp"
@@ -178,6 +179,7 @@ struct Executor::Impl {
   nav::GuardedUndock undock;
   SafetyMonitor safety;
   CheckpointStore store;
+  CheckpointWriter ckpt_writer;  // the checkpoint file I/O, off the control step
   std::unique_ptr<MarkerDetector> detector;
   MissionLogSink* log;
   LogQueue log_queue{256, 64 * 1024};  // minutes of records, should a driver flush late
@@ -260,6 +262,7 @@ Executor::Impl::Impl(const Route& r, PlanHash h, const RobotConfig& c, fw::Trans
       safety(cfg.safety, route.boundary,
              Corridor{cfg.global_costmap.corridor, cfg.global_costmap.corridor_half_width_m, {}}),
       store(state_dir, route.waypoints.size() + 16),
+      ckpt_writer(store, route.waypoints.size() + 16),
       log(sink) {
   scan.resize(kMaxLidarPoints);
   near_hits.reserve(kMaxLidarPoints);  // untouched pages until a scan fills them
@@ -582,7 +585,7 @@ void Executor::Impl::tick_mission(double t_s) {
   done = true;
   const bool ok = s == Status::success && goals.done() && !nav_failed;
   set_state(ok ? MissionState::finished : MissionState::failed);
-  if (ok && checkpoint_enabled) store.clear();
+  if (ok && checkpoint_enabled) ckpt_writer.clear();
   maybe_checkpoint(t_s, true);
 }
 
@@ -600,12 +603,11 @@ void Executor::Impl::maybe_checkpoint(double t_s, bool force) {
   ckpt.dockings = dockings;
   ckpt.deferred.clear();
   for (const auto& d : goal_ckpt.deferred) ckpt.deferred.push_back({d.waypoint, d.postponements});
-  if (store.save(ckpt)) {
-    last_ckpt_s = t_s;
-    ckpt_reached = goals.goals_reached();
-    ckpt_post = goals.postponements();
-    ckpt_dropped = goals.goals_dropped();
-  }
+  ckpt_writer.save(ckpt);  // a failed write is counted (status().checkpoint_failures), not retried
+  last_ckpt_s = t_s;
+  ckpt_reached = goals.goals_reached();
+  ckpt_post = goals.postponements();
+  ckpt_dropped = goals.goals_dropped();
 }
 
 void Executor::Impl::log_cycle(double t_s) {
@@ -709,6 +711,7 @@ void Executor::Impl::step(double t_s) {
   status.next_goal_index = goals.next_goal_index();
   status.recoveries = recoveries;
   status.dockings = dockings;
+  status.checkpoint_failures = ckpt_writer.failures();
   status.battery_soc = base.battery().soc;
   status.camera_wanted = docking_active && (docking.phase() == DockPhase::searching ||
                                             docking.phase() == DockPhase::approaching ||
@@ -762,6 +765,8 @@ void Executor::on_camera(const GrayImage& image) {
 }
 
 void Executor::step(double t_s) { impl_->step(t_s); }
+
+void Executor::sync_checkpoint() { impl_->ckpt_writer.wait_idle(); }
 
 void Executor::flush_log() {
   if (impl_->log != nullptr) impl_->log_queue.drain(*impl_->log);

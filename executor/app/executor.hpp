@@ -1,7 +1,8 @@
 // The whole on-robot executor as one deterministic object: the simulator's lockstep runner and
 // `swath-exec run` drive the same class. Time is always passed in (simulated or monotonic);
 // nothing inside reads a clock, sleeps, or does I/O other than through the interfaces given
-// at construction. step() allocates nothing and throws nothing after construction.
+// at construction. step() allocates nothing, throws nothing and waits on no file after
+// construction.
 #pragma once
 
 #include <cstdint>
@@ -54,6 +55,7 @@ struct ExecutorStatus {
   double cmd_w_radps = 0.0;
   double last_cycle_us = 0.0;  // CPU time of the last step(), for benchmarks
   std::uint32_t log_records_dropped = 0;  // the log queue was full: flush_log() is not called
+  std::uint64_t checkpoint_failures = 0;  // checkpoint writes the state folder refused
 };
 
 // Where the executor's log records go (the simulator and swath-exec write them to MCAP).
@@ -70,7 +72,8 @@ struct RobotConfig;  // executor/app/robot_config.hpp: every module's parameters
 
 class Executor {
  public:
-  // `state_dir` holds the mission checkpoint; an existing checkpoint of the same route
+  // `state_dir` holds the mission checkpoint (written by a thread of the executor's own, so a
+  // slow disk never holds up step()); an existing checkpoint of the same route
   // (same plan hash) is resumed, one of another route is refused and left alone.
   Executor(const Route& route, PlanHash plan_hash, const RobotConfig& config,
            fw::Transport& base, std::filesystem::path state_dir, MissionLogSink* log);
@@ -88,6 +91,8 @@ class Executor {
   // Hands the records queued since the last call to the log sink. Call it after step(),
   // outside the control step (the sink does file I/O); the destructor flushes the rest.
   void flush_log();
+  // Blocks until the checkpoint writes requested so far are on disk (before reading the file).
+  void sync_checkpoint();
   // Orderly stop (SIGINT/SIGTERM): halts the mission, commands zero wheel speeds and the tool
   // off, and sends them now. Call it for a few cycles before exiting; step() is not needed.
   void shutdown(double t_s);

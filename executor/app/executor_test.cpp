@@ -33,6 +33,7 @@ TEST(Executor, ACompleteMissionFromDockToDock) {
                   MissionState::returning_to_dock, MissionState::docking}) {
     EXPECT_TRUE(saw(rig, st)) << to_string(st);
   }
+  rig.executor->sync_checkpoint();
   EXPECT_FALSE(std::filesystem::exists(rig.state_dir / CheckpointStore::kFileName));  // cleared when done
 }
 
@@ -115,6 +116,7 @@ TEST(Executor, RebootMidMissionResumesAtTheCheckpointedGoal) {
   rig.run([] { return false; }, 1.5);  // let the 1 Hz checkpoint catch up
   const std::uint32_t before = rig.status().next_goal_index;
   Checkpoint saved;
+  rig.executor->sync_checkpoint();
   ASSERT_EQ(CheckpointStore(rig.state_dir).load(rig.hash, saved), CheckpointLoad::loaded);
   rig.boot();
   rig.run([] { return true; }, 0.05);
