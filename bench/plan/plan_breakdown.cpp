@@ -2,12 +2,16 @@
 // that the other kinds do not (a pass whose sweep others already cover is wasted length), the
 // transits, and how far the first / last coverage points are from the staging pose.
 //
-// usage: plan_breakdown SITE_DIR [--angle DEG] [--per-cell-angles] [--no-headland-passes] [--runs] [--png FILE]
+// usage: plan_breakdown SITE_DIR [--angle DEG] [--per-cell-angles] [--no-headland-passes] [--runs] [--unswept] [--dump FILE] [--png FILE]
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <map>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "formats/site/site.hpp"
 #include "planner/coverage/coverage.hpp"
@@ -50,9 +54,81 @@ bool covered(const metrics::SpanSet& set, Point2 p) {
   return false;
 }
 
+// Ground of A the route does not sweep, as blobs of 8-connected 0.1 m cells (in the grid's
+// frame), each with its area, world bounding box and cells; the largest first.
+struct Blob {
+  double area_m2 = 0.0;
+  Point2 lo{INFINITY, INFINITY}, hi{-INFINITY, -INFINITY};
+  std::vector<Ring> bins;  // its 0.1 m cells, in world coordinates
+};
+
+std::vector<Blob> unswept_blobs(const metrics::SpanSet& a, const metrics::SpanSet& swept) {
+  const metrics::RowGrid& g = a.grid();
+  constexpr double kBin = 0.1;
+  // Area of A minus the sweep per 0.1 m bin.
+  std::map<std::pair<long, long>, double> bins;
+  auto add_gap = [&](long bv, double u0, double u1) {
+    if (!(u1 > u0)) return;
+    for (long bu = static_cast<long>(std::floor(u0 / kBin)); bu <= static_cast<long>(std::floor(u1 / kBin)); ++bu) {
+      const double len = std::min(u1, (bu + 1) * kBin) - std::max(u0, bu * kBin);
+      if (len > 0.0) bins[{bv, bu}] += len * g.cell_m;
+    }
+  };
+  for (int r = 0; r < g.rows; ++r) {
+    const long bv = static_cast<long>(std::floor((g.v0_m + (r + 0.5) * g.cell_m) / kBin));
+    const auto& cov = swept.row(r);
+    for (const metrics::Span& s : a.row(r)) {
+      double u = s.u0;
+      for (const metrics::Span& c : cov) {
+        if (c.u1 <= u) continue;
+        if (c.u0 >= s.u1) break;
+        add_gap(bv, u, std::min(c.u0, s.u1));
+        u = std::max(u, c.u1);
+      }
+      add_gap(bv, u, s.u1);
+    }
+  }
+  const double c = std::cos(g.angle_rad), sn = std::sin(g.angle_rad);
+  std::map<std::pair<long, long>, bool> seen;
+  std::vector<Blob> blobs;
+  for (const auto& [key, area] : bins) {
+    if (area < 1e-4 || seen[key]) continue;
+    Blob b;
+    std::vector<std::pair<long, long>> stack{key};
+    seen[key] = true;
+    while (!stack.empty()) {
+      const auto [bv, bu] = stack.back();
+      stack.pop_back();
+      b.area_m2 += bins[{bv, bu}];
+      const double u = (bu + 0.5) * kBin, v = (bv + 0.5) * kBin;
+      const Point2 p{u * c - v * sn, u * sn + v * c};
+      b.lo = {std::min(b.lo.x, p.x), std::min(b.lo.y, p.y)};
+      b.hi = {std::max(b.hi.x, p.x), std::max(b.hi.y, p.y)};
+      Ring cell;
+      for (const auto& [du, dv] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
+        const double cu = u + 0.5 * kBin * du, cv = v + 0.5 * kBin * dv;
+        cell.push_back({cu * c - cv * sn, cu * sn + cv * c});
+      }
+      b.bins.push_back(std::move(cell));
+      for (long dv = -1; dv <= 1; ++dv) {
+        for (long du = -1; du <= 1; ++du) {
+          const std::pair<long, long> n{bv + dv, bu + du};
+          const auto it = bins.find(n);
+          if (it == bins.end() || it->second < 1e-4 || seen[n]) continue;
+          seen[n] = true;
+          stack.push_back(n);
+        }
+      }
+    }
+    blobs.push_back(b);
+  }
+  std::sort(blobs.begin(), blobs.end(), [](const Blob& x, const Blob& y) { return x.area_m2 > y.area_m2; });
+  return blobs;
+}
+
 int run(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: plan_breakdown SITE_DIR [--angle DEG] [--per-cell-angles] [--no-headland-passes] [--runs] [--png FILE]\n");
+    std::fprintf(stderr, "usage: plan_breakdown SITE_DIR [--angle DEG] [--per-cell-angles] [--no-headland-passes] [--runs] [--unswept] [--dump FILE] [--png FILE]\n");
     return 2;
   }
   auto site = load_site(argv[1]);
@@ -61,8 +137,8 @@ int run(int argc, char** argv) {
     return 1;
   }
   coverage::CoverageParams params;
-  std::string png;
-  bool runs = false;
+  std::string png, dump;
+  bool runs = false, unswept = false;
   params.working_width_m = site->robot.working_width_m;
   params.swath_spacing_m = site->robot.swath_spacing_m;
   for (int i = 2; i < argc; ++i) {
@@ -74,6 +150,10 @@ int run(int argc, char** argv) {
       png = argv[++i];
     } else if (std::strcmp(argv[i], "--runs") == 0) {
       runs = true;
+    } else if (std::strcmp(argv[i], "--dump") == 0 && i + 1 < argc) {
+      dump = argv[++i];
+    } else if (std::strcmp(argv[i], "--unswept") == 0) {
+      unswept = true;
     } else if (std::strcmp(argv[i], "--no-headland-passes") == 0) {
       params.headland_passes = false;
     } else {
@@ -87,7 +167,8 @@ int run(int argc, char** argv) {
   const double width = params.working_width_m;
   const metrics::RowGrid grid = metrics::grid_for(prepared.admissible, plan.swath_angle_rad);
   const metrics::SpanSet a = metrics::rasterize_region(prepared.admissible, grid);
-  const double planned = metrics::sweep_route(w, width, grid).intersect(a).area_m2();
+  const metrics::SpanSet swept = metrics::sweep_route(w, width, grid);
+  const double planned = swept.intersect(a).area_m2();
 
   std::printf("%s: angle %.2f deg, %d swaths, %d cells, %d headland loops, %d flagged links\n", site->name.c_str(),
               plan.swath_angle_rad * 180.0 / M_PI, plan.swaths, plan.cells, plan.headland_loops, plan.flagged_links);
@@ -163,12 +244,55 @@ int run(int argc, char** argv) {
       if (in_a > 0 && cov >= 0.8 * in_a) {
         wasted += norm(d);
         marked[i].kind = SegmentKind::transit;
+        if (runs) std::printf("  headland over swept ground: (%.2f, %.2f) -> (%.2f, %.2f)\n", w[i - 1].p.x, w[i - 1].p.y, w[i].p.x, w[i].p.y);
       }
     }
     std::printf("  headland over swept ground (>= 80 %% of its bar): %.1f m\n", wasted);
   }
+  // Unswept ground of A: blobs of at least 0.05 m², their cells outlined in the picture.
+  std::vector<Ring> holes_left;
+  if (unswept) {
+    double small = 0.0;
+    for (const Blob& b : unswept_blobs(a, swept)) {
+      if (b.area_m2 < 0.05) {
+        small += b.area_m2;
+        continue;
+      }
+      std::printf("  unswept %5.2f m2 in (%.1f, %.1f) - (%.1f, %.1f)\n", b.area_m2, b.lo.x, b.lo.y, b.hi.x, b.hi.y);
+      holes_left.insert(holes_left.end(), b.bins.begin(), b.bins.end());
+    }
+    std::printf("  unswept in blobs under 0.05 m2: %.2f m2\n", small);
+  }
+  if (!dump.empty()) {
+    FILE* f = std::fopen(dump.c_str(), "w");
+    if (f == nullptr) throw std::runtime_error("plan_breakdown: cannot write " + dump);
+    auto ring = [&](const Ring& r) {
+      std::fprintf(f, "[");
+      for (std::size_t k = 0; k < r.size(); ++k) std::fprintf(f, "%s[%.4f,%.4f]", k ? "," : "", r[k].x, r[k].y);
+      std::fprintf(f, "]");
+    };
+    std::fprintf(f, "{\"admissible\":[");
+    for (std::size_t k = 0; k < prepared.admissible.size(); ++k) {
+      std::fprintf(f, "%s{\"outer\":", k ? "," : "");
+      ring(prepared.admissible[k].outer);
+      std::fprintf(f, ",\"holes\":[");
+      for (std::size_t h = 0; h < prepared.admissible[k].holes.size(); ++h) {
+        if (h) std::fprintf(f, ",");
+        ring(prepared.admissible[k].holes[h]);
+      }
+      std::fprintf(f, "]}");
+    }
+    std::fprintf(f, "],\"waypoints\":[");
+    for (std::size_t i = 0; i < w.size(); ++i) {
+      std::fprintf(f, "%s[%.4f,%.4f,%d,%d,%d,%u]", i ? "," : "", w[i].p.x, w[i].p.y, static_cast<int>(w[i].kind),
+                   w[i].tool_on ? 1 : 0, w[i].needs_routing ? 1 : 0, w[i].swath_id);
+    }
+    std::fprintf(f, "]}\n");
+    std::fclose(f);
+  }
   if (!png.empty()) {
     render::Scene scene;
+    scene.add_clusters(holes_left);
     scene.set_title(site->name);
     scene.set_boundary(prepared.boundary);
     scene.add_admissible(prepared.admissible);

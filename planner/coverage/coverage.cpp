@@ -238,6 +238,42 @@ void insert_piece(std::vector<Piece>& sequence, const Item& loop, Point2 home, c
   sequence.insert(sequence.begin() + static_cast<std::ptrdiff_t>(best_gap), loop.variants[best_variant].front());
 }
 
+// Distance from p to ∂A and the nearest boundary point.
+std::pair<double, Point2> to_boundary(const RegionIndex& index, Point2 p) {
+  double best = std::numeric_limits<double>::infinity();
+  Point2 at = p;
+  for (const Edge& e : index.edges()) {
+    const Point2 d = e.b - e.a;
+    const double len2 = dot(d, d);
+    const Point2 q = len2 > 0.0 ? e.a + std::clamp(dot(p - e.a, d) / len2, 0.0, 1.0) * d : e.a;
+    if (distance(p, q) < best) {
+      best = distance(p, q);
+      at = q;
+    }
+  }
+  return {best, at};
+}
+
+// A shortest path bends round ∂A on its corners. Driven as route, those turning points would
+// put the robot's reference on the edge of A (0.65 m from an obstacle: the executor defers such
+// goals, and its stop zone trips on the corner): each turning point moves away from ∂A until it
+// is clearance_m clear, or midway where a passage is narrower (seq04's 0.49 m gap), as far as
+// its segments stay in A.
+void keep_clear(std::vector<Point2>& path, const RegionIndex& index, double clearance_m) {
+  for (std::size_t k = 1; k + 1 < path.size(); ++k) {
+    for (int it = 0; it < 8; ++it) {
+      const auto [d, q] = to_boundary(index, path[k]);
+      if (d >= clearance_m - 1e-3 || d < 1e-9) break;
+      const Point2 c = path[k] + (0.5 * (clearance_m - d) / d) * (path[k] - q);
+      if (!index.contains(c) || to_boundary(index, c).first <= d + 1e-4 || !index.segment_inside(path[k - 1], c) ||
+          !index.segment_inside(c, path[k + 1])) {
+        break;
+      }
+      path[k] = c;
+    }
+  }
+}
+
 bool same_run(const Waypoint& a, const Waypoint& b) {
   return a.kind == b.kind && a.swath_id == b.swath_id && a.needs_routing == b.needs_routing &&
          a.tool_on == b.tool_on;
@@ -396,6 +432,22 @@ std::optional<CoverageResult> plan_at_angle(const std::vector<PolygonWithHoles>&
       Waypoint wp{to, 0.0, kind, kind == SegmentKind::link, false, id};
       if (kind == SegmentKind::link) {
         wp.needs_routing = !index.segment_inside(from, to);
+        // A link that would cross a grown obstacle is driven along the router's detour through
+        // A, and the executor would cut that ground with the tool on: written into the route
+        // (tool on, checked inside A), the planned sweep and the route length both count what
+        // is driven (seq04: the 0.5 m gap beside its block, 4.4 m² that were cut but not
+        // planned). Flagged for the executor's planner only where A offers no such path.
+        if (wp.needs_routing) {
+          if (auto path = router.path(from, to)) {
+            keep_clear(*path, index, 0.25 * w);
+            bool inside = true;
+            for (std::size_t k = 1; k < path->size(); ++k) inside = inside && index.segment_inside((*path)[k - 1], (*path)[k]);
+            if (inside) {
+              for (std::size_t k = 1; k + 1 < path->size(); ++k) route.push_back({(*path)[k], 0.0, kind, true, false, id});
+              wp.needs_routing = false;
+            }
+          }
+        }
       } else {
         // A transit leaves or enters A once when the staging pose is outside it; any other
         // crossing means an obstacle is in the way.
@@ -504,6 +556,121 @@ std::optional<CoverageResult> plan_at_angle(const std::vector<PolygonWithHoles>&
   return std::move(*best);
 }
 
+// Edits of a finished route, each kept when it lowers the route per planned m² and keeps
+// >= 98 % of A swept; the planned sweep is re-evaluated only over the grid rows an edit touches.
+class RouteEdits {
+ public:
+  RouteEdits(CoverageResult& plan, const std::vector<PolygonWithHoles>& admissible, const RegionIndex& index,
+             double width_m, const ResampleParams& resample, double a_area)
+      : plan_(plan), admissible_(admissible), index_(index), width_m_(width_m), resample_(resample), a_area_(a_area),
+        grid_(metrics::grid_for(admissible, plan.swath_angle_rad)),
+        area_(metrics::sweep_route(plan.waypoints, width_m, grid_).intersect(metrics::rasterize_region(admissible, grid_)).area_m2()) {}
+
+  // A short swath (a sliver beside an obstacle or the boundary) costs its two links; where one
+  // straight link past it saves more than twice the route's own m per m² for the ground only
+  // it sweeps, it is left out (seq04's two slivers under the row of small obstacles: 2.6 m of
+  // links for 0.6 m², 1.2 m for 0.3 m²). Short swaths of a pocket, at about the route's own
+  // m per m², stay.
+  void drop_costly_short_swaths(double max_length_m) {
+    for (std::size_t r = 1;; ++r) {
+      const auto runs = runs_of(plan_.waypoints);
+      if (r + 1 >= runs.size()) break;
+      const std::vector<Waypoint>& w = plan_.waypoints;
+      const auto [s0, s1] = runs[r];
+      const auto [a0, a1] = runs[r - 1];
+      const auto [b0, b1] = runs[r + 1];
+      if (w[s0].kind != SegmentKind::swath || w[a0].kind != SegmentKind::link || w[b0].kind != SegmentKind::link ||
+          w[a0].needs_routing || w[b0].needs_routing || distance(w[a1].p, w[s1].p) > max_length_m ||
+          !index_.segment_inside(w[a0 - 1].p, w[b1].p)) {
+        continue;
+      }
+      const std::uint32_t id = w[s0].swath_id;
+      if (try_link(a0 - 1, b1, b1)) {
+        // Swath ids stay 1..n in driving order.
+        for (Waypoint& p : plan_.waypoints) {
+          if (p.swath_id > id) --p.swath_id;
+        }
+        --plan_.swaths;
+        --r;
+      }
+    }
+  }
+
+ private:
+  static std::vector<std::pair<std::size_t, std::size_t>> runs_of(const std::vector<Waypoint>& w) {
+    std::vector<std::pair<std::size_t, std::size_t>> runs;
+    for (std::size_t i = 1; i < w.size();) {
+      std::size_t j = i;
+      while (j + 1 < w.size() && w[j + 1].kind == w[i].kind && w[j + 1].needs_routing == w[i].needs_routing &&
+             (w[i].kind != SegmentKind::swath || w[j + 1].swath_id == w[i].swath_id)) {
+        ++j;
+      }
+      runs.push_back({i, j});
+      i = j + 1;
+    }
+    return runs;
+  }
+
+  // The planned sweep of w in the rows within width_m of the v range [v_lo, v_hi].
+  double rows_area(const std::vector<Waypoint>& w, double v_lo, double v_hi) const {
+    metrics::RowGrid g = grid_;
+    const int r0 = std::max(0, static_cast<int>(std::floor((v_lo - width_m_ - grid_.v0_m) / grid_.cell_m)));
+    const int r1 = std::min(grid_.rows, static_cast<int>(std::ceil((v_hi + width_m_ - grid_.v0_m) / grid_.cell_m)));
+    if (r1 <= r0) return 0.0;
+    g.v0_m = grid_.v0_m + r0 * grid_.cell_m;
+    g.rows = r1 - r0;
+    return metrics::sweep_route(w, width_m_, g).intersect(metrics::rasterize_region(admissible_, g)).area_m2();
+  }
+
+  // Replaces waypoints from + 1 .. to by a straight link from w[from] to w[to] (resampled at
+  // d_max, the attributes of waypoint attrs_of), kept if the ground it gives up saved more than
+  // twice the route's m per m² (which lowers the route per planned m²).
+  bool try_link(std::size_t from, std::size_t to, std::size_t attrs_of) {
+    const std::vector<Waypoint>& w = plan_.waypoints;
+    const Point2 p = w[from].p, q = w[to].p;
+    std::vector<Waypoint> out(w.begin(), w.begin() + static_cast<std::ptrdiff_t>(from) + 1);
+    const Waypoint attrs = w[attrs_of];
+    const int steps = std::max(1, static_cast<int>(std::ceil(distance(p, q) / resample_.d_max_m - 1e-9)));
+    for (int s = 1; s <= steps; ++s) {
+      Waypoint wp = attrs;
+      wp.p = s == steps ? q : p + (static_cast<double>(s) / steps) * (q - p);
+      out.push_back(wp);
+    }
+    out.insert(out.end(), w.begin() + static_cast<std::ptrdiff_t>(to) + 1, w.end());
+    double removed = 0.0;
+    const double c = std::cos(grid_.angle_rad), sn = std::sin(grid_.angle_rad);
+    double v_lo = std::numeric_limits<double>::infinity(), v_hi = -v_lo;
+    for (std::size_t i = from; i <= to; ++i) {
+      if (i > from) removed += distance(w[i - 1].p, w[i].p);
+      const double v = -w[i].p.x * sn + w[i].p.y * c;
+      v_lo = std::min(v_lo, v);
+      v_hi = std::max(v_hi, v);
+    }
+    const double length = plan_.route_length_m - removed + distance(p, q);
+    const double area = area_ + rows_area(out, v_lo, v_hi) - rows_area(w, v_lo, v_hi);
+    const double ratio = plan_.route_length_m / area_;
+    if (!(length / area < ratio - 1e-9) || area < 0.98 * a_area_ ||
+        plan_.route_length_m - length < 2.0 * ratio * (area_ - area)) {
+      return false;
+    }
+    set_yaws(out);
+    plan_.straight_length_m += length - plan_.route_length_m;
+    plan_.route_length_m = length;
+    plan_.waypoints = std::move(out);
+    area_ = area;
+    return true;
+  }
+
+  CoverageResult& plan_;
+  const std::vector<PolygonWithHoles>& admissible_;
+  const RegionIndex& index_;
+  double width_m_;
+  ResampleParams resample_;
+  double a_area_;
+  metrics::RowGrid grid_;
+  double area_;
+};
+
 }  // namespace
 
 CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, const Pose2& staging,
@@ -570,9 +737,18 @@ CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, co
     }
   };
   std::optional<Candidate> best;
+  // The chosen route, with its costly slivers left out. Small
+  // fields only, like the other extras: each try re-sweeps the route (pv15's 500 loops and
+  // 35 000 waypoints would take a minute).
+  auto finish = [&](CoverageResult plan) {
+    if (a_area > 8000.0) return plan;
+    RouteEdits edits(plan, admissible, index, w, params.resample, a_area);
+    edits.drop_costly_short_swaths(2.0 * w);
+    return plan;
+  };
   if (params.angle_rad) {
     plan_angle(best, *params.angle_rad, false, a_area <= 8000.0);
-    return std::move(best->plan);
+    return finish(std::move(best->plan));
   }
 
   // The layout estimate ranks the angles; for the length objective the finalists are planned
@@ -630,7 +806,7 @@ CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, co
     }
   }
   best->plan.per_cell_angles = best->per_cell;
-  return std::move(best->plan);
+  return finish(std::move(best->plan));
 }
 
 }  // namespace swath::coverage

@@ -6,8 +6,8 @@
 // Waypoint convention: a waypoint's kind, tool_on and needs_routing describe the segment INTO
 // it; waypoint 0 is the staging pose. The route is transit (staging -> first coverage point),
 // coverage (swath / link / headland), transit (last coverage point -> staging). Tool: on for
-// swath, headland and link segments (links run inside A, mostly over the headland band),
-// off for transits.
+// swath, headland and link segments (links run inside A, mostly over the headland band; a
+// link round an obstacle is written as its detour through A), off for transits.
 #pragma once
 
 #include <optional>
@@ -48,8 +48,8 @@ struct CoverageResult {
   int headland_loops = 0;
   int flagged_links = 0;
   // Length of the coverage route (first to last coverage point, the paper's Table 2 "Route")
-  // with every flagged link counted as a feasible shortest detour through A (the executor
-  // drives that, not the straight line).
+  // with any flagged link (only where A offers no detour to write out) counted as the
+  // router's path, not the straight line.
   double route_length_m = 0.0;
   double straight_length_m = 0.0;  // the same part of the polyline as written
   double transit_length_m = 0.0;   // staging -> route start and route end -> staging

@@ -146,16 +146,27 @@ TEST(Coverage, OrdersAndOptionsAreDeterministic) {
   check_plan(a, {0, 0, 0}, turns);
 }
 
-TEST(Coverage, LinksAcrossAnObstacleAreFlaggedAndCountTheDetour) {
-  // A U-shaped field: the straight line between the limbs crosses the gap between them.
+TEST(Coverage, LinksAcrossAnObstacleDriveTheirDetourThroughA) {
+  // A U-shaped field whose limbs are separate cells (swaths across them): a straight link from
+  // one limb to the other would cross the gap. It is written as the detour round the gap's end,
+  // inside A with the tool on, so no link is left to the executor's planner and the route
+  // length is the polyline's own.
   const Ring u{{0, 0}, {30, 0}, {30, 30}, {20, 30}, {20, 6}, {10, 6}, {10, 30}, {0, 30}};
   CoverageParams p;
-  p.angle_rad = 0.0;  // swaths across the limbs: the limbs become separate cells
+  p.angle_rad = 0.0;
+  p.headland_passes = false;  // no pass along the U's base to carry the route round
   const auto c = check_plan({{u, {}}}, {15, 1, 0}, p);
   EXPECT_GE(c.plan.cells, 2);
-  if (c.plan.flagged_links > 0) {
-    EXPECT_GT(c.plan.route_length_m, c.plan.straight_length_m);
+  EXPECT_EQ(c.plan.flagged_links, 0);
+  EXPECT_NEAR(c.plan.route_length_m, c.plan.straight_length_m, 1e-6);
+  // A link turns somewhere: a detour, not a straight line.
+  const auto& w = c.plan.waypoints;
+  int turns = 0;
+  for (std::size_t i = 2; i < w.size(); ++i) {
+    if (w[i].kind != SegmentKind::link || w[i - 1].kind != SegmentKind::link) continue;
+    if (std::abs(cross(w[i].p - w[i - 1].p, w[i - 1].p - w[i - 2].p)) > 1e-3) ++turns;
   }
+  EXPECT_GT(turns, 0);
 }
 
 TEST(Coverage, RejectsEmptyAndTooNarrowRegions) {

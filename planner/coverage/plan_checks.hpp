@@ -34,6 +34,14 @@ inline double check_route(const std::vector<PolygonWithHoles>& a, const Pose2& s
     }
   }
   EXPECT_EQ(outside, 0) << "swath / headland / link points or segments outside A";
+  // Swath ids run 1..n in driving order (a sliver left out does not leave a hole).
+  std::uint32_t last_id = 0;
+  for (const Waypoint& p : w) {
+    if (p.kind != SegmentKind::swath || p.swath_id == last_id) continue;
+    EXPECT_EQ(p.swath_id, last_id + 1) << "swath ids in driving order";
+    last_id = p.swath_id;
+  }
+  EXPECT_EQ(static_cast<int>(last_id), plan.swaths);
   EXPECT_GE(plan.route_length_m, plan.straight_length_m - 1e-9);
   const auto grid = metrics::grid_for(a, plan.swath_angle_rad);
   return metrics::sweep_route(w, width_m, grid).intersect(metrics::rasterize_region(a, grid)).area_m2();

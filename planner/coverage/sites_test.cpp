@@ -1,7 +1,7 @@
 // Issue 4's acceptance on real inputs: every site in sites/ and the Fields2Cover parcels
 // (17 ha GML, a ring with a hole in local metres, GeoJSON parcels) are prepared and planned;
-// each plan keeps to A and sweeps >= 98 % of A; seq01-03 and seq05 stay within 1.14 m of route
-// per m²; seq05's route starts beside the dock.
+// each plan keeps to A and sweeps >= 98 % of A; seq01-05 stay within 1.14 m of route per m²;
+// seq05's route starts beside the dock.
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -64,12 +64,7 @@ TEST(Sites, EveryBundledSitePlansWithinTheBudgets) {
   for (const char* name : {"seq01", "seq02", "seq03", "seq04", "seq05", "pv15"}) {
     const Outcome o = plan_site(fs::path(SWATH_SOURCE_DIR) / "sites" / name);
     const std::string n = name;
-    if (n == "seq04") {
-      // KNOWN GAP: seq04 runs 1.148 m of route per m² (13 cells around five obstacle groups,
-      // the pocket below the block left by a drive round it; docs/planning.md). This bound
-      // only guards against regressions.
-      EXPECT_LE(o.route_m / o.planned_m2, 1.15) << name;
-    } else if (n != "pv15") {
+    if (n != "pv15") {
       EXPECT_LE(o.route_m / o.planned_m2, 1.14) << name;
     }
     if (n == "seq05") {
