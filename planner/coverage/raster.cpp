@@ -197,25 +197,6 @@ std::optional<std::vector<Point2>> GridRouter::path(Point2 a, Point2 b) const {
     out.push_back(cells[j]);
     i = j;
   }
-  // The pulled path still turns on grid cell centres, up to a cell off the corners it bends
-  // round: each turning point slides towards the chord of its neighbours as far as both its
-  // segments stay in A (bisection), so the path hugs the corners (seq04's detour through a
-  // 0.5 m gap). Never longer, still feasible.
-  for (int pass = 0; pass < 4; ++pass) {
-    for (std::size_t k = 1; k + 1 < out.size(); ++k) {
-      const Point2 p = out[k - 1], q = out[k + 1], v = out[k];
-      const Point2 d = q - p;
-      const double len2 = dot(d, d);
-      const Point2 target = len2 > 0.0 ? p + std::clamp(dot(v - p, d) / len2, 0.0, 1.0) * d : p;
-      double lo = 0.0, hi = 1.0;
-      for (int it = 0; it < 12; ++it) {
-        const double t = 0.5 * (lo + hi);
-        const Point2 c = v + t * (target - v);
-        (index_.segment_inside(p, c) && index_.segment_inside(c, q) ? lo : hi) = t;
-      }
-      if (lo > 0.0) out[k] = v + lo * (target - v);
-    }
-  }
   return out;
 }
 
