@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace swath::nav {
 
@@ -13,6 +14,7 @@ const char* to_string(PlanStatus s) {
     case PlanStatus::goal_impassable: return "goal_impassable";
     case PlanStatus::no_path: return "no_path";
     case PlanStatus::path_too_long: return "path_too_long";
+    case PlanStatus::in_progress: return "in_progress";
   }
   return "?";
 }
@@ -45,17 +47,15 @@ float octile(Cell a, Cell b) {
 }
 }  // namespace
 
-PlanStatus GridPlanner::plan_leg(const Costmap2D& grid, Cell start, Cell goal) {
-  const int w = grid.width();
-  const auto cells = grid.data();
+void GridPlanner::begin_search(const Costmap2D& grid, Cell start, Cell goal) {
   ++generation_;
   if (generation_ == 0) {  // wrapped: stamps from 2^32 searches ago would alias
     std::fill(stamp_.begin(), stamp_.end(), 0u);
     generation_ = 1;
   }
   heap_.clear();
-  auto cmp = [](const HeapEntry& a, const HeapEntry& b) { return a.f > b.f; };
-  const int s = grid.index(start), gi = grid.index(goal);
+  const int s = grid.index(start);
+  goal_index_ = grid.index(goal);
   stamp_[s] = generation_;
   g_[s] = 0.f;
   parent_[s] = -1;
@@ -65,13 +65,22 @@ PlanStatus GridPlanner::plan_leg(const Costmap2D& grid, Cell start, Cell goal) {
   // A robot that starts inside the inscribed zone (an obstacle came to it, or it was pushed)
   // may leave through inscribed cells, at a steep price so it takes the shortest way out;
   // lethal cells stay closed.
-  const bool escape = impassable(cells[static_cast<std::size_t>(s)]);
-  auto closed_cell = [escape](std::uint8_t c) { return escape ? c >= kCostLethal : impassable(c); };
+  escape_ = impassable(grid.data()[static_cast<std::size_t>(s)]);
+}
+
+PlanStatus GridPlanner::search(const Costmap2D& grid, long max_expansions) {
+  const int w = grid.width();
+  const auto cells = grid.data();
+  const int gi = goal_index_;
+  const Cell goal{gi % w, gi / w};
+  auto cmp = [](const HeapEntry& a, const HeapEntry& b) { return a.f > b.f; };
+  auto closed_cell = [escape = escape_](std::uint8_t c) { return escape ? c >= kCostLethal : impassable(c); };
+  long budget = max_expansions;
   while (!heap_.empty()) {
+    const int i = heap_.front().index;
+    if (!closed_[i] && budget-- <= 0) return PlanStatus::in_progress;
     std::pop_heap(heap_.begin(), heap_.end(), cmp);
-    const HeapEntry top = heap_.back();
     heap_.pop_back();
-    const int i = top.index;
     if (closed_[i]) continue;
     closed_[i] = 1;
     ++expansions_;
@@ -108,6 +117,11 @@ PlanStatus GridPlanner::plan_leg(const Costmap2D& grid, Cell start, Cell goal) {
     }
   }
   return PlanStatus::no_path;
+}
+
+PlanStatus GridPlanner::plan_leg(const Costmap2D& grid, Cell start, Cell goal) {
+  begin_search(grid, start, goal);
+  return search(grid, std::numeric_limits<long>::max());
 }
 
 bool GridPlanner::line_passable(const Costmap2D& grid, Cell a, Cell b, double* cost) const {
@@ -148,6 +162,64 @@ bool GridPlanner::line_passable(const Costmap2D& grid, Cell a, Cell b, double* c
   return true;
 }
 
+bool GridPlanner::append_leg(const Costmap2D& grid, std::vector<Point2>& path, std::size_t cap) const {
+  // leg_cells_ runs goal → start; walk it start → goal, shortcutting by line of sight.
+  const int m = static_cast<int>(leg_cells_.size());
+  auto cell_of = [&](int k) {
+    const int i = leg_cells_[static_cast<std::size_t>(m - 1 - k)];
+    return Cell{i % grid.width(), i / grid.width()};
+  };
+  int anchor = 0;
+  while (anchor < m - 1) {
+    int next = anchor + 1;
+    if (params_.line_of_sight_shortcut) {
+      const Cell a = cell_of(anchor);
+      const float ga = g_[static_cast<std::size_t>(leg_cells_[static_cast<std::size_t>(m - 1 - anchor)])];
+      for (int j = anchor + 2; j < m; ++j) {
+        const int ij = leg_cells_[static_cast<std::size_t>(m - 1 - j)];
+        double line_cost = 0.0;
+        if (!line_passable(grid, a, cell_of(j), &line_cost)) break;
+        if (line_cost > (g_[static_cast<std::size_t>(ij)] - ga) * (1.0 + 1e-6) + 1e-9) continue;
+        next = j;
+      }
+    }
+    if (next < m - 1) {
+      if (path.size() >= cap) return false;
+      path.push_back(grid.cell_centre(cell_of(next)));
+    }
+    anchor = next;
+  }
+  return true;
+}
+
+PlanStatus GridPlanner::start_leg(const Costmap2D& grid, Point2 start, Point2 goal) {
+  if (grid.width() * grid.height() > max_cells_) return PlanStatus::path_too_long;
+  const Cell from = grid.world_to_cell(start);
+  if (!grid.in_bounds(from)) return PlanStatus::start_outside;
+  const Cell to = grid.world_to_cell(goal);
+  if (!grid.in_bounds(to)) return PlanStatus::goal_outside;
+  if (impassable(grid.cost(to))) return PlanStatus::goal_impassable;
+  leg_start_ = start;
+  leg_goal_ = goal;
+  leg_same_cell_ = to == from;
+  if (!leg_same_cell_) begin_search(grid, from, to);
+  return PlanStatus::in_progress;
+}
+
+PlanStatus GridPlanner::continue_leg(const Costmap2D& grid, int max_expansions, std::vector<Point2>& path) {
+  if (!leg_same_cell_) {
+    const PlanStatus st = search(grid, max_expansions);
+    if (st != PlanStatus::ok) return st;
+  }
+  path.clear();
+  const std::size_t cap = std::min(path.capacity(), static_cast<std::size_t>(params_.max_path_points));
+  path.push_back(leg_start_);
+  if (!leg_same_cell_ && !append_leg(grid, path, cap)) return PlanStatus::path_too_long;
+  if (path.size() >= cap) return PlanStatus::path_too_long;
+  path.push_back(leg_goal_);
+  return PlanStatus::ok;
+}
+
 PlanStatus GridPlanner::plan(const Costmap2D& grid, Point2 start, std::span<const Point2> goals,
                              std::vector<Point2>& path, int* legs_planned) {
   path.clear();
@@ -164,32 +236,7 @@ PlanStatus GridPlanner::plan(const Costmap2D& grid, Point2 start, std::span<cons
     if (!(to == from)) {
       const PlanStatus st = plan_leg(grid, from, to);
       if (st != PlanStatus::ok) return st;
-      // leg_cells_ runs goal → start; walk it start → goal, shortcutting by line of sight.
-      const int m = static_cast<int>(leg_cells_.size());
-      auto cell_of = [&](int k) {
-        const int i = leg_cells_[static_cast<std::size_t>(m - 1 - k)];
-        return Cell{i % grid.width(), i / grid.width()};
-      };
-      int anchor = 0;
-      while (anchor < m - 1) {
-        int next = anchor + 1;
-        if (params_.line_of_sight_shortcut) {
-          const Cell a = cell_of(anchor);
-          const float ga = g_[static_cast<std::size_t>(leg_cells_[static_cast<std::size_t>(m - 1 - anchor)])];
-          for (int j = anchor + 2; j < m; ++j) {
-            const int ij = leg_cells_[static_cast<std::size_t>(m - 1 - j)];
-            double line_cost = 0.0;
-            if (!line_passable(grid, a, cell_of(j), &line_cost)) break;
-            if (line_cost > (g_[static_cast<std::size_t>(ij)] - ga) * (1.0 + 1e-6) + 1e-9) continue;
-            next = j;
-          }
-        }
-        if (next < m - 1) {
-          if (path.size() >= cap) return PlanStatus::path_too_long;
-          path.push_back(grid.cell_centre(cell_of(next)));
-        }
-        anchor = next;
-      }
+      if (!append_leg(grid, path, cap)) return PlanStatus::path_too_long;
     }
     if (path.size() >= cap) return PlanStatus::path_too_long;
     path.push_back(goals[gidx]);

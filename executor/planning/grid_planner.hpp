@@ -21,7 +21,10 @@ struct GridPlannerParams {
   int max_path_points = 2048;
 };
 
-enum class PlanStatus : std::uint8_t { ok, start_outside, goal_outside, goal_impassable, no_path, path_too_long };
+enum class PlanStatus : std::uint8_t {
+  ok, start_outside, goal_outside, goal_impassable, no_path, path_too_long,
+  in_progress,  // start_leg()/continue_leg(): the search goes on at the next call
+};
 const char* to_string(PlanStatus s);
 
 class GridPlanner {
@@ -36,13 +39,25 @@ class GridPlanner {
   PlanStatus plan(const Costmap2D& grid, Point2 start, std::span<const Point2> goals,
                   std::vector<Point2>& path, int* legs_planned = nullptr);
 
+  // One leg spread over calls, for searches too large for a control cycle: start_leg() checks
+  // the end cells and sets the search up (in_progress, or why not); each continue_leg()
+  // expands at most `max_expansions` cells more and returns in_progress until the search ends,
+  // then writes into `path` exactly what plan(grid, start, {goal}) would. The grid must not
+  // change in between (a static map); plan() starts its own search.
+  PlanStatus start_leg(const Costmap2D& grid, Point2 start, Point2 goal);
+  PlanStatus continue_leg(const Costmap2D& grid, int max_expansions, std::vector<Point2>& path);
+
   // Cost of the last leg planned (units of cell-length · cost factor), for tests.
   double last_leg_cost() const { return last_leg_cost_; }
-  int last_expansions() const { return expansions_; }
+  int last_expansions() const { return expansions_; }  // cells expanded by the leg's search so far
   const GridPlannerParams& params() const { return params_; }
 
  private:
   PlanStatus plan_leg(const Costmap2D& grid, Cell start, Cell goal);
+  void begin_search(const Costmap2D& grid, Cell start, Cell goal);
+  PlanStatus search(const Costmap2D& grid, long max_expansions);
+  // Appends the shortcut cell centres of the leg found (start and goal excluded).
+  bool append_leg(const Costmap2D& grid, std::vector<Point2>& path, std::size_t cap) const;
   bool line_passable(const Costmap2D& grid, Cell a, Cell b, double* cost) const;
   double step_factor(std::uint8_t cost) const;
 
@@ -61,6 +76,10 @@ class GridPlanner {
   std::uint32_t generation_ = 0;
   double last_leg_cost_ = 0.0;
   int expansions_ = 0;
+  int goal_index_ = 0;     // the searching leg's goal cell
+  bool escape_ = false;    // the searching leg starts inside the inscribed zone
+  Point2 leg_start_, leg_goal_;
+  bool leg_same_cell_ = false;
 };
 
 }  // namespace swath::nav

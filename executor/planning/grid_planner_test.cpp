@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <queue>
 #include <random>
@@ -154,6 +155,72 @@ TEST(GridPlanner, StartInsideTheInscribedZoneEscapesByTheShortestWayButNeverThro
   // A lethal wall between the band and the rest: no way out.
   for (int y = 0; y < 40; ++y) m.set_cost({5, y}, kCostLethal);
   EXPECT_EQ(planner.plan(m, m.cell_centre({1, 20}), std::span(&goal, 1), path), PlanStatus::no_path);
+}
+
+// A search spread over calls (the navigator's coarse routing to far goals) never expands more
+// cells per call than its budget and ends with the very path one plan() call gives, on random
+// grids with and without a way through.
+TEST(GridPlanner, ALegSpreadOverCallsIsBoundedPerCallAndGivesThePlanOfOneCall) {
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> cost(0, 252);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  GridPlanner once(60 * 60), spread(60 * 60);
+  std::vector<Point2> a, b;
+  a.reserve(2048);
+  b.reserve(2048);
+  const Point2 start{0.15, 0.15}, goal{5.75, 5.45};
+  int found = 0, none = 0, max_calls = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    Costmap2D m(60, 60, 0.1, {0.0, 0.0}, 0);
+    for (int y = 0; y < 60; ++y) {
+      for (int x = 0; x < 60; ++x) {
+        const double r = u(rng);
+        m.set_cost({x, y}, r < 0.3 ? kCostLethal : r < 0.6 ? cost(rng) : 0);
+      }
+    }
+    m.set_cost(m.world_to_cell(start), 0);
+    m.set_cost(m.world_to_cell(goal), 0);
+    const PlanStatus one = once.plan(m, start, std::span(&goal, 1), a);
+    ASSERT_EQ(spread.start_leg(m, start, goal), PlanStatus::in_progress);
+    constexpr int kBudget = 50;
+    PlanStatus st = PlanStatus::in_progress;
+    int calls = 0, before = 0;
+    while (st == PlanStatus::in_progress) {
+      st = spread.continue_leg(m, kBudget, b);
+      ASSERT_LE(spread.last_expansions() - before, kBudget);
+      before = spread.last_expansions();
+      ++calls;
+    }
+    ASSERT_EQ(st, one);
+    EXPECT_EQ(spread.last_expansions(), once.last_expansions());
+    EXPECT_GE(calls, once.last_expansions() / kBudget);
+    max_calls = std::max(max_calls, calls);
+    if (st == PlanStatus::ok) {
+      ++found;
+      EXPECT_EQ(b, a);
+      EXPECT_DOUBLE_EQ(spread.last_leg_cost(), once.last_leg_cost());
+    } else {
+      ++none;
+    }
+  }
+  EXPECT_GT(found, 5);
+  EXPECT_GT(none, 5);
+  EXPECT_GT(max_calls, 10);  // the searches were large enough to be spread
+}
+
+TEST(GridPlanner, StartLegRefusesWhatPlanRefuses) {
+  Costmap2D m(20, 20, 0.1, {0.0, 0.0}, 0);
+  m.set_cost({10, 10}, kCostLethal);
+  GridPlanner p(20 * 20);
+  std::vector<Point2> path;
+  path.reserve(64);
+  EXPECT_EQ(p.start_leg(m, {-1.0, 0.5}, {0.5, 0.5}), PlanStatus::start_outside);
+  EXPECT_EQ(p.start_leg(m, {0.5, 0.5}, {5.0, 0.5}), PlanStatus::goal_outside);
+  EXPECT_EQ(p.start_leg(m, {0.5, 0.5}, {1.05, 1.05}), PlanStatus::goal_impassable);
+  // Start and goal in one cell: the straight pair, as plan() gives it.
+  ASSERT_EQ(p.start_leg(m, {0.51, 0.52}, {0.58, 0.55}), PlanStatus::in_progress);
+  ASSERT_EQ(p.continue_leg(m, 1, path), PlanStatus::ok);
+  EXPECT_EQ(path, (std::vector<Point2>{{0.51, 0.52}, {0.58, 0.55}}));
 }
 
 }  // namespace

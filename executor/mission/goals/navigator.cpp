@@ -100,13 +100,15 @@ bool Navigator::far_target(const Pose2& robot, Point2 from, Point2 goal, std::ui
     }
     return best;
   };
-  if (goal_index != far_goal_ || far_path_.size() < 2 || off_path() > 2.0) {
+  if (far_search_ && goal_index != far_goal_) far_search_ = false;  // another goal now
+  if (!far_search_ && (goal_index != far_goal_ || far_path_.size() < 2 || off_path() > 2.0)) {
     far_goal_ = goal_index;
-    if (coarse_planner_.plan(coarse_, from, std::span(&goal, 1), far_path_) != PlanStatus::ok) {
-      far_path_.clear();
-      return false;
-    }
+    far_path_.clear();
+    if (coarse_planner_.start_leg(coarse_, from, goal) != PlanStatus::in_progress) return false;
+    far_search_ = true;
+    advance_far_search();
   }
+  if (far_search_ || far_path_.size() < 2) return false;
   // Walk the far path from its point nearest to the robot; the target is the last point still
   // within reach, pulled back until the robot can stand on it.
   std::size_t seg = 0;
@@ -142,11 +144,19 @@ bool Navigator::far_target(const Pose2& robot, Point2 from, Point2 goal, std::ui
   return have;
 }
 
+void Navigator::advance_far_search() {
+  const PlanStatus st = coarse_planner_.continue_leg(coarse_, params_.far_expansions_per_cycle, far_path_);
+  if (st == PlanStatus::in_progress) return;
+  far_search_ = false;
+  if (st != PlanStatus::ok) far_path_.clear();
+}
+
 void Navigator::reset(double t_s, const Pose2& robot) {
   last_plan_t_s_ = -1e9;
   last_plan_status_ = PlanStatus::ok;
   final_xy_reached_ = UINT32_MAX;
   far_goal_ = UINT32_MAX;
+  far_search_ = false;
   route_cursor_ = 0;
   on_route_ = false;
   plan_.clear();
@@ -305,6 +315,8 @@ NavOutput Navigator::step(double t_s, const Pose2& robot, double v_now_mps) {
   }
   combined_.set_origin(local_.costmap().origin());
   combine(global_.costmap(), local_.costmap(), combined_);
+  // A coarse search too large for one cycle goes on each cycle; the next replan uses its path.
+  if (far_search_) advance_far_search();
 
   // The route itself wherever it can be followed, a grid plan elsewhere. Goals are checked for
   // deferral at the bounded planning rate either way; a grid plan is made at that rate, at once
