@@ -6,3 +6,4 @@ if(TARGET sim_bench)
   # The mission-test fixture (synthetic site) names the build's bin folder.
   target_compile_definitions(sim_bench PRIVATE SWATH_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
 endif()
+swath_bench(cpu_clock_jitter SOURCES cpu_clock_jitter.cpp)

@@ -6,6 +6,7 @@
 # Usage: bench/sim/sim_sites.sh [BUILD_DIR] [SITE...]   (default build/release, seq01-seq05)
 #   SWATH_SIM_ARGS   extra `swath sim` arguments (default: --scenario sim/table2.toml)
 #   SWATH_SIM_OUT    keep the runs in this folder (default: a temporary one, removed)
+#   SWATH_SIM_BY_STATE=1  also the cycle time per mission state (sim.json exec_cycle_by_state)
 #   SWATH_SIM_REPEAT runs per site (default 1). The simulation is deterministic, so every run
 #                    does the same work cycle by cycle: a maximum that moves from run to run is
 #                    the machine (on a VM the thread CPU clock is charged for time the host
@@ -38,13 +39,17 @@ for site in $sites; do
     # shellcheck disable=SC2086
     "$swath" sim "sites/$site" ${SWATH_SIM_ARGS:---scenario sim/table2.toml} -o "$out/$name" \
         > "$out/$name.log" 2>&1 || { echo "$name: swath sim failed, see $out/$name.log" >&2; run=$((run + 1)); continue; }
-    python3 - "$out/$name/sim.json" "$name" <<'PY'
+    python3 - "$out/$name/sim.json" "$name" "${SWATH_SIM_BY_STATE:-0}" <<'PY'
 import json, sys
 j = json.load(open(sys.argv[1]))
 print('%-8s %8.0f %8.1f %7.1f %8.1f %8.1f %8.1f %8.1f %8.1f %9.1f %7.4f %7s' % (
     sys.argv[2], j['sim_time_s'], j['sim_wall_s'], j['realtime_factor'], j['sim_cpu_s'],
     j['realtime_factor_cpu'], j['exec_cycle_mean_us'], j.get('exec_cycle_p50_us', 0),
     j.get('exec_cycle_p99_us', 0), j['exec_cycle_max_us'], j['eta_c'], j['mission_success']))
+if len(sys.argv) > 3 and sys.argv[3] == '1':
+    for state, c in j.get('exec_cycle_by_state', {}).items():
+        print('  %-17s cycles %7d  p50 %7.1f  p99 %7.1f  max %9.1f us' % (
+            state, c['cycles'], c['p50_us'], c['p99_us'], c['max_us']))
 PY
     run=$((run + 1))
   done

@@ -84,6 +84,10 @@ double percentile(std::vector<float>& v, double q) {
 }  // namespace
 
 std::string to_json(const SimStats& s) {
+  nlohmann::json by_state = nlohmann::json::object();
+  for (const SimStats::StateCycles& c : s.exec_cycle_by_state) {
+    by_state[c.state] = {{"cycles", c.cycles}, {"p50_us", c.p50_us}, {"p99_us", c.p99_us}, {"max_us", c.max_us}};
+  }
   nlohmann::json j{
       {"mission_success", s.mission_success},
       {"final_state", s.final_state},
@@ -117,6 +121,7 @@ std::string to_json(const SimStats& s) {
       {"exec_cycle_max_us", s.exec_cycle_max_us},
       {"exec_cycle_p50_us", s.exec_cycle_p50_us},
       {"exec_cycle_p99_us", s.exec_cycle_p99_us},
+      {"exec_cycle_by_state", by_state},
       {"min_soc", s.min_soc},
       {"safety_stop_s", s.safety_stop_s},
       {"gnss_fixed_fraction", s.gnss_fixed_fraction},
@@ -173,6 +178,7 @@ SimStats run_lockstep(const DecodedRoute& decoded, const exec::RobotConfig& conf
   double cycle_sum = 0.0;
   std::uint64_t cycles = 0;
   std::vector<float> cycle_us;  // every step's CPU time, for the percentiles
+  std::vector<std::vector<float>> cycle_us_by_state(static_cast<std::size_t>(exec::MissionState::safety_stop) + 1);
   bool covered = false, on_charger = false;
   double next_progress_s = 60.0;
   double safety_stop_since = -1.0;
@@ -217,6 +223,7 @@ SimStats run_lockstep(const DecodedRoute& decoded, const exec::RobotConfig& conf
       cycle_sum += s.last_cycle_us;
       st.exec_cycle_max_us = std::max(st.exec_cycle_max_us, s.last_cycle_us);
       cycle_us.push_back(static_cast<float>(s.last_cycle_us));
+      cycle_us_by_state[static_cast<std::size_t>(s.state)].push_back(static_cast<float>(s.last_cycle_us));
       ++cycles;
       if (robot.moved()) errors.add(s.pose_estimate, truth);
       // A battery return is a charge begun with goals left after covering, counted once per stay
@@ -272,6 +279,13 @@ SimStats run_lockstep(const DecodedRoute& decoded, const exec::RobotConfig& conf
   st.exec_cycle_mean_us = cycles ? cycle_sum / static_cast<double>(cycles) : 0.0;
   st.exec_cycle_p50_us = percentile(cycle_us, 0.50);
   st.exec_cycle_p99_us = percentile(cycle_us, 0.99);
+  for (std::size_t i = 0; i < cycle_us_by_state.size(); ++i) {
+    std::vector<float>& v = cycle_us_by_state[i];
+    if (v.empty()) continue;
+    const double max_us = *std::max_element(v.begin(), v.end());
+    st.exec_cycle_by_state.push_back({exec::to_string(static_cast<exec::MissionState>(i)), v.size(),
+                                      percentile(v, 0.50), percentile(v, 0.99), max_us});
+  }
   timer.finish(st);
   executor.reset();
   if (opt.write_mcap) {

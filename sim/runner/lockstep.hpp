@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "formats/route/route_codec.hpp"
 #include "sim/runner/time_optimal.hpp"
@@ -58,6 +59,12 @@ struct SimStats {
   // max across repeated runs before calling a cycle long.
   double exec_cycle_mean_us = 0.0, exec_cycle_max_us = 0.0;
   double exec_cycle_p50_us = 0.0, exec_cycle_p99_us = 0.0;
+  struct StateCycles {
+    std::string state;  // the mission state the step ended in
+    std::uint64_t cycles = 0;
+    double p50_us = 0.0, p99_us = 0.0, max_us = 0.0;
+  };
+  std::vector<StateCycles> exec_cycle_by_state;  // states the mission was in, in enum order
   double min_soc = 1.0;
   double safety_stop_s = 0.0;       // time in the safety_stop state, whatever the fault
   double gnss_fixed_fraction = 0.0;
