@@ -1,5 +1,8 @@
 #include "executor/dock_marker/aruco_detector.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include <opencv2/aruco.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
@@ -43,6 +46,11 @@ ArucoDockDetector::ArucoDockDetector(const exec::RearCamera& camera, const exec:
 ArucoDockDetector::~ArucoDockDetector() = default;
 
 namespace {
+// The mirror pose counts as a rival only while its reprojection error is within this factor of
+// the best one's (in the trials the right pose's error is 0.02–0.2 px; a clearly wrong mirror
+// is 3–20 times worse, a truly ambiguous pair within 1.3 times).
+constexpr double kMirrorErrorRatio = 2.0;
+
 Pose2 robot_in_dock(const ArucoDockDetector::Impl& m, const cv::Vec3d& rvec, const cv::Vec3d& tvec) {
   cv::Matx33d R;
   cv::Rodrigues(rvec, R);
@@ -74,19 +82,23 @@ bool ArucoDockDetector::detect(double t_s, int width, int height, std::span<cons
     if (m.ids[i] == m.dock.marker_id) k = i;
   }
   if (k == m.ids.size()) return false;
-  // A small square far away has two poses that fit about equally well (the IPPE ambiguity, a
-  // mirror tilt about the vertical): take the one nearer the heading prior when there is one.
+  // A small square far away can have two poses that fit about equally well (the IPPE ambiguity,
+  // a mirror tilt about the vertical): then take the one nearer the heading prior. Only then: when
+  // the reprojection errors tell them apart, the prior must not overrule the image, or a prior a
+  // few degrees off keeps picking the mirror pose and confirms itself (seen in the docking trials:
+  // 0.05 px against 0.37 px, the mirror chosen for 4 s, the approach lined up on a wrong axis).
   std::vector<cv::Mat> rvecs, tvecs;
   std::vector<double> errors;
   cv::solvePnPGeneric(m.object, m.corners[k], m.K, m.dist, rvecs, tvecs, false,
                       cv::SOLVEPNP_IPPE_SQUARE, cv::noArray(), cv::noArray(), errors);
   if (rvecs.empty()) return false;
+  const bool ambiguous = errors.size() < 2 || std::max(errors[0], errors[1]) < kMirrorErrorRatio * std::min(errors[0], errors[1]);
   bool have = false;
   double best_score = 0.0;
   for (std::size_t i = 0; i < rvecs.size(); ++i) {
     const Pose2 pose = robot_in_dock(m, cv::Vec3d(rvecs[i]), cv::Vec3d(tvecs[i]));
     double score = errors.size() > i ? errors[i] : 0.0;
-    if (std::isfinite(yaw_prior_rad)) score = std::abs(wrap_angle_rad(pose.yaw_rad - yaw_prior_rad));
+    if (ambiguous && std::isfinite(yaw_prior_rad)) score = std::abs(wrap_angle_rad(pose.yaw_rad - yaw_prior_rad));
     if (!have || score < best_score) {
       have = true;
       best_score = score;

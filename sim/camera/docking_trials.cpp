@@ -41,6 +41,7 @@ DockingTrialResult run_docking_trial(const DockingTrialSetup& s, std::uint64_t s
 
   double v = 0, w = 0, next_frame_s = 0;
   DockingTrialResult out;
+  bool first_end_seen = false;
   for (double t = 0; t < s.timeout_s; t += dt) {
     const Pose2 in_dock = exec::pose_relative(dock_world, truth);
     const bool charging = std::abs(in_dock.x_m - g.docked_offset_m) <= s.contact_along_m &&
@@ -56,6 +57,12 @@ DockingTrialResult run_docking_trial(const DockingTrialSetup& s, std::uint64_t s
     exec::VelocityCommand cmd;
     const exec::DockPhase before = ctl.phase();
     const exec::StepResult r = ctl.update(t, odom, charging, seen, cmd);
+    if (before == exec::DockPhase::approaching && ctl.phase() != before && !first_end_seen) {
+      first_end_seen = true;
+      out.first_approach_aborted = ctl.phase() == exec::DockPhase::repositioning;
+      out.first_end_truth = in_dock;
+      out.first_end_estimate = ctl.robot_in_dock(odom);
+    }
     if (s.trace && (ctl.phase() != before || std::fmod(t + 1e-9, 1.0) < dt)) {
       const Pose2 est = ctl.robot_in_dock(odom);
       std::fprintf(stderr, "t=%5.2f %-18s true(%.3f %.3f %.3f) est(%.3f %.3f %.3f) seen=%d cmd(%.3f %.3f)\n", t,

@@ -28,6 +28,10 @@ struct DockingTrialResult {
   double duration_s = 0.0;
   double final_lateral_m = 0.0;
   double final_yaw_rad = 0.0;
+  // Where the first approach ended (aborted, or stopped to wait for charging), in the dock
+  // frame: the truth and the controller's estimate, to tell control error from estimate error.
+  bool first_approach_aborted = false;
+  Pose2 first_end_truth, first_end_estimate;
 };
 
 DockingTrialResult run_docking_trial(const DockingTrialSetup& setup, std::uint64_t seed);

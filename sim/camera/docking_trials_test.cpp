@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
 
 #include "sim/camera/docking_trials.hpp"
 
@@ -17,6 +18,12 @@ TEST(DockingTrials, AtLeast98PercentOf100) {
     const auto r = run_docking_trial(setup, seed);
     ok += r.success;
     retried += r.attempts > 1;
+    if (std::getenv("SWATH_DOCK_TRIALS_DETAIL") != nullptr) {
+      std::printf("seed %3llu attempts %d aborted %d  truth y %+.4f yaw %+.4f  est y %+.4f yaw %+.4f  x %.3f\n",
+                  static_cast<unsigned long long>(seed), r.attempts, r.first_approach_aborted,
+                  r.first_end_truth.y_m, r.first_end_truth.yaw_rad, r.first_end_estimate.y_m,
+                  r.first_end_estimate.yaw_rad, r.first_end_truth.x_m);
+    }
     if (r.success) {
       worst_lateral = std::max(worst_lateral, std::abs(r.final_lateral_m));
       total_time += r.duration_s;

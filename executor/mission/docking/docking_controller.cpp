@@ -24,6 +24,7 @@ const char* to_string(DockPhase p) {
 
 void DockingController::start(double t_s, const Pose2& dock_in_odom) {
   dock_odom_ = dock_in_odom;
+  dock_yaw_var_ = p_.prior_yaw_sigma_rad * p_.prior_yaw_sigma_rad;
   have_marker_ = false;
   attempts_ = 1;
   detections_ = 0;
@@ -37,13 +38,16 @@ double DockingController::yaw_prior_in_dock(const Pose2& odom) const {
 }
 
 void DockingController::fuse(const Pose2& odom, const MarkerObservation& m) {
-  // Heading: the PnP heading, trusted more the closer the marker is.
+  // Heading: Kalman update with the PnP heading. Turning since the last fusion lets odometry's
+  // heading (and with it the dock's heading in the odometry frame) drift a little.
+  const double turned = have_marker_ ? wrap_angle_rad(odom.yaw_rad - fused_odom_yaw_rad_) : 0.0;
+  fused_odom_yaw_rad_ = odom.yaw_rad;
+  dock_yaw_var_ += std::pow(p_.odom_yaw_drift_frac * turned, 2);
   const double implied_dock_yaw = wrap_angle_rad(odom.yaw_rad - m.robot_in_dock.yaw_rad);
-  // Far off, PnP heading errors are several degrees and biased towards a frontal view, so the
-  // weight falls with the fourth power of range; odometry and the prior carry the heading there.
-  const double w_range = std::min(1.0, std::pow(p_.heading_range_m / std::max(m.range_m, 1e-3), 4));
-  const double a_yaw = p_.filter_coef * w_range;
-  dock_odom_.yaw_rad = wrap_angle_rad(dock_odom_.yaw_rad + a_yaw * wrap_angle_rad(implied_dock_yaw - dock_odom_.yaw_rad));
+  const double meas_var = std::pow(p_.pnp_yaw_sigma_per_m * std::max(m.range_m, 0.05), 2);
+  const double gain = dock_yaw_var_ / (dock_yaw_var_ + meas_var);
+  dock_odom_.yaw_rad = wrap_angle_rad(dock_odom_.yaw_rad + gain * wrap_angle_rad(implied_dock_yaw - dock_odom_.yaw_rad));
+  dock_yaw_var_ *= 1.0 - gain;
 
   // Position: from the marker's bearing and range, with the filtered heading.
   const double psi = wrap_angle_rad(odom.yaw_rad - dock_odom_.yaw_rad);

@@ -3,9 +3,12 @@
 // onto the contact plate, and succeed when the base reports charging; on a miss go back to
 // staging and retry (3 retries). Undocking drives out along the dock axis to staging.
 //
-// The dock pose is estimated in the odometry frame (smooth, no GNSS jumps) and low-pass
-// filtered. Its position comes from the marker's bearing and range, its heading from the PnP
-// pose weighted by how close the marker is (a distant small square pins its heading poorly).
+// The dock pose is estimated in the odometry frame (smooth, no GNSS jumps) and filtered. Its
+// position comes from the marker's bearing and range (low-pass), its heading from the PnP pose
+// in a 1-D Kalman filter whose measurement error grows with range: a distant small square pins
+// its heading poorly, but many frames of it still beat the prior, and an error in the dock's
+// heading rotates the whole estimated approach about the marker (the robot lines up on a wrong
+// axis and only sees it in the last centimetres).
 #pragma once
 
 #include <cstdint>
@@ -35,8 +38,15 @@ struct DockingParams {
   double charge_wait_s = 5.0;     // nav2_docking: wait up to 5 s for charging
   double stall_time_s = 1.0;
   int max_retries = 3;
-  double filter_coef = 0.1;       // nav2_docking's dock pose filter
-  double heading_range_m = 0.35;  // PnP heading gets the full filter weight within this range
+  double filter_coef = 0.1;       // nav2_docking's dock pose filter (position)
+  // The dock's heading is a 1-D Kalman filter: the prior's uncertainty (localization's heading
+  // about the dock), the PnP heading's per-frame error growing with range (measured in the
+  // docking trials: 0.016 rad at 0.2 m, 0.037 at 0.4 m, 0.06 at 0.8 m; frames correlate
+  // ~0.6 at lag 1, so the sigma is inflated to count them as ~1 in 5 independent), and the drift
+  // odometry adds when the robot turns.
+  double prior_yaw_sigma_rad = 2.0 * M_PI / 180.0;
+  double pnp_yaw_sigma_per_m = 0.2;
+  double odom_yaw_drift_frac = 0.01;
 };
 
 enum class DockPhase : std::uint8_t {
@@ -80,6 +90,8 @@ class DockingController {
   DockingParams p_;
   DockPhase phase_ = DockPhase::idle;
   Pose2 dock_odom_;
+  double dock_yaw_var_ = 0.0;     // the filtered dock heading's variance, rad²
+  double fused_odom_yaw_rad_ = 0.0;  // odometry heading at the last fusion (drift bookkeeping)
   bool have_marker_ = false;
   int attempts_ = 0;
   int detections_ = 0;
