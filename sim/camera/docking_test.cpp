@@ -25,6 +25,17 @@ TEST(Docking, DocksFromTheWorstCornerOfTheStartRegion) {
   }
 }
 
+TEST(Docking, AbortsAnApproachThatAMisalignedRobotCannotFinish) {
+  DockingTrialSetup s;
+  s.bump_at_remaining_m = 0.10;  // inside the final zone: no room left to turn back onto the axis
+  s.bump_yaw_rad = 0.15;         // 8.6°, beyond the contacts' 5°
+  const auto r = run_docking_trial(s, 3);
+  EXPECT_TRUE(r.first_approach_aborted);
+  EXPECT_GT(std::abs(r.first_end_truth.yaw_rad), s.contact_yaw_rad);
+  EXPECT_GE(r.attempts, 2);
+  EXPECT_TRUE(r.success);  // the retry docks
+}
+
 TEST(Docking, WithoutTheMarkerItGivesUpAfterThreeRetries) {
   DockingTrialSetup s;
   s.params.geometry.marker_height_m = 5.0;  // far above the camera's view: never detected

@@ -42,6 +42,7 @@ DockingTrialResult run_docking_trial(const DockingTrialSetup& s, std::uint64_t s
   double v = 0, w = 0, next_frame_s = 0;
   DockingTrialResult out;
   bool first_end_seen = false;
+  bool bumped = false;
   for (double t = 0; t < s.timeout_s; t += dt) {
     const Pose2 in_dock = exec::pose_relative(dock_world, truth);
     const bool charging = std::abs(in_dock.x_m - g.docked_offset_m) <= s.contact_along_m &&
@@ -89,6 +90,12 @@ DockingTrialResult run_docking_trial(const DockingTrialSetup& s, std::uint64_t s
     }
     truth = next;
     odom = exec::pose_compose(odom, {step.x_m * scale, 0.0, step.yaw_rad * scale});
+    if (!bumped && s.bump_yaw_rad != 0.0 &&
+        exec::pose_relative(dock_world, truth).x_m - g.docked_offset_m < s.bump_at_remaining_m) {
+      bumped = true;
+      truth.yaw_rad = wrap_angle_rad(truth.yaw_rad + s.bump_yaw_rad);
+      odom.yaw_rad = wrap_angle_rad(odom.yaw_rad + s.bump_yaw_rad);
+    }
   }
   out.attempts = ctl.attempts();
   return out;

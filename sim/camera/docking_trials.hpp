@@ -19,6 +19,10 @@ struct DockingTrialSetup {
   double timeout_s = 120.0;
   // Contacts mate within these (the base reports charging).
   double contact_along_m = 0.02, contact_lateral_m = 0.03, contact_yaw_rad = 5.0 * M_PI / 180.0;
+  // A truly misaligned approach: when the robot first comes within this distance of the docked
+  // pose, a bump turns it by `bump_yaw_rad` (odometry registers the turn).
+  double bump_at_remaining_m = 0.0;
+  double bump_yaw_rad = 0.0;
   bool trace = false;  // print the trial, one line per second and per phase change (stderr)
 };
 

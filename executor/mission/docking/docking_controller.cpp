@@ -42,7 +42,7 @@ void DockingController::fuse(const Pose2& odom, const MarkerObservation& m) {
   // heading (and with it the dock's heading in the odometry frame) drift a little.
   const double turned = have_marker_ ? wrap_angle_rad(odom.yaw_rad - fused_odom_yaw_rad_) : 0.0;
   fused_odom_yaw_rad_ = odom.yaw_rad;
-  dock_yaw_var_ += std::pow(p_.odom_yaw_drift_frac * turned, 2);
+  dock_yaw_var_ += std::pow(p_.odom_yaw_drift_frac * turned, 2) + p_.dock_yaw_walk_rad * p_.dock_yaw_walk_rad;
   const double implied_dock_yaw = wrap_angle_rad(odom.yaw_rad - m.robot_in_dock.yaw_rad);
   const double meas_var = std::pow(p_.pnp_yaw_sigma_per_m * std::max(m.range_m, 0.05), 2);
   const double gain = dock_yaw_var_ / (dock_yaw_var_ + meas_var);
@@ -114,11 +114,20 @@ bool DockingController::reposition(const Pose2& r, VelocityCommand& cmd) {
 }
 
 // Reverse along the dock axis: a heading set-point that steers the lateral error out over a
-// look-ahead that shrinks towards the plate.
+// look-ahead shorter than the distance left. With the look-ahead equal to the distance left the
+// lateral error shrinks only in proportion and the heading set-point y/look stays constant: the
+// robot entered the final zone still angled at y/0.12 (a 1.2 cm offset is 0.1 rad) and aborted.
+// At a fraction of it the lateral error falls with a higher power of the distance left and
+// the heading set-point goes to zero before the plate.
 void DockingController::approach(const Pose2& r, VelocityCommand& cmd) const {
   const double remaining = r.x_m - p_.geometry.docked_offset_m;
-  const double look = clampd(remaining, p_.lookahead_min_m, p_.lookahead_max_m);
-  const double desired = std::atan2(r.y_m, look);  // reversing: a positive heading moves y down
+  const double look = clampd(p_.lookahead_fraction * remaining, p_.lookahead_min_m, p_.lookahead_max_m);
+  double desired = std::atan2(r.y_m, look);  // reversing: a positive heading moves y down
+  // Near the final zone the heading matters more than the last centimetre of lateral error
+  // (the contacts take 3 cm but only 5°): never steer at an angle the final check would refuse.
+  if (remaining < 2.0 * p_.final_zone_m) {
+    desired = clampd(desired, -0.5 * p_.final_yaw_rad, 0.5 * p_.final_yaw_rad);
+  }
   const double e = wrap_angle_rad(desired - r.yaw_rad);
   cmd.w_radps = clampd(p_.heading_gain * e, -p_.max_turn_radps, p_.max_turn_radps);
   const double speed = clampd(0.5 * remaining + p_.min_speed_mps, p_.min_speed_mps, p_.max_speed_mps);

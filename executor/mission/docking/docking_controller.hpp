@@ -29,6 +29,7 @@ struct DockingParams {
   double heading_gain = 2.0;
   double lookahead_min_m = 0.12;
   double lookahead_max_m = 0.45;
+  double lookahead_fraction = 0.5;  // of the distance left to the docked pose
   double align_lateral_m = 0.05;  // off the axis by more at staging: reposition first
   double align_yaw_rad = 0.15;
   double final_zone_m = 0.12;     // the last stretch, where the contacts must line up
@@ -47,6 +48,9 @@ struct DockingParams {
   double prior_yaw_sigma_rad = 2.0 * M_PI / 180.0;
   double pnp_yaw_sigma_per_m = 0.2;
   double odom_yaw_drift_frac = 0.01;
+  // Per fused frame: a wheel slip turns the robot without odometry knowing, so the filter must
+  // never grow so sure of itself that close-range PnP cannot pull it (a floor on the gain).
+  double dock_yaw_walk_rad = 0.003;
 };
 
 enum class DockPhase : std::uint8_t {
