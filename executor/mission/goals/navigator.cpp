@@ -100,15 +100,26 @@ bool Navigator::far_target(const Pose2& robot, Point2 from, Point2 goal, std::ui
     }
     return best;
   };
-  if (far_search_ && goal_index != far_goal_) far_search_ = false;  // another goal now
-  if (!far_search_ && (goal_index != far_goal_ || far_path_.size() < 2 || off_path() > 2.0)) {
+  const bool same_goal = goal_index == far_goal_ && distance(goal, far_goal_p_) < 1e-9;
+  if (far_search_ && !same_goal) far_search_ = false;  // another goal now
+  const bool have_path = same_goal && far_path_.size() >= 2;
+  if (!far_search_ && (!have_path || off_path() > 2.0)) {
     far_goal_ = goal_index;
-    far_path_.clear();
-    if (coarse_planner_.start_leg(coarse_, from, goal) != PlanStatus::in_progress) return false;
-    far_search_ = true;
-    advance_far_search();
+    far_goal_p_ = goal;
+    if (!have_path) {
+      // The first path to a goal is searched in full at once. Spread over cycles with the
+      // straight line standing in, pv15's robot set off between the posts towards the route
+      // start and came to 3.5 cm of one, where the stop zone held it for good.
+      if (coarse_planner_.plan(coarse_, from, std::span(&goal, 1), far_path_) != PlanStatus::ok) {
+        far_path_.clear();
+        return false;
+      }
+    } else if (coarse_planner_.start_leg(coarse_, from, goal) == PlanStatus::in_progress) {
+      far_search_ = true;  // the old path guides until the new one is found
+      advance_far_search();
+    }
   }
-  if (far_search_ || far_path_.size() < 2) return false;
+  if (far_path_.size() < 2) return false;
   // Walk the far path from its point nearest to the robot; the target is the last point still
   // within reach, pulled back until the robot can stand on it.
   std::size_t seg = 0;
@@ -155,6 +166,8 @@ void Navigator::reset(double t_s, const Pose2& robot) {
   last_plan_t_s_ = -1e9;
   last_plan_status_ = PlanStatus::ok;
   final_xy_reached_ = UINT32_MAX;
+  // The far path is searched again from here: kept across resets, pv15's robot followed the
+  // path of its first try to the dock lane's mouth and stood there for hours.
   far_goal_ = UINT32_MAX;
   far_search_ = false;
   route_cursor_ = 0;

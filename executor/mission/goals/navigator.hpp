@@ -28,9 +28,10 @@ struct NavigatorParams {
   // an intermediate target on the straight line, this far out.
   double max_goal_distance_m = 4.5;
   int coarse_factor = 4;  // cells of the global costmap per coarse cell side, for far goals
-  // The coarse search to a far goal expands at most this many cells per cycle (~0.5 ms here);
-  // a larger one (pv15's dock and route start: up to 40 000, 4-6 ms) goes on over the next
-  // cycles, the straight-line target standing in meanwhile.
+  // A new coarse search to a far goal the robot strayed 2 m from the path to expands at most
+  // this many cells per cycle (~0.5 ms here) and goes on over the next cycles, the old path
+  // guiding meanwhile. The first path to a goal is searched in one cycle (pv15's dock and
+  // route start: up to 40 000 expansions, 4-6 ms).
   int far_expansions_per_cycle = 5000;
   // Follow the route polyline itself while the robot is within route_max_offset_m of it and it
   // is free ahead; the grid planner only otherwise.
@@ -100,7 +101,8 @@ class Navigator {
   GridPlanner coarse_planner_;
   std::vector<Point2> far_path_;
   std::uint32_t far_goal_ = UINT32_MAX;
-  bool far_search_ = false;  // a coarse search to far_goal_ is under way (far_path_ empty)
+  Point2 far_goal_p_;
+  bool far_search_ = false;  // a new coarse search to far_goal_ is under way (far_path_ the old one)
   Costmap2D combined_;
   std::vector<Point2> goal_points_;
   std::vector<Point2> plan_;

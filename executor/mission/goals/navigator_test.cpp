@@ -162,6 +162,34 @@ TEST(Navigator, FarGoalBehindAKnownObstacleIsApproachedAroundIt) {
   EXPECT_EQ(out.status, NavStatus::route_complete);
 }
 
+// The tree resets the navigator after every blocked or no-progress status (pv15's docking
+// sequence does so often). The far path after a reset must not wait on a search spread over
+// cycles: heading off on the straight line meanwhile sent pv15's robot between the posts to
+// 3.5 cm of one. One expansion a cycle would never finish here.
+TEST(Navigator, FarPathIsSearchedAtOnceAfterEachReset) {
+  Route r;
+  r.boundary = {{-2, -4}, {14, -4}, {14, 4}, {-2, 4}};
+  // A pocket open towards the robot across the straight line: driving at the far goal
+  // directly ends inside it.
+  r.obstacles.push_back({{6.0, -2.0}, {6.5, -2.0}, {6.5, 2.0}, {6.0, 2.0}});
+  r.obstacles.push_back({{3.0, 1.5}, {6.0, 1.5}, {6.0, 2.0}, {3.0, 2.0}});
+  r.obstacles.push_back({{3.0, -2.0}, {6.0, -2.0}, {6.0, -1.5}, {3.0, -1.5}});
+  r.waypoints = {{{0, 0}, 0.0}, {{12, 0}, 0.0}};
+  NavigatorParams params;
+  params.far_expansions_per_cycle = 1;
+  Rig rig(r, params);
+  double t = 0.0;
+  NavOutput out;
+  int cycles_in_pocket = 0;
+  for (int i = 0; i < 3000 && out.status != NavStatus::route_complete; ++i, t += 0.05) {
+    out = rig.cycle(t);
+    if (i % 40 == 39 || out.status != NavStatus::running) rig.nav.reset(t, rig.pose);
+    if (rig.pose.x_m > 3.0 && rig.pose.x_m < 6.0 && std::abs(rig.pose.y_m) < 1.5) ++cycles_in_pocket;
+  }
+  EXPECT_EQ(out.status, NavStatus::route_complete);
+  EXPECT_EQ(cycles_in_pocket, 0);
+}
+
 TEST(Navigator, NoProgressWhenStuckBehindAWall) {
   Rig rig(testkit::boustrophedon({0, 0}, 6.0, 1, 0.9, 0.5, 1.5));
   rig.world.boxes.push_back({{2.0, -3.0}, {2.2, 3.0}});  // closes the field across
