@@ -10,7 +10,7 @@
 namespace swath::sim {
 namespace {
 
-TEST(DockingTrials, AtLeast98PercentOf100) {
+TEST(DockingTrials, AllOf100DockAndFewNeedARetry) {
   DockingTrialSetup setup;
   int ok = 0, retried = 0;
   double worst_lateral = 0, worst_yaw = 0, total_time = 0;
