@@ -32,8 +32,8 @@ struct SafetyParams {
   // 0.15 rad bound) and little per metre straight (slip and a wheel-radius difference between
   // the sides); on a boustrophedon the fallback is back about 1.5 m after each turn.
   // Only while the fallback can work (RTK-fixed positions feed it): in RTK float the fixes
-  // are decimetres off (seq04, allowed to drive on in float for 20 s, weaved ±0.2 rad chasing
-  // them, the pose up to 0.26 m off), so there a large yaw sigma stops the robot at once.
+  // are decimetres off (seq04, allowed to drive on in float for 20 s, weaved ±0.2 rad on a
+  // straight chasing them), so there a large yaw sigma stops the robot at once.
   double max_yaw_sigma_rad = 0.15;
   double max_heading_dead_reckoning_m = 10.0;
   double max_heading_dead_reckoning_turn_rad = 2.0 * M_PI;
