@@ -71,11 +71,15 @@ inline bool point_in_ring(const Ring& ring, Point2 p) {
   return inside;
 }
 
-inline double point_segment_distance(Point2 p, Point2 a, Point2 b) {
+inline Point2 closest_point_on_segment(Point2 p, Point2 a, Point2 b) {
   const Point2 ab = b - a;
   const double len2 = dot(ab, ab);
   const double t = len2 > 0.0 ? std::fmax(0.0, std::fmin(1.0, dot(p - a, ab) / len2)) : 0.0;
-  return distance(p, a + t * ab);
+  return a + t * ab;
+}
+
+inline double point_segment_distance(Point2 p, Point2 a, Point2 b) {
+  return distance(p, closest_point_on_segment(p, a, b));
 }
 
 inline double wrap_angle_rad(double a) {

@@ -243,9 +243,7 @@ std::pair<double, Point2> to_boundary(const RegionIndex& index, Point2 p) {
   double best = std::numeric_limits<double>::infinity();
   Point2 at = p;
   for (const Edge& e : index.edges()) {
-    const Point2 d = e.b - e.a;
-    const double len2 = dot(d, d);
-    const Point2 q = len2 > 0.0 ? e.a + std::clamp(dot(p - e.a, d) / len2, 0.0, 1.0) * d : e.a;
+    const Point2 q = closest_point_on_segment(p, e.a, e.b);
     if (distance(p, q) < best) {
       best = distance(p, q);
       at = q;

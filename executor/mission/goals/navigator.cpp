@@ -45,12 +45,6 @@ constexpr std::uint32_t kRouteBackWaypoints = 32;
 // current one: a robot stopped on a corner vertex (as near to both) stays before the corner.
 constexpr double kRouteAdvanceMarginM = 0.02;
 
-Point2 closest_on_segment(Point2 a, Point2 b, Point2 p) {
-  const Point2 d = b - a;
-  const double l2 = dot(d, d);
-  return l2 > 0.0 ? a + std::clamp(dot(p - a, d) / l2, 0.0, 1.0) * d : a;
-}
-
 // Each coarse cell takes the lowest cost of its block: optimistic on purpose, a gap the
 // coarse map closes would hide the way the local planner can still find.
 Costmap2D min_pooled(const Costmap2D& fine, int f) {
@@ -93,10 +87,7 @@ bool Navigator::far_target(const Pose2& robot, Point2 from, Point2 goal, std::ui
   auto off_path = [&]() {
     double best = 1e300;
     for (std::size_t i = 0; i + 1 < far_path_.size(); ++i) {
-      const Point2 a = far_path_[i], d = far_path_[i + 1] - a;
-      const double l2 = dot(d, d);
-      const double t = l2 > 0.0 ? std::clamp(dot(me - a, d) / l2, 0.0, 1.0) : 0.0;
-      best = std::min(best, distance(a + t * d, me));
+      best = std::min(best, point_segment_distance(me, far_path_[i], far_path_[i + 1]));
     }
     return best;
   };
@@ -206,7 +197,7 @@ bool Navigator::build_route_path(const Pose2& robot) {
   const std::uint32_t last = h0 + static_cast<std::uint32_t>(k - 1);
   const Point2 me = robot.position();
   auto seg_distance = [&](std::uint32_t j) {
-    return distance(closest_on_segment(goals_.waypoint(j - 1).p, goals_.waypoint(j).p, me), me);
+    return point_segment_distance(me, goals_.waypoint(j - 1).p, goals_.waypoint(j).p);
   };
   const std::uint32_t lo = h0 > kRouteBackWaypoints ? h0 - kRouteBackWaypoints : 1;
   if (route_cursor_ < lo || route_cursor_ > h0) {
@@ -232,7 +223,7 @@ bool Navigator::build_route_path(const Pose2& robot) {
   // From the segment's start (so the controller sees the corner at its end even when the
   // robot stands on it) to truncate_ahead_m past the robot's projection.
   const std::size_t cap = route_path_.capacity();
-  route_projection_ = closest_on_segment(goals_.waypoint(route_cursor_ - 1).p, goals_.waypoint(route_cursor_).p, me);
+  route_projection_ = closest_point_on_segment(me, goals_.waypoint(route_cursor_ - 1).p, goals_.waypoint(route_cursor_).p);
   route_path_.push_back(goals_.waypoint(route_cursor_ - 1).p);
   double ahead = 0.0;
   Point2 prev = route_projection_;

@@ -27,7 +27,7 @@ struct SafetyParams {
   // With Table 1's Q_rpy the sigma passes 0.15 rad within a second of losing the dual-antenna
   // yaw, so a sigma bound alone stopped the robot before the course-over-ground fallback could
   // collect its 5 steps of 0.3 m: the fallback never ran in a mission, and the robot waited for
-  // the receiver (60 s in the heading-loss scenario). What odometry really loses is a fraction
+  // the receiver (61 s in the heading-loss scenario on seq01). What odometry really loses is a fraction
   // of the turned angle (the track-width error: a full turn at 2 % costs 0.13 rad, inside the
   // 0.15 rad bound) and little per metre straight (slip and a wheel-radius difference between
   // the sides); on a boustrophedon the fallback is back about 1.5 m after each turn.
