@@ -542,11 +542,9 @@ void Executor::Impl::run_safety(double t_s) {
   in.t_s = t_s;
   in.pose_valid = h.initialised;
   in.pose = pose_;
-  in.pose_sigma_m = h.initialised ? std::max(h.sigma_x_m, h.sigma_y_m) : 1e9;
   in.yaw_sigma_rad = h.initialised ? h.sigma_yaw_rad : 1e9;
-  in.heading_dead_reckoning_m = h.heading_dead_reckoning_m;
-  in.heading_dead_reckoning_turn_rad = h.heading_dead_reckoning_turn_rad;
-  in.course_fallback_ready = h.course_fallback_ready;
+  in.position_within_allowance = h.position_within_allowance;
+  in.heading_within_allowance = h.heading_within_allowance;
   in.last_gnss_s = last_gnss_s;
   in.last_lidar_s = last_lidar_s;
   in.last_base_s = base.status().rx_t_s >= 0 ? base.status().rx_t_s : -1e300;

@@ -42,6 +42,12 @@ std::vector<Key> keys(RobotConfig& c) {
       {"localization.course_max_dispersion", &l.course.max_dispersion},
       {"localization.max_position_sigma_m", &l.max_position_sigma_m},
       {"localization.max_yaw_sigma_rad", &l.max_yaw_sigma_rad},
+      {"localization.trusted_position_sigma_m", &l.trusted_position_sigma_m},
+      {"localization.odom_scale_error", &l.odom_scale_error},
+      {"localization.odom_turn_error", &l.odom_turn_error},
+      {"localization.odom_yaw_drift_rad_per_m", &l.odom_yaw_drift_rad_per_m},
+      {"localization.max_dead_reckoning_error_m", &l.max_dead_reckoning_error_m},
+      {"localization.max_dead_reckoning_yaw_rad", &l.max_dead_reckoning_yaw_rad},
       {"base.max_wheel_speed_mps", &c.base.max_wheel_speed_mps},
       {"base.heartbeat_timeout_s", &c.base.heartbeat_timeout_s},
       {"costmap.resolution_m", &c.global_costmap.resolution_m},
@@ -112,10 +118,7 @@ std::vector<Key> keys(RobotConfig& c) {
       {"safety.lidar_timeout_s", &s.lidar_timeout_s},
       {"safety.base_timeout_s", &s.base_timeout_s},
       {"safety.localization_enabled", &s.localization_enabled},
-      {"safety.max_pose_sigma_m", &s.max_pose_sigma_m},
       {"safety.max_yaw_sigma_rad", &s.max_yaw_sigma_rad},
-      {"safety.max_heading_dead_reckoning_m", &s.max_heading_dead_reckoning_m},
-      {"safety.max_heading_dead_reckoning_turn_rad", &s.max_heading_dead_reckoning_turn_rad},
       {"safety.stop_zone_enabled", &s.stop_zone_enabled},
       {"safety.stop_ring_m", &s.stop_ring_m},
       {"safety.stop_time_s", &s.stop_time_s},
@@ -201,9 +204,16 @@ Result<RobotConfig> parse_robot_config(std::string_view text, const std::string&
   if (c.safety.stop_ring_m < 0 || c.safety.stop_time_s < 0)
     return bad("safety.stop_ring_m", "stop_ring_m and stop_time_s must not be negative");
   if (c.safety.stop_decel_mps2 <= 0) return bad("safety.stop_decel_mps2", "must be positive");
-  if (c.safety.max_heading_dead_reckoning_m < 0 || c.safety.max_heading_dead_reckoning_turn_rad < 0)
-    return bad("safety.max_heading_dead_reckoning_m",
-               "max_heading_dead_reckoning_m and max_heading_dead_reckoning_turn_rad must not be negative");
+  {
+    const auto& l = c.localization;
+    if (!(l.odom_scale_error >= 0 && l.odom_turn_error >= 0 && l.odom_yaw_drift_rad_per_m >= 0 &&
+          l.max_dead_reckoning_error_m > 0 && l.max_dead_reckoning_yaw_rad > 0))
+      return bad("localization.odom_scale_error",
+                 "odom_scale_error, odom_turn_error and odom_yaw_drift_rad_per_m must not be "
+                 "negative, max_dead_reckoning_error_m and max_dead_reckoning_yaw_rad positive");
+  }
+  if (!(c.localization.trusted_position_sigma_m > 0))
+    return bad("localization.trusted_position_sigma_m", "must be positive");
   if (c.localization.wheel_radius_m <= 0) return bad("localization.wheel_radius_m", "must be positive");
   if (c.localization.track_width_m <= 0) return bad("localization.track_width_m", "must be positive");
   if (c.localization.ticks_per_rev <= 0) return bad("localization.ticks_per_rev", "must be positive");

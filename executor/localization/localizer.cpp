@@ -78,6 +78,11 @@ void Localizer::on_gga(const gnss::Gga& g) {
     ++health_.gnss_position.invalid;
     return;
   }
+  const bool trusted = std::max(sigma.x(), sigma.y()) <= config_.trusted_position_sigma_m;
+  if (!trusted && position_within_allowance()) {
+    ++health_.untrusted_positions_held;
+    return;
+  }
   const Point2 local = frame_.to_local(g.lat_deg, g.lon_deg);
   const Eigen::Vector2d z(local.x, local.y);
   const Eigen::Vector2d lever(config_.master_antenna_x_m, config_.master_antenna_y_m);
@@ -99,6 +104,10 @@ void Localizer::on_gga(const gnss::Gga& g) {
     have_position_ = true;
     ++health_.gnss_position.accepted;
     last_position_t_s_ = t_s_;
+    if (trusted) {
+      have_trusted_position_ = true;
+      health_.dead_reckoning_error_m = std::max(sigma.x(), sigma.y());
+    }
     return;
   }
 
@@ -135,8 +144,9 @@ void Localizer::on_gga(const gnss::Gga& g) {
   streak_ = false;
   ++health_.gnss_position.accepted;
   last_position_t_s_ = t_s_;
-  if (std::max(sigma.x(), sigma.y()) <= config_.course_max_position_sigma_m) {
-    last_course_fed_t_s_ = t_s_;
+  if (trusted) {
+    have_trusted_position_ = true;
+    health_.dead_reckoning_error_m = std::max(sigma.x(), sigma.y());
     feed_course(z, std::max(sigma.x(), sigma.y()));
   }
 }
@@ -185,7 +195,7 @@ void Localizer::apply_yaw(double yaw_rad, double var_rad2, double gate, SensorCo
   ++counts.accepted;
   last_t_s = t_s_;
   have_yaw_ = true;
-  health_.heading_dead_reckoning_m = health_.heading_dead_reckoning_turn_rad = 0.0;
+  health_.dead_reckoning_yaw_rad = std::sqrt(var_rad2);
 }
 
 void Localizer::on_wheel_ticks(double t_s, double sample_t_s, std::int64_t left_ticks,
@@ -216,8 +226,10 @@ void Localizer::on_wheel_ticks(double t_s, double sample_t_s, std::int64_t left_
   const double w = (vr - vl) / config_.track_width_m;
   odom_v_mps_ = v;
   odom_yaw_rad_ = wrap_angle_rad(odom_yaw_rad_ + w * dt);
-  health_.heading_dead_reckoning_m += std::abs(v) * dt;
-  health_.heading_dead_reckoning_turn_rad += std::abs(w) * dt;
+  const double ds = std::abs(v) * dt;
+  health_.dead_reckoning_yaw_rad +=
+      config_.odom_turn_error * std::abs(w) * dt + config_.odom_yaw_drift_rad_per_m * ds;
+  health_.dead_reckoning_error_m += ds * (config_.odom_scale_error + health_.dead_reckoning_yaw_rad);
 
   // One tick of quantisation per wheel and sample: uniform, variance q^2 / 12.
   const double q = m_per_tick / dt;
@@ -254,9 +266,17 @@ void Localizer::reset(double t_s, const Pose2& pose, double sigma_xy_m, double s
   p(kYaw, kYaw) = sigma_yaw_rad * sigma_yaw_rad;
   ekf_.set_state(x, p);
   have_position_ = have_yaw_ = true;
-  health_.heading_dead_reckoning_m = health_.heading_dead_reckoning_turn_rad = 0.0;
+  have_trusted_position_ = sigma_xy_m <= config_.trusted_position_sigma_m;
+  health_.dead_reckoning_error_m = sigma_xy_m;
+  health_.dead_reckoning_yaw_rad = sigma_yaw_rad;
   streak_ = false;
   course_.clear();
+}
+
+// Without odometry the estimate only coasts on its last velocity: then any fix is better.
+bool Localizer::position_within_allowance() const {
+  return have_trusted_position_ && t_s_ - last_odom_t_s_ <= kInUseWindow_s &&
+         health_.dead_reckoning_error_m <= config_.max_dead_reckoning_error_m;
 }
 
 Pose2 Localizer::pose() const {
@@ -285,7 +305,12 @@ LocalizerHealth Localizer::health() const {
   h.dual_antenna_yaw_in_use = t_s_ - last_dual_t_s_ <= kInUseWindow_s;
   h.course_yaw_in_use = t_s_ - last_course_t_s_ <= kInUseWindow_s;
   h.odometry_in_use = t_s_ - last_odom_t_s_ <= kInUseWindow_s;
-  h.course_fallback_ready = t_s_ - last_course_fed_t_s_ <= kInUseWindow_s;
+  // A covariance gone NaN means the filter itself is broken: nothing to vouch for.
+  const bool finite = std::isfinite(h.sigma_x_m) && std::isfinite(h.sigma_y_m) &&
+                      std::isfinite(h.sigma_yaw_rad);
+  h.position_within_allowance = finite && position_within_allowance();
+  h.heading_within_allowance = finite && have_yaw_ && h.odometry_in_use &&
+                               h.dead_reckoning_yaw_rad <= config_.max_dead_reckoning_yaw_rad;
   std::uint8_t reasons = 0;
   if (!h.initialised) reasons |= kNotInitialised;
   if (t_s_ - last_position_t_s_ > config_.max_position_gap_s) reasons |= kNoPosition;

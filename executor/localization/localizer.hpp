@@ -55,8 +55,33 @@ struct LocalizerConfig {
   double sigma_float_m = 0.30, floor_float_m = 0.10;  // float can be far off with small sigma
   double sigma_dgps_m = 0.60, floor_dgps_m = 0.30;
   double sigma_single_m = 1.50, floor_single_m = 1.00;
-  // Positions worse than this do not feed the course-over-ground window.
-  double course_max_position_sigma_m = 0.05;
+  // Positions worse than this (RTK float, DGPS, single) are not trusted: they do not feed the
+  // course-over-ground window, and while the position is within its odometry allowance (below)
+  // they are held back rather than fused. A float fix is decimetres off and can be metres off
+  // with a small reported sigma (FACTS); fused, its slowly wandering error pulled the estimate
+  // 0.2 m and, through the position-yaw covariance, the heading 6 deg within a second (seq04,
+  // t 1373 s), and a robot allowed to drive on weaved +-0.2 rad chasing it. Odometry drifts
+  // smoothly: within the allowance on a 0.3 % left/right wheel mismatch it cost 0.08 m and 3 deg
+  // against 0.47 m for the fused float fixes (localizer_test, RtkFloatIsBridged...).
+  double trusted_position_sigma_m = 0.05;
+  // How long the pose may rest on wheel odometry alone, from an error model of it: a fraction of
+  // the distance (wheel radius, slip), of the turned angle (track width, slip in turns: the
+  // simulator's 1 % + 1 % cost 2.7 deg on a 190 deg corner of seq05) and a heading drift per
+  // metre (a left/right radius mismatch: 0.3 % on the 0.6 m track). The heading bound starts at
+  // the last absolute heading's sigma and grows by the turn and drift terms; the position bound
+  // starts at the last trusted fix's sigma and grows by the scale term plus the heading bound
+  // per metre driven. While both are within their limits (the geofence margin, the safety
+  // monitor's yaw bound) and odometry is in use, the localizer vouches for the pose whatever
+  // Table 1's Q has made of its sigma: that Q grows the position sigma past 0.30 m within 2 s
+  // and the yaw sigma past 0.15 rad within 1 s whether the robot stands, drives straight or
+  // turns. A bound on the sigma alone stopped the robot before the course fallback could collect
+  // its 1.5 m (61 s standing in the heading-loss scenario on seq01), for every multipath jump
+  // gated out (3.75 s on seq04) and from the first second of every float episode (28 s on seq04).
+  double odom_scale_error = 0.01;
+  double odom_turn_error = 0.02;
+  double odom_yaw_drift_rad_per_m = 0.005;
+  double max_dead_reckoning_error_m = 0.30;
+  double max_dead_reckoning_yaw_rad = 0.15;
   // A rejection streak keeps gating against S of its first epoch (Table 1's Q_p would
   // otherwise widen the gate to a persistent multipath jump within a second); a streak longer
   // than this accepts GNSS again (ArduPilot resets to GPS after 7 s).
@@ -99,16 +124,15 @@ struct LocalizerHealth {
   bool odometry_in_use = false;
   SensorCounts gnss_position, dual_antenna_yaw, course_yaw, odometry;
   std::uint32_t gnss_resets = 0;       // rejection streaks ended by gnss_reject_reset_s
-  // Wheel-odometry motion since the last accepted absolute heading (dual antenna or course):
-  // what the heading rests on dead reckoning alone. Table 1's Q_rpy grows the yaw sigma by
-  // 0.17 rad/sqrt(s) whatever the robot does, so the sigma cannot tell a robot that stood or
-  // drove straight for 20 s (heading still good to a fraction of a degree) from one that
-  // turned all the while on a mis-calibrated track; the safety monitor bounds these instead.
-  double heading_dead_reckoning_m = 0.0;
-  double heading_dead_reckoning_turn_rad = 0.0;
-  // Positions accepted within the last second were good enough to feed the course window
-  // (course_max_position_sigma_m): the fallback can restore the heading by driving.
-  bool course_fallback_ready = false;
+  // The odometry error model's bounds (LocalizerConfig::odom_*): on the position since the last
+  // trusted fix, on the heading since the last absolute heading (dual antenna or course).
+  double dead_reckoning_error_m = 0.0;
+  double dead_reckoning_yaw_rad = 0.0;
+  // Those bounds within their limits, with odometry in use: the pose is good whatever Table 1's
+  // Q has made of its sigma.
+  bool position_within_allowance = false;
+  bool heading_within_allowance = false;
+  std::uint32_t untrusted_positions_held = 0;  // usable fixes not fused: odometry was better
   double last_position_d2 = 0.0;
   double last_position_t_s = -1.0;     // time of the last accepted position
   // Pose covariance [x, y, yaw] row-major (m^2, m*rad, rad^2) and its square roots.
@@ -159,6 +183,7 @@ class Localizer : private gnss::GnssSink {
   void feed_course(const Eigen::Vector2d& z_enu_m, double sigma_m);
   void apply_yaw(double yaw_rad, double var_rad2, double gate, SensorCounts& counts,
                  double& last_t_s);
+  bool position_within_allowance() const;
 
   LocalizerConfig config_;
   LocalFrame frame_;
@@ -168,6 +193,7 @@ class Localizer : private gnss::GnssSink {
   bool have_time_ = false;
   bool have_position_ = false;
   bool have_yaw_ = false;
+  bool have_trusted_position_ = false;
 
   // Latest GST. It follows its own epoch's GGA, so it describes the previous fix: it is used
   // only while the fix quality is still the one it was reported for (a float-era sigma must
@@ -192,7 +218,7 @@ class Localizer : private gnss::GnssSink {
 
   LocalizerHealth health_;
   double last_position_t_s_ = -1e9, last_dual_t_s_ = -1e9, last_course_t_s_ = -1e9,
-         last_odom_t_s_ = -1e9, last_course_fed_t_s_ = -1e9;
+         last_odom_t_s_ = -1e9;
 };
 
 }  // namespace swath::loc

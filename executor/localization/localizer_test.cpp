@@ -74,8 +74,8 @@ TEST(Localizer, CourseFallbackWhileDualAntennaMissing60s) {
   std::uint32_t course_before = 0;
   int course_updates = 0, course_while_not_driving = 0;
   double max_err_deg = 0, max_sigma_deg = 0, degraded_s = 0;
-  double max_dr_m = 0, max_dr_turn_rad = 0, max_dr_after_m = 0;
-  int not_ready = 0;  // RTK-fixed positions all along: the fallback must count as ready
+  double max_dr_yaw_rad = 0, max_dr_yaw_after_rad = 0;
+  int outside_allowance = 0;  // the fallback keeps the heading within the odometry allowance
   for (const auto& s : samples) {
     if (s.health.course_yaw.accepted > course_before) {
       ++course_updates;
@@ -86,11 +86,11 @@ TEST(Localizer, CourseFallbackWhileDualAntennaMissing60s) {
       max_err_deg = std::max(max_err_deg, std::abs(yaw_err(s)) / kDeg);
       max_sigma_deg = std::max(max_sigma_deg, s.health.sigma_yaw_rad / kDeg);
       degraded_s += s.health.degraded ? 0.02 : 0.0;
-      max_dr_m = std::max(max_dr_m, s.health.heading_dead_reckoning_m);
-      max_dr_turn_rad = std::max(max_dr_turn_rad, s.health.heading_dead_reckoning_turn_rad);
-      not_ready += s.health.course_fallback_ready ? 0 : 1;
+      max_dr_yaw_rad = std::max(max_dr_yaw_rad, s.health.dead_reckoning_yaw_rad);
+      outside_allowance += s.health.heading_within_allowance ? 0 : 1;
     }
-    if (s.t_s > 85 && s.t_s < 180) max_dr_after_m = std::max(max_dr_after_m, s.health.heading_dead_reckoning_m);
+    if (s.t_s > 85 && s.t_s < 180)
+      max_dr_yaw_after_rad = std::max(max_dr_yaw_after_rad, s.health.dead_reckoning_yaw_rad);
   }
   const Rmse tail = rmse(samples, 180.0, 1e9);
   std::printf("[figure] dual-antenna yaw missing 60 s (boustrophedon, 0.4 m/s): fallback heading"
@@ -103,16 +103,14 @@ TEST(Localizer, CourseFallbackWhileDualAntennaMissing60s) {
   EXPECT_GT(course_updates, 20);
   EXPECT_EQ(course_while_not_driving, 0);
   EXPECT_LE(tail.yaw_rad / kDeg, 2.0);
-  // The safety monitor lets a large yaw sigma drive on within 10 m and 2 pi of odometry since
-  // the last absolute heading (SafetyParams): the fallback must stay inside that while the
-  // robot drives, and the dual-antenna yaw must restart the count.
-  std::printf("[figure] heading on odometry alone between absolute headings: up to %.2f m and"
-              " %.2f rad in the outage, %.2f m after it\n",
-              max_dr_m, max_dr_turn_rad, max_dr_after_m);
-  EXPECT_LT(max_dr_m, 10.0);
-  EXPECT_LT(max_dr_turn_rad, 2.0 * M_PI);
-  EXPECT_LT(max_dr_after_m, 1.0);
-  EXPECT_EQ(not_ready, 0);
+  // The safety monitor lets a large yaw sigma drive on while the odometry model's heading
+  // bound is within 0.15 rad (LocalizerConfig::odom_*): the fallback must keep it there while
+  // the robot drives, and the dual-antenna yaw must restart it at its own sigma.
+  std::printf("[figure] odometry model's heading bound between absolute headings: up to %.3f rad"
+              " in the outage, %.3f rad after it\n", max_dr_yaw_rad, max_dr_yaw_after_rad);
+  EXPECT_LT(max_dr_yaw_rad, 0.15);
+  EXPECT_LT(max_dr_yaw_after_rad, 0.02);
+  EXPECT_EQ(outside_allowance, 0);
 }
 
 TEST(Localizer, GnssOutage30sStaysHonest) {
@@ -130,7 +128,7 @@ TEST(Localizer, GnssOutage30sStaysHonest) {
       worst_ratio = std::max({worst_ratio, std::abs(ex) / s.health.sigma_x_m,
                               std::abs(ey) / s.health.sigma_y_m});
       degraded_in_outage = degraded_in_outage && s.health.degraded &&
-                           (s.health.degraded_reasons & kNoPosition) && !s.health.course_fallback_ready;
+                           (s.health.degraded_reasons & kNoPosition);
       end_err = pos_err(s);
     }
     if (s.t_s > 62.0) degraded_after = degraded_after || s.health.degraded;
@@ -170,6 +168,71 @@ double max_error(const std::vector<Sample>& samples, double t0, double t1) {
     if (s.t_s > t0 && s.t_s < t1) m = std::max(m, pos_err(s));
   }
   return m;
+}
+
+// RTK float for 38 s on a boustrophedon (12.7 m driven), the float fixes 0.25-0.45 m off and
+// wandering, as a receiver's float solution does, on odometry with a 0.3 % left/right wheel
+// mismatch (odometry alone curves). While the odometry model's bound is within the allowance
+// the float fixes are held back and the localizer vouches for the pose: its error must stay
+// within the allowance's 0.30 m and 0.15 rad and below that of fusing the same fixes. Once the
+// allowance is spent the float fixes are fused again, and the first fixed epoch restarts it.
+TEST(Localizer, RtkFloatIsBridgedOnOdometryWithinTheAllowance) {
+  struct Outcome {
+    double worst_err_m = 0, worst_yaw_deg = 0, err_when_spent_m = -1, spent_at_s = 0;
+    double worst_err_all_m = 0;  // over the whole float episode
+    bool vouched_throughout = true, vouched_after = false;
+    std::uint32_t held = 0, fused_in_float = 0;
+  };
+  auto fly = [](double allowance_m) {
+    LocalizerConfig lc;
+    lc.max_dead_reckoning_error_m = allowance_m;
+    Localizer loc(lc, LocalFrame(kOrigin));
+    SensorConfig sc;
+    sc.wheel_scale_left = 1.003;  // 0.3 % left/right mismatch
+    sc.wheel_slip_sigma = 0.02;
+    sc.rtk_float = [](double t) { return t >= 22.0 && t < 60.0; };
+    sc.position_offset_east_m = [](double t) {
+      return t >= 22.0 && t < 60.0 ? 0.35 + 0.1 * std::sin(t / 4.0) : 0.0;
+    };
+    const auto samples = run(boustrophedon(4, 12.0), sc, loc);
+    Outcome o;
+    std::uint32_t accepted_at_float = 0;
+    for (const auto& s : samples) {
+      if (s.t_s < 22.0) accepted_at_float = s.health.gnss_position.accepted;
+      if (s.t_s < 23.0 || s.t_s >= 60.0) {
+        if (s.t_s > 61.0) o.vouched_after = o.vouched_after || s.health.position_within_allowance;
+        continue;
+      }
+      o.worst_err_all_m = std::max(o.worst_err_all_m, pos_err(s));
+      if (s.health.position_within_allowance) {
+        o.worst_err_m = std::max(o.worst_err_m, pos_err(s));
+        o.worst_yaw_deg = std::max(o.worst_yaw_deg, std::abs(yaw_err(s)) / kDeg);
+        o.vouched_throughout = o.vouched_throughout && s.health.heading_within_allowance;
+      } else if (o.err_when_spent_m < 0) {
+        o.err_when_spent_m = pos_err(s);
+        o.spent_at_s = s.t_s;
+      }
+      o.held = s.health.untrusted_positions_held;
+      o.fused_in_float = s.health.gnss_position.accepted - accepted_at_float;
+    }
+    return o;
+  };
+  const Outcome bridged = fly(LocalizerConfig{}.max_dead_reckoning_error_m), fused = fly(0.0);
+  std::printf("[figure] RTK float 38 s from t 22 s, fixes 0.25-0.45 m off: held back within the "
+              "odometry allowance, worst error %.3f m and %.2f deg; allowance spent at t %.1f s "
+              "(error then %.3f m), %u fixes held, %u fused after; fused from the start: worst "
+              "error %.3f m\n",
+              bridged.worst_err_m, bridged.worst_yaw_deg, bridged.spent_at_s,
+              bridged.err_when_spent_m, bridged.held, bridged.fused_in_float, fused.worst_err_all_m);
+  EXPECT_LE(bridged.worst_err_m, 0.30);
+  EXPECT_LE(bridged.worst_yaw_deg, 0.15 / kDeg);
+  EXPECT_LT(bridged.worst_err_m, fused.worst_err_all_m);
+  EXPECT_TRUE(bridged.vouched_throughout);
+  EXPECT_GT(bridged.held, 200u);
+  EXPECT_GT(bridged.spent_at_s, 30.0);           // not at once, as a sigma bound would
+  EXPECT_LT(bridged.spent_at_s, 60.0);           // but within the float episode
+  EXPECT_GT(bridged.fused_in_float, 10u);        // and the float fixes are used again
+  EXPECT_TRUE(bridged.vouched_after);            // the first fixed epoch restarts the count
 }
 
 TEST(Localizer, MultipathJumpAndSpike) {

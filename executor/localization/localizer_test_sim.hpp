@@ -73,6 +73,10 @@ struct SensorConfig {
   std::function<bool(double)> position_available = [](double) { return true; };
   std::function<bool(double)> heading_available = [](double) { return true; };
   std::function<double(double)> position_offset_east_m = [](double) { return 0.0; };
+  // RTK float instead of fixed at these times: quality 5, GST sigma float_sigma_m, and the
+  // dual-antenna heading NARROW_FLOAT. The float error itself comes from position_offset_east_m.
+  std::function<bool(double)> rtk_float = [](double) { return false; };
+  double float_sigma_m = 0.20;
   bool gnss = true;
 };
 
@@ -181,13 +185,15 @@ inline std::vector<Sample> run(const Path& path, const SensorConfig& sc, Localiz
                    truth.y_m + sn * lc.master_antenna_x_m + c * lc.master_antenna_y_m};
         ant.x += sc.gnss_sigma_m * n01(rng) + sc.position_offset_east_m(now);
         ant.y += sc.gnss_sigma_m * n01(rng);
-        feed(loc, now, gga(now, frame.to_geo(ant), 4));
-        if (ms % 1000 == 0) feed(loc, now, gst(now, sc.gnss_sigma_m));
+        const bool fl = sc.rtk_float(now);
+        feed(loc, now, gga(now, frame.to_geo(ant), fl ? 5 : 4));
+        if (ms % 1000 == 0) feed(loc, now, gst(now, fl ? sc.float_sigma_m : sc.gnss_sigma_m));
       }
       if (ms % 200 == 0 && sc.heading_available(now)) {
         const double h = heading_deg_from_yaw(truth.yaw_rad) +
                          sc.heading_sigma_deg * n01(rng);
-        feed(loc, now, uniheading(now, std::fmod(h + 360.0, 360.0), sc.heading_sigma_deg, 0.60));
+        feed(loc, now, uniheading(now, std::fmod(h + 360.0, 360.0), sc.heading_sigma_deg, 0.60,
+                                  sc.rtk_float(now) ? "NARROW_FLOAT" : "NARROW_INT"));
       }
     }
     if (ms % 20 == 3) {  // 50 Hz encoders, off the GNSS instants

@@ -152,13 +152,8 @@ std::uint16_t SafetyMonitor::update(const SafetyInputs& in) {
     if (in.t_s - in.last_base_s > p_.base_timeout_s) now |= kFaultBaseStale;
   }
   if (in.pose_valid && p_.localization_enabled) {
-    // The odometry allowance for a large yaw sigma is spent, or the fallback cannot work now.
-    const bool no_heading_allowance =
-        !(in.heading_dead_reckoning_m <= p_.max_heading_dead_reckoning_m) ||
-        !(in.heading_dead_reckoning_turn_rad <= p_.max_heading_dead_reckoning_turn_rad) ||
-        !in.course_fallback_ready;
-    if (!(in.pose_sigma_m <= p_.max_pose_sigma_m) ||
-        (!(in.yaw_sigma_rad <= p_.max_yaw_sigma_rad) && no_heading_allowance)) {
+    if (!in.position_within_allowance ||
+        (!(in.yaw_sigma_rad <= p_.max_yaw_sigma_rad) && !in.heading_within_allowance)) {
       now |= kFaultLocalization;
     }
   }

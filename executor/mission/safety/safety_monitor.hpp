@@ -21,22 +21,14 @@ struct SafetyParams {
   double lidar_timeout_s = 0.5;
   double base_timeout_s = 0.3;
   bool localization_enabled = true;
-  double max_pose_sigma_m = 0.30;
-  // A yaw sigma above max_yaw_sigma_rad stops the robot only once the heading has also rested
-  // on wheel odometry for more than these since the last absolute heading (loc::LocalizerHealth).
-  // With Table 1's Q_rpy the sigma passes 0.15 rad within a second of losing the dual-antenna
-  // yaw, so a sigma bound alone stopped the robot before the course-over-ground fallback could
-  // collect its 5 steps of 0.3 m: the fallback never ran in a mission, and the robot waited for
-  // the receiver (61 s in the heading-loss scenario on seq01). What odometry really loses is a fraction
-  // of the turned angle (the track-width error: a full turn at 2 % costs 0.13 rad, inside the
-  // 0.15 rad bound) and little per metre straight (slip and a wheel-radius difference between
-  // the sides); on a boustrophedon the fallback is back about 1.5 m after each turn.
-  // Only while the fallback can work (RTK-fixed positions feed it): in RTK float the fixes
-  // are decimetres off (seq04, allowed to drive on in float for 20 s, weaved ±0.2 rad on a
-  // straight chasing them), so there a large yaw sigma stops the robot at once.
+  // Localization: the position must rest on a trusted (RTK-fixed) fix or on wheel odometry
+  // within the localizer's error model of it (loc::LocalizerConfig::odom_*); its sigma is no
+  // guide either way: Table 1's Q passes 0.30 m within 2 s of the last fix whatever the robot
+  // does, and a float fix fused once the allowance is spent brings it back under 0.30 m while
+  // it can be metres off (on seq04 that let the robot start and stop six times in 12 s). A yaw
+  // sigma above max_yaw_sigma_rad stops the robot once the heading is not within the model's
+  // allowance either (untrusted headings are never fused, so there the sigma is a guide).
   double max_yaw_sigma_rad = 0.15;
-  double max_heading_dead_reckoning_m = 10.0;
-  double max_heading_dead_reckoning_turn_rad = 2.0 * M_PI;
   // Stop zone in the style of Nav2's collision monitor: the footprint with a small ring around
   // it, swept ahead along the current motion (v, w) for the distance driven in stop_time_s
   // plus the braking distance (Nav2's time_before_collision). A fixed radius around the reference point
@@ -95,11 +87,10 @@ struct SafetyInputs {
   double t_s = 0.0;
   bool pose_valid = true;  // false until the localizer is initialised: pose and sigmas mean nothing
   Pose2 pose;
-  double pose_sigma_m = 0.0;
   double yaw_sigma_rad = 0.0;
-  double heading_dead_reckoning_m = 0.0;        // odometry motion since the last absolute heading
-  double heading_dead_reckoning_turn_rad = 0.0;
-  bool course_fallback_ready = false;  // recent positions are good enough to feed the fallback
+  // The localizer vouches for the position / heading on odometry alone (loc::LocalizerHealth).
+  bool position_within_allowance = false;
+  bool heading_within_allowance = false;
   double last_gnss_s = -1e300;   // times the sensor data last arrived
   double last_lidar_s = -1e300;
   double last_base_s = -1e300;

@@ -26,9 +26,8 @@ SafetyInputs healthy(double t) {
   SafetyInputs in;
   in.t_s = t;
   in.pose = {5, 5, 0};
-  in.pose_sigma_m = 0.03;
   in.yaw_sigma_rad = 0.01;
-  in.course_fallback_ready = true;
+  in.position_within_allowance = in.heading_within_allowance = true;  // RTK fixed
   in.last_gnss_s = in.last_lidar_s = in.last_base_s = t;
   in.v_mps = 0.4;  // covering at the nominal speed, nothing near
   return in;
@@ -56,7 +55,7 @@ const Case kCases[] = {
     {"base_stale", kFaultBaseStale, [](SafetyParams& p) { p.stale_sensors_enabled = false; },
      [](SafetyInputs& in) { in.last_base_s = in.t_s - 0.5; }},
     {"localization", kFaultLocalization, [](SafetyParams& p) { p.localization_enabled = false; },
-     [](SafetyInputs& in) { in.pose_sigma_m = 0.8; }},
+     [](SafetyInputs& in) { in.position_within_allowance = false; }},
     {"stop_zone", kFaultStopZone, [](SafetyParams& p) { p.stop_zone_enabled = false; },
      [](SafetyInputs& in) { in.obstacle_points = kPersonAhead; }},
     {"estop", kFaultEstop, [](SafetyParams& p) { p.estop_enabled = false; },
@@ -92,39 +91,33 @@ TEST(Safety, EachFailsafeIsSilentWhenDisabled) {
   }
 }
 
-// A large yaw sigma alone (the dual-antenna yaw lost a second ago) must let the robot drive on,
-// or the course-over-ground fallback, which needs 1.5 m of motion, can never take over; it
-// stops once the heading has rested on odometry too far or through too much turning.
-TEST(Safety, YawSigmaStopsOnlyBeyondTheDeadReckoningBudget) {
+// A large yaw sigma alone (the dual-antenna yaw lost a second ago: Table 1's Q) must let the
+// robot drive on while the localizer vouches for the heading on odometry, or the
+// course-over-ground fallback, which needs 1.5 m of motion, could never take over. The position
+// must always be vouched for: a fused float fix has a small sigma and can be metres off.
+TEST(Safety, LocalizationStopsOnlyBeyondTheOdometryAllowance) {
   const SafetyParams p;
-  SafetyMonitor m(p, kField);
-  SafetyInputs in = healthy(0);
-  in.yaw_sigma_rad = 0.5;
-  in.heading_dead_reckoning_m = 3.0;
-  in.heading_dead_reckoning_turn_rad = M_PI;
-  EXPECT_EQ(m.update(in), kFaultNone);
-  in.t_s = in.last_gnss_s = in.last_lidar_s = in.last_base_s = 0.05;
-  in.heading_dead_reckoning_m = p.max_heading_dead_reckoning_m + 0.1;
-  EXPECT_EQ(m.update(in), kFaultLocalization);
-
-  SafetyMonitor turned(p, kField);
-  in = healthy(0);
-  in.yaw_sigma_rad = 0.5;
-  in.heading_dead_reckoning_turn_rad = p.max_heading_dead_reckoning_turn_rad + 0.1;
-  EXPECT_EQ(turned.update(in), kFaultLocalization);
-
-  // In RTK float the course fallback cannot restore the heading: no odometry allowance.
-  SafetyMonitor floating(p, kField);
-  in = healthy(0);
-  in.yaw_sigma_rad = 0.5;
-  in.course_fallback_ready = false;
-  EXPECT_EQ(floating.update(in), kFaultLocalization);
-
-  // Far on odometry but with a small sigma (just reset on the dock): nothing to stop for.
-  SafetyMonitor docked(p, kField);
-  in = healthy(0);
-  in.heading_dead_reckoning_m = 50.0;
-  EXPECT_EQ(docked.update(in), kFaultNone);
+  struct Way {
+    double yaw_sigma_rad;
+    bool position_allowance, heading_allowance;
+    std::uint16_t expect;
+  };
+  const Way ways[] = {
+      {0.5, true, true, kFaultNone},            // heading lost, fallback filling; or RTK float
+      {0.5, true, false, kFaultLocalization},   // heading allowance spent
+      {0.01, true, false, kFaultNone},          // small yaw sigma: the sigma is a guide
+      {0.01, false, true, kFaultLocalization},  // position allowance spent, float fused
+      {0.5, false, false, kFaultLocalization},
+  };
+  for (const Way& w : ways) {
+    SafetyMonitor m(p, kField);
+    SafetyInputs in = healthy(0);
+    in.yaw_sigma_rad = w.yaw_sigma_rad;
+    in.position_within_allowance = w.position_allowance;
+    in.heading_within_allowance = w.heading_allowance;
+    EXPECT_EQ(m.update(in), w.expect) << w.yaw_sigma_rad << " rad, position "
+                                      << w.position_allowance << ", heading " << w.heading_allowance;
+  }
 }
 
 TEST(Safety, GeofenceUsesTheMarginAndLatches) {
@@ -151,7 +144,8 @@ TEST(Safety, NoPoseYetHoldsWithoutJudgingThePose) {
   SafetyInputs in = healthy(0);
   in.pose_valid = false;
   in.pose = {0, 0, 0};
-  in.pose_sigma_m = in.yaw_sigma_rad = 1e9;
+  in.yaw_sigma_rad = 1e9;
+  in.position_within_allowance = in.heading_within_allowance = false;
   EXPECT_EQ(m.update(in), kFaultNoPose);
   EXPECT_TRUE(m.stop());
   EXPECT_EQ(names(m.faults()), "no_pose");
@@ -183,7 +177,8 @@ TEST(Safety, SensorsNeverSeenAreStale) {
 TEST(Safety, NaNSigmaIsDegraded) {
   SafetyMonitor m({}, kField);
   SafetyInputs in = healthy(0);
-  in.pose_sigma_m = std::nan("");
+  in.yaw_sigma_rad = std::nan("");
+  in.heading_within_allowance = false;
   EXPECT_EQ(m.update(in), kFaultLocalization);
 }
 
