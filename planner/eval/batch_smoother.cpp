@@ -136,10 +136,15 @@ SmootherResult smooth_trajectory(const MissionLog& log, const SmootherOptions& o
     fix_of[k] = nearest(log.gnss, log.odom[k].t_s, o.match_window_s);
     hdg_of[k] = nearest(log.heading, log.odom[k].t_s, o.match_window_s);
   }
+  const double fix_interval_s =
+      log.gnss.size() > 1 ? (log.gnss.back().t_s - log.gnss.front().t_s) / static_cast<double>(log.gnss.size() - 1)
+                          : 1.0;
+  const double untrusted_inflation =
+      std::sqrt(std::max(1.0, o.untrusted_correlation_s / std::max(fix_interval_s, 1e-3)));
   auto fix_sigma = [&](const GnssObs& g) {
     if (g.quality == 4) return std::max(o.fixed_sigma_floor_m, g.sigma_m);
-    if (g.quality == 5) return std::max(o.float_sigma_m, g.sigma_m);
-    return std::max(o.single_sigma_m, g.sigma_m);
+    if (g.quality == 5) return untrusted_inflation * std::max(o.float_sigma_m, g.sigma_m);
+    return untrusted_inflation * std::max(o.single_sigma_m, g.sigma_m);
   };
 
   // Initial guess: yaw from the dual antenna where present, else dead reckoning; position by

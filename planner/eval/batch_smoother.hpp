@@ -24,6 +24,12 @@ struct SmootherOptions {
   double fixed_sigma_floor_m = 0.02;
   double float_sigma_m = 0.25;
   double single_sigma_m = 2.0;
+  // A float or single solution's error wanders slowly (the simulator's Gauss-Markov noise has a
+  // 30 s time constant; a receiver's float offset lasts the episode), so its fixes are not
+  // independent: as independent rows, 600 of them weighed like one fix of 1 cm and pulled the
+  // trajectory to their offset. Each is inflated by sqrt(correlation / fix interval), so an
+  // episode counts as one fix per correlation time.
+  double untrusted_correlation_s = 30.0;
   double match_window_s = 0.06;   // a fix applies to the pose closest in time within this
 };
 
