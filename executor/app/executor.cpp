@@ -706,6 +706,10 @@ void Executor::Impl::step(double t_s) {
   status.pose_sigma_m = std::max(h.sigma_x_m, h.sigma_y_m);
   status.yaw_sigma_rad = h.sigma_yaw_rad;
   status.localization_degraded = h.degraded;
+  status.odom_distance_scale = h.odom_distance_scale;
+  status.odom_turn_scale = h.odom_turn_scale;
+  status.odom_scale_error = h.odom_scale_error;
+  status.odom_turn_error = h.odom_turn_error;
   status.goals_reached = goals.goals_reached();
   status.goals_deferred = goals.postponements();
   status.goals_dropped = goals.goals_dropped();

@@ -41,6 +41,9 @@ struct ExecutorStatus {
   double pose_sigma_m = 0.0;
   double yaw_sigma_rad = 0.0;
   bool localization_degraded = false;
+  // The localizer's online odometry calibration and the error it leaves (fractions).
+  double odom_distance_scale = 1.0, odom_turn_scale = 1.0;
+  double odom_scale_error = 0.0, odom_turn_error = 0.0;
   std::uint32_t goals_total = 0;
   std::uint32_t goals_reached = 0;
   std::uint32_t goals_deferred = 0;   // postponements so far

@@ -43,9 +43,9 @@ std::vector<Key> keys(RobotConfig& c) {
       {"localization.max_position_sigma_m", &l.max_position_sigma_m},
       {"localization.max_yaw_sigma_rad", &l.max_yaw_sigma_rad},
       {"localization.trusted_position_sigma_m", &l.trusted_position_sigma_m},
-      {"localization.odom_scale_error", &l.odom_scale_error},
-      {"localization.odom_turn_error", &l.odom_turn_error},
-      {"localization.odom_yaw_drift_rad_per_m", &l.odom_yaw_drift_rad_per_m},
+      {"localization.odom_scale_error", &l.calibration.scale_error},
+      {"localization.odom_turn_error", &l.calibration.turn_error},
+      {"localization.odom_yaw_drift_rad_per_m", &l.calibration.yaw_drift_rad_per_m},
       {"localization.max_dead_reckoning_error_m", &l.max_dead_reckoning_error_m},
       {"localization.max_dead_reckoning_yaw_rad", &l.max_dead_reckoning_yaw_rad},
       {"base.max_wheel_speed_mps", &c.base.max_wheel_speed_mps},
@@ -206,7 +206,8 @@ Result<RobotConfig> parse_robot_config(std::string_view text, const std::string&
   if (c.safety.stop_decel_mps2 <= 0) return bad("safety.stop_decel_mps2", "must be positive");
   {
     const auto& l = c.localization;
-    if (!(l.odom_scale_error >= 0 && l.odom_turn_error >= 0 && l.odom_yaw_drift_rad_per_m >= 0 &&
+    if (!(l.calibration.scale_error >= 0 && l.calibration.turn_error >= 0 &&
+          l.calibration.yaw_drift_rad_per_m >= 0 &&
           l.max_dead_reckoning_error_m > 0 && l.max_dead_reckoning_yaw_rad > 0))
       return bad("localization.odom_scale_error",
                  "odom_scale_error, odom_turn_error and odom_yaw_drift_rad_per_m must not be "

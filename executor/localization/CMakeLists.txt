@@ -1,7 +1,7 @@
 swath_library(swath_localization LAYER executor
-  SOURCES ekf.cpp course_heading.cpp localizer.cpp
+  SOURCES ekf.cpp course_heading.cpp odometry_calibration.cpp localizer.cpp
   LINKS swath_gnss swath_geo Eigen3::Eigen)
-swath_test(localization_ekf_test SOURCES ekf_test.cpp course_heading_test.cpp
+swath_test(localization_ekf_test SOURCES ekf_test.cpp course_heading_test.cpp odometry_calibration_test.cpp
   LINKS swath_localization LABELS unit TIMEOUT 60)
 swath_test(localization_test SOURCES localizer_test.cpp
   LINKS swath_localization LABELS unit TIMEOUT 120)

@@ -27,7 +27,8 @@ Eigen::Vector2d rotate(double yaw_rad, const Eigen::Vector2d& v) {
 }  // namespace
 
 Localizer::Localizer(const LocalizerConfig& config, const LocalFrame& frame)
-    : config_(config), frame_(frame), ekf_(config.ekf), course_(config.course) {
+    : config_(config), frame_(frame), ekf_(config.ekf), course_(config.course),
+      calib_(config.calibration) {
   ekf_.set_state(StateVec::Zero(), initial_covariance(config_));
 }
 
@@ -147,6 +148,7 @@ void Localizer::on_gga(const gnss::Gga& g) {
   if (trusted) {
     have_trusted_position_ = true;
     health_.dead_reckoning_error_m = std::max(sigma.x(), sigma.y());
+    calib_.on_position({z.x(), z.y()}, std::max(sigma.x(), sigma.y()));
     feed_course(z, std::max(sigma.x(), sigma.y()));
   }
 }
@@ -181,21 +183,24 @@ void Localizer::on_uniheading(const gnss::UniHeading& u) {
   }
   const double sigma_rad = u.heading_sigma_deg * M_PI / 180.0;
   const double yaw = wrap_angle_rad(yaw_from_heading_deg(u.heading_deg) - config_.heading_offset_rad);
-  apply_yaw(yaw, sigma_rad * sigma_rad, config_.gate_gnss, health_.dual_antenna_yaw,
-            last_dual_t_s_);
+  if (apply_yaw(yaw, sigma_rad * sigma_rad, config_.gate_gnss, health_.dual_antenna_yaw,
+                last_dual_t_s_)) {
+    calib_.on_heading(yaw, sigma_rad);
+  }
 }
 
-void Localizer::apply_yaw(double yaw_rad, double var_rad2, double gate, SensorCounts& counts,
+bool Localizer::apply_yaw(double yaw_rad, double var_rad2, double gate, SensorCounts& counts,
                           double& last_t_s) {
   const UpdateResult res = ekf_.update_yaw(yaw_rad, var_rad2, gate);
   if (!res.accepted) {
     ++counts.rejected;
-    return;
+    return false;
   }
   ++counts.accepted;
   last_t_s = t_s_;
   have_yaw_ = true;
   health_.dead_reckoning_yaw_rad = std::sqrt(var_rad2);
+  return true;
 }
 
 void Localizer::on_wheel_ticks(double t_s, double sample_t_s, std::int64_t left_ticks,
@@ -222,14 +227,17 @@ void Localizer::on_wheel_ticks(double t_s, double sample_t_s, std::int64_t left_
 
   const double m_per_tick = 2.0 * M_PI * config_.wheel_radius_m / config_.ticks_per_rev;
   const double vl = dl * m_per_tick / dt, vr = dr * m_per_tick / dt;
-  const double v = 0.5 * (vl + vr);
-  const double w = (vr - vl) / config_.track_width_m;
+  const double v_cfg = 0.5 * (vl + vr);
+  const double w_cfg = (vr - vl) / config_.track_width_m;
+  calib_.on_odometry(v_cfg * dt, w_cfg * dt, w_cfg);
+  const double v = calib_.distance_scale() * v_cfg;
+  const double w = calib_.turn_scale() * w_cfg + calib_.yaw_drift_rad_per_m() * v_cfg;
   odom_v_mps_ = v;
   odom_yaw_rad_ = wrap_angle_rad(odom_yaw_rad_ + w * dt);
   const double ds = std::abs(v) * dt;
   health_.dead_reckoning_yaw_rad +=
-      config_.odom_turn_error * std::abs(w) * dt + config_.odom_yaw_drift_rad_per_m * ds;
-  health_.dead_reckoning_error_m += ds * (config_.odom_scale_error + health_.dead_reckoning_yaw_rad);
+      calib_.turn_error() * std::abs(w) * dt + calib_.yaw_drift_error_rad_per_m() * ds;
+  health_.dead_reckoning_error_m += ds * (calib_.scale_error() + health_.dead_reckoning_yaw_rad);
 
   // One tick of quantisation per wheel and sample: uniform, variance q^2 / 12.
   const double q = m_per_tick / dt;
@@ -245,8 +253,20 @@ void Localizer::on_wheel_ticks(double t_s, double sample_t_s, std::int64_t left_
   Eigen::Matrix2d gate_cov;
   gate_cov << p(kVx, kVx) + r(0, 0) + dv * dv, p(kVx, kWz),
               p(kWz, kVx), p(kWz, kWz) + r(1, 1) + dw * dw;
+  const double w_prior = ekf_.state()[kWz];
   const UpdateResult res = ekf_.update_twist(v, w, r, config_.gate_odom, &gate_cov);
   if (res.accepted) {
+    // The constant-velocity prediction turned the yaw at the previous sample's rate over this
+    // interval, and the encoders measured the interval's own: re-integrate the yaw with it.
+    // At the end of a turn (1.2 rad/s to 0 in 0.2 s at 20 Hz) the lag left the yaw 3 deg off;
+    // the dual-antenna yaw hid it within 0.2 s, but on odometry alone it stayed (seq04, RTK
+    // float beginning as a turn ended: 0.47 m off after 14 s). The same lag on the speed costs
+    // millimetres.
+    if (sample_t_s - last_twist_t_s_ <= config_.odom_max_gap_s) {
+      StateVec x = ekf_.state();
+      x[kYaw] = wrap_angle_rad(x[kYaw] + (w - w_prior) * dt);
+      ekf_.set_state(x, ekf_.covariance());
+    }
     ++health_.odometry.accepted;
     last_odom_t_s_ = t_s_;
     last_twist_t_s_ = sample_t_s;
@@ -318,6 +338,14 @@ LocalizerHealth Localizer::health() const {
   if (h.sigma_yaw_rad > config_.max_yaw_sigma_rad) reasons |= kYawSigma;
   h.degraded_reasons = reasons;
   h.degraded = reasons != 0;
+  h.odom_distance_scale = calib_.distance_scale();
+  h.odom_turn_scale = calib_.turn_scale();
+  h.odom_yaw_drift_rad_per_m = calib_.yaw_drift_rad_per_m();
+  h.odom_scale_error = calib_.scale_error();
+  h.odom_turn_error = calib_.turn_error();
+  h.odom_yaw_drift_error_rad_per_m = calib_.yaw_drift_error_rad_per_m();
+  h.odom_heading_windows = calib_.heading_windows();
+  h.odom_distance_windows = calib_.distance_windows();
   h.parser = parser_.stats();
   return h;
 }

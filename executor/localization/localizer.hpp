@@ -10,6 +10,7 @@
 #include <span>
 
 #include "executor/localization/course_heading.hpp"
+#include "executor/localization/odometry_calibration.hpp"
 #include "executor/localization/ekf.hpp"
 #include "formats/geo/geometry.hpp"
 #include "formats/geo/local_frame.hpp"
@@ -61,25 +62,26 @@ struct LocalizerConfig {
   // with a small reported sigma (FACTS); fused, its slowly wandering error pulled the estimate
   // 0.2 m and, through the position-yaw covariance, the heading 6 deg within a second (seq04,
   // t 1373 s), and a robot allowed to drive on weaved +-0.2 rad chasing it. Odometry drifts
-  // smoothly: within the allowance on a 0.3 % left/right wheel mismatch it cost 0.08 m and 3 deg
-  // against 0.47 m for the fused float fixes (localizer_test, RtkFloatIsBridged...).
+  // smoothly: within the allowance on a 0.3 % left/right wheel mismatch it cost 0.075 m and
+  // 2.7 deg against 0.47 m for the fused float fixes (localizer_test, RtkFloatIsBridged...).
   double trusted_position_sigma_m = 0.05;
   // How long the pose may rest on wheel odometry alone, from an error model of it: a fraction of
-  // the distance (wheel radius, slip), of the turned angle (track width, slip in turns: the
-  // simulator's 1 % + 1 % cost 2.7 deg on a 190 deg corner of seq05) and a heading drift per
-  // metre (a left/right radius mismatch: 0.3 % on the 0.6 m track). The heading bound starts at
-  // the last absolute heading's sigma and grows by the turn and drift terms; the position bound
-  // starts at the last trusted fix's sigma and grows by the scale term plus the heading bound
-  // per metre driven. While both are within their limits (the geofence margin, the safety
-  // monitor's yaw bound) and odometry is in use, the localizer vouches for the pose whatever
-  // Table 1's Q has made of its sigma: that Q grows the position sigma past 0.30 m within 2 s
-  // and the yaw sigma past 0.15 rad within 1 s whether the robot stands, drives straight or
-  // turns. A bound on the sigma alone stopped the robot before the course fallback could collect
-  // its 1.5 m (61 s standing in the heading-loss scenario on seq01), for every multipath jump
-  // gated out (3.75 s on seq04) and from the first second of every float episode (28 s on seq04).
-  double odom_scale_error = 0.01;
-  double odom_turn_error = 0.02;
-  double odom_yaw_drift_rad_per_m = 0.005;
+  // the distance (wheel radius, slip), of the turned angle (track width, slip in turns) and a
+  // heading drift per metre (a left/right radius mismatch). The fractions are what the online
+  // calibration (`calibration`) leaves of the odometry's error, measured against RTK; until it
+  // has its windows they are the uncalibrated defaults (1 %, 2 %, 0.005 rad/m: the simulator's
+  // 1 % track and 1 % slip cost 2.7 deg on a 190 deg corner of seq05). The heading bound starts
+  // at the last absolute heading's sigma and grows by the turn and drift terms; the position
+  // bound starts at the last trusted fix's sigma and grows by the scale term plus the heading
+  // bound per metre driven. While both are within their limits (the geofence margin, the
+  // safety monitor's yaw bound) and odometry is in use, the localizer vouches for the pose
+  // whatever Table 1's Q has made of its sigma: that Q grows the position sigma past 0.30 m
+  // within 2 s and the yaw sigma past 0.15 rad within 1 s whether the robot stands, drives
+  // straight or turns. A bound on the sigma alone stopped the robot before the course fallback
+  // could collect its 1.5 m (61 s standing in the heading-loss scenario on seq01), for every
+  // multipath jump gated out (3.75 s on seq04) and from the first second of every float
+  // episode (28 s on seq04).
+  OdometryCalibrationConfig calibration;
   double max_dead_reckoning_error_m = 0.30;
   double max_dead_reckoning_yaw_rad = 0.15;
   // A rejection streak keeps gating against S of its first epoch (Table 1's Q_p would
@@ -133,6 +135,10 @@ struct LocalizerHealth {
   bool position_within_allowance = false;
   bool heading_within_allowance = false;
   std::uint32_t untrusted_positions_held = 0;  // usable fixes not fused: odometry was better
+  // The online odometry calibration applied, and the error it leaves (OdometryCalibration).
+  double odom_distance_scale = 1.0, odom_turn_scale = 1.0, odom_yaw_drift_rad_per_m = 0.0;
+  double odom_scale_error = 0.0, odom_turn_error = 0.0, odom_yaw_drift_error_rad_per_m = 0.0;
+  int odom_heading_windows = 0, odom_distance_windows = 0;
   double last_position_d2 = 0.0;
   double last_position_t_s = -1.0;     // time of the last accepted position
   // Pose covariance [x, y, yaw] row-major (m^2, m*rad, rad^2) and its square roots.
@@ -181,7 +187,7 @@ class Localizer : private gnss::GnssSink {
   // (east, north) standard deviation of a GGA position; <= 0 when the fix is not usable.
   Eigen::Vector2d position_sigma_m(const gnss::Gga& g) const;
   void feed_course(const Eigen::Vector2d& z_enu_m, double sigma_m);
-  void apply_yaw(double yaw_rad, double var_rad2, double gate, SensorCounts& counts,
+  bool apply_yaw(double yaw_rad, double var_rad2, double gate, SensorCounts& counts,
                  double& last_t_s);
   bool position_within_allowance() const;
 
@@ -210,6 +216,7 @@ class Localizer : private gnss::GnssSink {
   double odom_v_mps_ = 0.0;
   double odom_yaw_rad_ = 0.0;
   CourseHeading course_;
+  OdometryCalibration calib_;
 
   // Position rejection streak.
   bool streak_ = false;

@@ -321,6 +321,28 @@ TEST(Localizer, OdometryOnlyQuarterCircle) {
   EXPECT_NEAR(end.yaw_rad, M_PI / 2, 0.5 * kDeg);
 }
 
+// The dual-antenna yaw is lost just as a 1.2 rad/s turn in place ends (RTK float beginning at
+// the end of a turn, as on seq04). The constant-velocity prediction turns the yaw at the
+// previous sample's rate over each interval; unless the yaw is re-integrated with the rate the
+// encoders measured, the turn's end leaves the lag of one sample for odometry to carry on: 1.6 deg
+// here at 50 Hz, 0.7 deg with the re-integration (3 deg at the executor's 20 Hz on seq04).
+TEST(Localizer, HeadingLostAsATurnEndsKeepsTheTurnsEnd) {
+  Localizer loc(LocalizerConfig{}, LocalFrame(kOrigin));
+  SensorConfig sc;
+  Path path;
+  path.stop(2.0).turn(M_PI / 2, 1.2).straight(0.4);
+  const double turn_end_s = 2.0 + (M_PI / 2) / 1.2;
+  sc.heading_available = [=](double t) { return t < turn_end_s; };
+  const auto samples = run(path, sc, loc);
+  double worst_deg = 0.0;
+  for (const auto& s : samples) {
+    if (s.t_s > turn_end_s + 0.1) worst_deg = std::max(worst_deg, std::abs(yaw_err(s)) / kDeg);
+  }
+  std::printf("[figure] dual-antenna yaw lost as a 1.2 rad/s turn ends: yaw error after %.3f deg\n",
+              worst_deg);
+  EXPECT_LT(worst_deg, 1.0);
+}
+
 TEST(Localizer, InvalidDualAntennaHeadingsAreRefused) {
   Localizer loc(LocalizerConfig{}, LocalFrame(kOrigin));
   feed(loc, 0.0, uniheading(0.0, 45.0, 0.17, 0.75));  // baseline 25 % long

@@ -113,6 +113,10 @@ std::string to_json(const SimStats& s) {
       {"pose_rmse_m", s.pose_rmse_m},
       {"heading_rmse_deg", s.heading_rmse_deg},
       {"max_pose_error_m", s.max_pose_error_m},
+      {"odom_distance_scale", s.odom_distance_scale},
+      {"odom_turn_scale", s.odom_turn_scale},
+      {"odom_scale_error", s.odom_scale_error},
+      {"odom_turn_error", s.odom_turn_error},
       {"sim_wall_s", s.sim_wall_s},
       {"realtime_factor", s.realtime_factor},
       {"sim_cpu_s", s.sim_cpu_s},
@@ -274,6 +278,10 @@ SimStats run_lockstep(const DecodedRoute& decoded, const exec::RobotConfig& conf
   st.goals_deferred = s.goals_deferred;
   st.goals_dropped = s.goals_dropped;
   st.recoveries = s.recoveries;
+  st.odom_distance_scale = s.odom_distance_scale;
+  st.odom_turn_scale = s.odom_turn_scale;
+  st.odom_scale_error = s.odom_scale_error;
+  st.odom_turn_error = s.odom_turn_error;
   st.dockings = s.dockings;
   errors.finish(st);
   st.exec_cycle_mean_us = cycles ? cycle_sum / static_cast<double>(cycles) : 0.0;

@@ -51,6 +51,8 @@ struct SimStats {
   std::uint32_t geofence_breaches = 0;    // times the true pose went beyond the geofence margin outside boundary and dock lane
   double min_boundary_margin_m = 0.0;
   double pose_rmse_m = 0.0, heading_rmse_deg = 0.0, max_pose_error_m = 0.0;
+  // The executor's online odometry calibration at the end, and the error fractions it left.
+  double odom_distance_scale = 1.0, odom_turn_scale = 1.0, odom_scale_error = 0.0, odom_turn_error = 0.0;
   double sim_wall_s = 0.0, realtime_factor = 0.0;
   // The same on this process's CPU time: on a loaded machine the wall clock also counts others.
   double sim_cpu_s = 0.0, realtime_factor_cpu = 0.0;
