@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -205,13 +206,17 @@ Result<RobotConfig> parse_robot_config(std::string_view text, const std::string&
     return bad("safety.stop_ring_m", "stop_ring_m and stop_time_s must not be negative");
   if (c.safety.stop_decel_mps2 <= 0) return bad("safety.stop_decel_mps2", "must be positive");
   {
-    const auto& l = c.localization;
-    if (!(l.calibration.scale_error >= 0 && l.calibration.turn_error >= 0 &&
-          l.calibration.yaw_drift_rad_per_m >= 0 &&
-          l.max_dead_reckoning_error_m > 0 && l.max_dead_reckoning_yaw_rad > 0))
-      return bad("localization.odom_scale_error",
-                 "odom_scale_error, odom_turn_error and odom_yaw_drift_rad_per_m must not be "
-                 "negative, max_dead_reckoning_error_m and max_dead_reckoning_yaw_rad positive");
+    const auto& cal = c.localization.calibration;
+    const std::pair<const char*, double> fractions[] = {
+        {"localization.odom_scale_error", cal.scale_error},
+        {"localization.odom_turn_error", cal.turn_error},
+        {"localization.odom_yaw_drift_rad_per_m", cal.yaw_drift_rad_per_m}};
+    for (const auto& [key, value] : fractions)
+      if (!(value >= 0)) return bad(key, "must not be negative");
+    if (!(c.localization.max_dead_reckoning_error_m > 0))
+      return bad("localization.max_dead_reckoning_error_m", "must be positive");
+    if (!(c.localization.max_dead_reckoning_yaw_rad > 0))
+      return bad("localization.max_dead_reckoning_yaw_rad", "must be positive");
   }
   if (!(c.localization.trusted_position_sigma_m > 0))
     return bad("localization.trusted_position_sigma_m", "must be positive");

@@ -60,6 +60,10 @@ TEST(RobotConfig, ErrorsNameTheKey) {
   EXPECT_EQ(error_of("[battery]\nlow_soc = 0.95\n"),
             "robot.toml: key 'battery.low_soc': need 0 <= low_soc < resume_soc <= 1");
   EXPECT_EQ(error_of("top = 1\n"), "robot.toml: key 'top': expected a [section]");
+  EXPECT_EQ(error_of("[localization]\nmax_dead_reckoning_error_m = 0.0\n"),
+            "robot.toml: key 'localization.max_dead_reckoning_error_m': must be positive");
+  EXPECT_EQ(error_of("[localization]\nodom_turn_error = -0.01\n"),
+            "robot.toml: key 'localization.odom_turn_error': must not be negative");
   EXPECT_NE(error_of("[camera\n").find("robot.toml:1"), std::string::npos);
   EXPECT_NE(error_of("[camera]\nfx_px = -3.0\n").find("camera.fx_px"), std::string::npos);
   auto missing = load_robot_config("/nonexistent/robot.toml");

@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <limits>
 
 #include "formats/geo/geometry.hpp"
 
@@ -173,6 +174,14 @@ UpdateResult Ekf::update_twist(double v_mps, double w_radps, const Eigen::Matrix
   h(1, kWz) = 1.0;
   const Eigen::Vector2d nu(v_mps - x_[kVx], w_radps - x_[kWz]);
   return update<2>(nu, h, r, gate, gate_cov, -1);
+}
+
+UpdateResult Ekf::update_no_side_slip(double r_mps2) {
+  Eigen::Matrix<double, 1, kStateDim> h = Eigen::Matrix<double, 1, kStateDim>::Zero();
+  h(0, kVy) = 1.0;
+  const Eigen::Matrix<double, 1, 1> nu(-x_[kVy]);
+  const Eigen::Matrix<double, 1, 1> r(r_mps2);
+  return update<1>(nu, h, r, std::numeric_limits<double>::infinity(), nullptr, -1);
 }
 
 void Ekf::wrap_angles() {

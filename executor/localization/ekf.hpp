@@ -62,6 +62,8 @@ class Ekf {
   // given, replaces S in the gate test only.
   UpdateResult update_twist(double v_mps, double w_radps, const Eigen::Matrix2d& r, double gate,
                             const Eigen::Matrix2d* gate_cov = nullptr);
+  // The differential drive's constraint: no sideways body velocity, with variance r (slip).
+  UpdateResult update_no_side_slip(double r_mps2);
 
   // Transition Jacobian at the current state for a step dt_s (exposed for tests).
   StateCov jacobian(double dt_s) const;

@@ -9,6 +9,7 @@ namespace swath::loc {
 namespace {
 
 constexpr double kInUseWindow_s = 1.0;
+constexpr double kStandingSpeed_mps = 0.01;
 
 StateCov initial_covariance(const LocalizerConfig& c) {
   StateVec d;
@@ -80,7 +81,13 @@ void Localizer::on_gga(const gnss::Gga& g) {
     return;
   }
   const bool trusted = std::max(sigma.x(), sigma.y()) <= config_.trusted_position_sigma_m;
-  if (!trusted && position_within_allowance()) {
+  // Held back while odometry is the better source: within its allowance, and whenever the
+  // robot stands on odometry after a trusted fix (standing, odometry loses nothing, while fused
+  // float fixes walked the estimate of a robot waiting for RTK up to 0.62 m on pv15; near the
+  // boundary that would latch the geofence).
+  const bool standing = have_trusted_position_ && t_s_ - last_odom_t_s_ <= kInUseWindow_s &&
+                        std::abs(odom_v_mps_) < kStandingSpeed_mps;
+  if (!trusted && (position_within_allowance() || standing)) {
     ++health_.untrusted_positions_held;
     return;
   }
@@ -273,6 +280,7 @@ void Localizer::on_wheel_ticks(double t_s, double sample_t_s, std::int64_t left_
   } else {
     ++health_.odometry.rejected;
   }
+  ekf_.update_no_side_slip(config_.odom_sigma_lateral_mps * config_.odom_sigma_lateral_mps);
 }
 
 void Localizer::reset(double t_s, const Pose2& pose, double sigma_xy_m, double sigma_yaw_rad) {

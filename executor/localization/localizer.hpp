@@ -34,6 +34,11 @@ struct LocalizerConfig {
   double odom_sigma_v_mps = 0.01;     // plus the tick quantisation, computed per sample
   double odom_sigma_w_radps = 0.01;
   double odom_max_gap_s = 0.5;        // a longer gap between tick samples is not differentiated
+  // Beyond the paper's differential mode: with each odometry sample the body's sideways speed is
+  // measured as zero (a differential drive cannot slide, slip aside). Unobserved, Table 1's v_y
+  // kept whatever the last GNSS update left in it: on odometry alone the estimate slid sideways
+  // at 1-3 cm/s, standing or driving (seq04, RTK float).
+  double odom_sigma_lateral_mps = 0.01;
   // The base's acceleration limits (fw::BaseEmulatorConfig: 1.5 m/s^2 per wheel, so
   // 2 * 1.5 / track rad/s^2 turning in place). Table 1's Q_omega grows the yaw rate sigma by
   // 0.03 rad/s in 50 ms while the base can change it by 0.25 rad/s: the twist gate (tau_odom,twist)
@@ -62,7 +67,7 @@ struct LocalizerConfig {
   // with a small reported sigma (FACTS); fused, its slowly wandering error pulled the estimate
   // 0.2 m and, through the position-yaw covariance, the heading 6 deg within a second (seq04,
   // t 1373 s), and a robot allowed to drive on weaved +-0.2 rad chasing it. Odometry drifts
-  // smoothly: within the allowance on a 0.3 % left/right wheel mismatch it cost 0.075 m and
+  // smoothly: within the allowance on a 0.3 % left/right wheel mismatch it cost 0.10 m and
   // 2.7 deg against 0.47 m for the fused float fixes (localizer_test, RtkFloatIsBridged...).
   double trusted_position_sigma_m = 0.05;
   // How long the pose may rest on wheel odometry alone, from an error model of it: a fraction of

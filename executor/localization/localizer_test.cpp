@@ -142,6 +142,8 @@ TEST(Localizer, GnssOutage30sStaysHonest) {
               end_err, last->health.sigma_x_m, last->health.sigma_y_m, worst_ratio,
               worst_ratio <= 3.0 ? "yes" : "no");
   EXPECT_LE(end_err, 0.5);
+  // The sideways speed held at zero by the odometry update (0.067 m without it).
+  EXPECT_LE(end_err, 0.03);
   EXPECT_LE(worst_ratio, 3.0);
   EXPECT_TRUE(degraded_in_outage);
   EXPECT_FALSE(degraded_after);
@@ -233,6 +235,42 @@ TEST(Localizer, RtkFloatIsBridgedOnOdometryWithinTheAllowance) {
   EXPECT_LT(bridged.spent_at_s, 60.0);           // but within the float episode
   EXPECT_GT(bridged.fused_in_float, 10u);        // and the float fixes are used again
   EXPECT_TRUE(bridged.vouched_after);            // the first fixed epoch restarts the count
+}
+
+// A robot that has spent its allowance in RTK float and stands waiting for a fixed epoch: the
+// float fixes (0.5 m off and wandering) are held back again, so the estimate stays where
+// odometry left it instead of walking after them.
+TEST(Localizer, StandingInFloatHoldsTheFixesBack) {
+  Localizer loc(LocalizerConfig{}, LocalFrame(kOrigin));
+  SensorConfig sc;
+  sc.rtk_float = [](double t) { return t >= 3.0; };
+  sc.position_offset_east_m = [](double t) { return t >= 3.0 ? 0.5 + 0.2 * std::sin(t / 3.0) : 0.0; };
+  Path path;
+  path.stop(2.0).straight(16.0).stop(20.0);  // the allowance runs out on the straight
+  const auto samples = run(path, sc, loc);
+  const double stop_s = 2.0 + 16.0 / 0.4;
+  const Sample* at_stop = nullptr;
+  double worst_walk_m = 0.0;
+  std::uint32_t fused_driving = 0, fused_standing = 0, accepted_at_stop = 0;
+  for (const auto& s : samples) {
+    if (s.t_s < stop_s + 1.0) {
+      fused_driving = s.health.gnss_position.accepted;
+      continue;
+    }
+    if (!at_stop) {
+      at_stop = &s;
+      accepted_at_stop = s.health.gnss_position.accepted;
+    }
+    worst_walk_m = std::max(worst_walk_m, distance(s.est.position(), at_stop->est.position()));
+    fused_standing = s.health.gnss_position.accepted - accepted_at_stop;
+  }
+  ASSERT_NE(at_stop, nullptr);
+  std::printf("[figure] standing 20 s in RTK float after the allowance: estimate walked %.3f m, "
+              "%u float fixes fused standing (%u positions accepted while driving)\n",
+              worst_walk_m, fused_standing, fused_driving);
+  EXPECT_FALSE(at_stop->health.position_within_allowance);
+  EXPECT_EQ(fused_standing, 0u);
+  EXPECT_LE(worst_walk_m, 0.02);
 }
 
 TEST(Localizer, MultipathJumpAndSpike) {

@@ -193,7 +193,11 @@ SmootherResult smooth_trajectory(const MissionLog& log, const SmootherOptions& o
       const double d = 0.5 * (dl + dr), phi = (dr - dl) / o.track_m;
       const double th = x[static_cast<std::size_t>(i + 2)];
       const double a = th + 0.5 * s_r * phi, ca = std::cos(a), sa = std::sin(a);
-      const double sig_p = 0.003 + 0.03 * std::abs(d), sig_t = 0.001 + 0.03 * std::abs(phi) + 0.01 * std::abs(d);
+      // Per-step odometry noise once the two scales are estimated: ~1 % of the distance and of
+      // the turn (what the executor's online calibration leaves on the simulated sites:
+      // 0.4-0.6 % and 0.8-1.2 %). At 3 % the smoother let the fixes around a float episode or
+      // a heading loss pull the trajectory and lost to the EKF (0.068 against 0.061 m RMSE).
+      const double sig_p = 0.002 + 0.01 * std::abs(d), sig_t = 0.0005 + 0.01 * std::abs(phi) + 0.003 * std::abs(d);
       Row rx;
       rx.r = x[static_cast<std::size_t>(j)] - x[static_cast<std::size_t>(i)] - s_d * d * ca;
       rx.sigma = sig_p;
