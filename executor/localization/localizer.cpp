@@ -9,7 +9,6 @@ namespace swath::loc {
 namespace {
 
 constexpr double kInUseWindow_s = 1.0;
-constexpr double kStandingSpeed_mps = 0.01;
 
 StateCov initial_covariance(const LocalizerConfig& c) {
   StateVec d;
@@ -81,13 +80,12 @@ void Localizer::on_gga(const gnss::Gga& g) {
     return;
   }
   const bool trusted = std::max(sigma.x(), sigma.y()) <= config_.trusted_position_sigma_m;
-  // Held back while odometry is the better source: within its allowance, and whenever the
-  // robot stands on odometry after a trusted fix (standing, odometry loses nothing, while fused
-  // float fixes walked the estimate of a robot waiting for RTK up to 0.62 m on pv15; near the
-  // boundary that would latch the geofence).
-  const bool standing = have_trusted_position_ && t_s_ - last_odom_t_s_ <= kInUseWindow_s &&
-                        std::abs(odom_v_mps_) < kStandingSpeed_mps;
-  if (!trusted && (position_within_allowance() || standing)) {
+  // Held back whenever the pose rests on a trusted fix and odometry: within the allowance the
+  // robot drives on, beyond it the safety monitor stops it and odometry loses nothing while it
+  // stands. Fused then, float fixes walked the estimate of a robot waiting for RTK 0.62 m on
+  // pv15 (enough to latch the geofence beside the boundary), and the one fused as the robot
+  // braked made it jump 0.53 m. Only without odometry, or before any trusted fix, are they used.
+  if (!trusted && have_trusted_position_ && t_s_ - last_odom_t_s_ <= kInUseWindow_s) {
     ++health_.untrusted_positions_held;
     return;
   }

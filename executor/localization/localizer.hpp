@@ -62,8 +62,9 @@ struct LocalizerConfig {
   double sigma_dgps_m = 0.60, floor_dgps_m = 0.30;
   double sigma_single_m = 1.50, floor_single_m = 1.00;
   // Positions worse than this (RTK float, DGPS, single) are not trusted: they do not feed the
-  // course-over-ground window, and while the position is within its odometry allowance (below)
-  // they are held back rather than fused. A float fix is decimetres off and can be metres off
+  // course-over-ground window, and once a trusted fix exists they are held back rather than
+  // fused while odometry is in use (within the allowance below the robot drives on odometry,
+  // beyond it the safety monitor stops it there). A float fix is decimetres off and can be metres off
   // with a small reported sigma (FACTS); fused, its slowly wandering error pulled the estimate
   // 0.2 m and, through the position-yaw covariance, the heading 6 deg within a second (seq04,
   // t 1373 s), and a robot allowed to drive on weaved +-0.2 rad chasing it. Odometry drifts

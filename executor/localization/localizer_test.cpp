@@ -177,7 +177,8 @@ double max_error(const std::vector<Sample>& samples, double t0, double t1) {
 // mismatch (odometry alone curves). While the odometry model's bound is within the allowance
 // the float fixes are held back and the localizer vouches for the pose: its error must stay
 // within the allowance's 0.30 m and 0.15 rad and below that of fusing the same fixes. Once the
-// allowance is spent the float fixes are fused again, and the first fixed epoch restarts it.
+// allowance is spent the localizer no longer vouches for the pose (the safety monitor stops the
+// robot) and the float fixes stay held back; the first fixed epoch restarts the allowance.
 TEST(Localizer, RtkFloatIsBridgedOnOdometryWithinTheAllowance) {
   struct Outcome {
     double worst_err_m = 0, worst_yaw_deg = 0, err_when_spent_m = -1, spent_at_s = 0;
@@ -185,9 +186,9 @@ TEST(Localizer, RtkFloatIsBridgedOnOdometryWithinTheAllowance) {
     bool vouched_throughout = true, vouched_after = false;
     std::uint32_t held = 0, fused_in_float = 0;
   };
-  auto fly = [](double allowance_m) {
+  auto fly = [](bool hold_back) {
     LocalizerConfig lc;
-    lc.max_dead_reckoning_error_m = allowance_m;
+    if (!hold_back) lc.trusted_position_sigma_m = 1.0;  // float fixes fused like fixed ones
     Localizer loc(lc, LocalFrame(kOrigin));
     SensorConfig sc;
     sc.wheel_scale_left = 1.003;  // 0.3 % left/right mismatch
@@ -219,7 +220,7 @@ TEST(Localizer, RtkFloatIsBridgedOnOdometryWithinTheAllowance) {
     }
     return o;
   };
-  const Outcome bridged = fly(LocalizerConfig{}.max_dead_reckoning_error_m), fused = fly(0.0);
+  const Outcome bridged = fly(true), fused = fly(false);
   std::printf("[figure] RTK float 38 s from t 22 s, fixes 0.25-0.45 m off: held back within the "
               "odometry allowance, worst error %.3f m and %.2f deg; allowance spent at t %.1f s "
               "(error then %.3f m), %u fixes held, %u fused after; fused from the start: worst "
@@ -233,7 +234,7 @@ TEST(Localizer, RtkFloatIsBridgedOnOdometryWithinTheAllowance) {
   EXPECT_GT(bridged.held, 200u);
   EXPECT_GT(bridged.spent_at_s, 30.0);           // not at once, as a sigma bound would
   EXPECT_LT(bridged.spent_at_s, 60.0);           // but within the float episode
-  EXPECT_GT(bridged.fused_in_float, 10u);        // and the float fixes are used again
+  EXPECT_EQ(bridged.fused_in_float, 0u);         // beyond it too: the robot stops on odometry
   EXPECT_TRUE(bridged.vouched_after);            // the first fixed epoch restarts the count
 }
 
