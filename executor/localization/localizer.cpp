@@ -299,12 +299,6 @@ void Localizer::reset(double t_s, const Pose2& pose, double sigma_xy_m, double s
   course_.clear();
 }
 
-// Without odometry the estimate only coasts on its last velocity: then any fix is better.
-bool Localizer::position_within_allowance() const {
-  return have_trusted_position_ && t_s_ - last_odom_t_s_ <= kInUseWindow_s &&
-         health_.dead_reckoning_error_m <= config_.max_dead_reckoning_error_m;
-}
-
 Pose2 Localizer::pose() const {
   const StateVec& x = ekf_.state();
   return {x[kX], x[kY], x[kYaw]};
@@ -334,7 +328,9 @@ LocalizerHealth Localizer::health() const {
   // A covariance gone NaN means the filter itself is broken: nothing to vouch for.
   const bool finite = std::isfinite(h.sigma_x_m) && std::isfinite(h.sigma_y_m) &&
                       std::isfinite(h.sigma_yaw_rad);
-  h.position_within_allowance = finite && position_within_allowance();
+  // Without odometry the estimate only coasts on its last velocity: nothing to vouch for.
+  h.position_within_allowance = finite && have_trusted_position_ && h.odometry_in_use &&
+                                h.dead_reckoning_error_m <= config_.max_dead_reckoning_error_m;
   h.heading_within_allowance = finite && have_yaw_ && h.odometry_in_use &&
                                h.dead_reckoning_yaw_rad <= config_.max_dead_reckoning_yaw_rad;
   std::uint8_t reasons = 0;
@@ -346,12 +342,8 @@ LocalizerHealth Localizer::health() const {
   h.degraded = reasons != 0;
   h.odom_distance_scale = calib_.distance_scale();
   h.odom_turn_scale = calib_.turn_scale();
-  h.odom_yaw_drift_rad_per_m = calib_.yaw_drift_rad_per_m();
   h.odom_scale_error = calib_.scale_error();
   h.odom_turn_error = calib_.turn_error();
-  h.odom_yaw_drift_error_rad_per_m = calib_.yaw_drift_error_rad_per_m();
-  h.odom_heading_windows = calib_.heading_windows();
-  h.odom_distance_windows = calib_.distance_windows();
   h.parser = parser_.stats();
   return h;
 }

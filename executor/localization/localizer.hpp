@@ -142,9 +142,8 @@ struct LocalizerHealth {
   bool heading_within_allowance = false;
   std::uint32_t untrusted_positions_held = 0;  // usable fixes not fused: odometry was better
   // The online odometry calibration applied, and the error it leaves (OdometryCalibration).
-  double odom_distance_scale = 1.0, odom_turn_scale = 1.0, odom_yaw_drift_rad_per_m = 0.0;
-  double odom_scale_error = 0.0, odom_turn_error = 0.0, odom_yaw_drift_error_rad_per_m = 0.0;
-  int odom_heading_windows = 0, odom_distance_windows = 0;
+  double odom_distance_scale = 1.0, odom_turn_scale = 1.0;
+  double odom_scale_error = 0.0, odom_turn_error = 0.0;
   double last_position_d2 = 0.0;
   double last_position_t_s = -1.0;     // time of the last accepted position
   // Pose covariance [x, y, yaw] row-major (m^2, m*rad, rad^2) and its square roots.
@@ -195,7 +194,6 @@ class Localizer : private gnss::GnssSink {
   void feed_course(const Eigen::Vector2d& z_enu_m, double sigma_m);
   bool apply_yaw(double yaw_rad, double var_rad2, double gate, SensorCounts& counts,
                  double& last_t_s);
-  bool position_within_allowance() const;
 
   LocalizerConfig config_;
   LocalFrame frame_;
