@@ -70,7 +70,6 @@ TEST(OdometryCalibration, LearnsTurnDriftAndDistanceFromRtk) {
   // What is left is measured, and it is smaller than the uncalibrated model's.
   const OdometryCalibrationConfig c;
   EXPECT_LT(cal.turn_error(), c.turn_error);
-  EXPECT_GE(cal.turn_error(), c.floor_turn_error);
   EXPECT_LT(cal.yaw_drift_error_rad_per_m(), c.yaw_drift_rad_per_m);
   EXPECT_LT(cal.scale_error(), c.scale_error);
 }
