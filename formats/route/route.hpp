@@ -16,6 +16,13 @@ enum class SegmentKind : std::uint8_t { swath = 0, link = 1, headland = 2, trans
 
 const char* to_string(SegmentKind kind);
 
+// What lies beyond a boundary edge. soft: a grass edge, the paper's rule: the reference point may
+// reach the edge and the tool overhang it. hard: a wall, fence, ditch or road: the whole
+// footprint plus the safety margin stays inside.
+enum class EdgeKind : std::uint8_t { soft = 0, hard = 1 };
+
+const char* to_string(EdgeKind kind);
+
 struct Waypoint {
   Point2 p;                 // local ENU, metres (stored as integer millimetres)
   double yaw_rad = 0.0;     // heading the robot should have here (stored in 1/10000 rad)
@@ -41,12 +48,20 @@ struct Route {
   GeoPoint origin;  // the local ENU frame's origin (WGS84)
   RobotParams robot;
   Ring boundary;                              // B, counter-clockwise
+  // Kind of each boundary edge: boundary_edges[i] is the edge from boundary[i] to
+  // boundary[(i + 1) % n]. Empty: every edge soft (a route without the edges section).
+  std::vector<EdgeKind> boundary_edges;
   std::vector<Ring> obstacles;                // known obstacles as mapped (not buffered)
   std::vector<PolygonWithHoles> admissible;   // A (may have several components)
   Pose2 dock;     // contact plate centre; yaw = the direction the dock faces
   Pose2 staging;  // where docking starts; yaw = the robot's heading there (rear to the dock)
   std::vector<Waypoint> waypoints;
 };
+
+// The kind of boundary edge i (soft where the route carries no kinds).
+inline EdgeKind boundary_edge_kind(const Route& route, std::size_t i) {
+  return i < route.boundary_edges.size() ? route.boundary_edges[i] : EdgeKind::soft;
+}
 
 // Identifies a route's content (the codec defines how it is computed, formats/README.md);
 // checkpoints and logs carry it so a resume point is never applied to another route.

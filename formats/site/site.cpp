@@ -155,9 +155,80 @@ void read_robot(Checker& c, const toml::table& t, SiteConfig& s) {
   }
 }
 
+std::optional<EdgeKind> edge_kind(Checker& c, const toml::table& t, const std::string& prefix,
+                                  std::string_view key) {
+  auto s = c.string(t, prefix, key);
+  if (!s) return std::nullopt;
+  if (*s == "hard") return EdgeKind::hard;
+  if (*s == "soft") return EdgeKind::soft;
+  c.fail(prefix + std::string(key), "'" + *s + "' is not one of \"hard\", \"soft\"");
+  return std::nullopt;
+}
+
+// A point [a, b] of an edge rule: [lat, lon] degrees (wgs84) or [east, north] metres (local).
+std::optional<std::array<double, 2>> edge_point(Checker& c, const toml::table& t, const std::string& prefix,
+                                                std::string_view key, SiteCrs crs) {
+  const std::string name = prefix + std::string(key);
+  const toml::node* n = t.get(key);
+  if (n == nullptr) {
+    c.fail(name, "missing");
+    return std::nullopt;
+  }
+  const char* form = crs == SiteCrs::local ? "[east_m, north_m]" : "[lat, lon]";
+  const toml::array* a = n->as_array();
+  if (a == nullptr || a->size() != 2 || !(*a)[0].is_number() || !(*a)[1].is_number()) {
+    c.fail(name, std::string("expected two numbers ") + form);
+    return std::nullopt;
+  }
+  std::array<double, 2> v{};
+  for (std::size_t i = 0; i < 2; ++i) {
+    const toml::node& e = (*a)[i];
+    v[i] = e.is_integer() ? static_cast<double>(e.as_integer()->get()) : e.as_floating_point()->get();
+  }
+  const double lim0 = crs == SiteCrs::local ? 1e6 : 90.0;
+  const double lim1 = crs == SiteCrs::local ? 1e6 : 180.0;
+  if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || std::fabs(v[0]) > lim0 || std::fabs(v[1]) > lim1) {
+    std::ostringstream m;
+    m << "[" << v[0] << ", " << v[1] << "] is out of range for " << form;
+    c.fail(name, m.str());
+    return std::nullopt;
+  }
+  return v;
+}
+
+// [[perimeter.edge]]: kind, from, to, tolerance_m, all required.
+void read_edge_rules(Checker& c, const toml::table& t, SiteConfig& s) {
+  const toml::node* n = t.get("edge");
+  if (n == nullptr) return;
+  const toml::array* a = n->as_array();
+  if (a == nullptr || !a->is_array_of_tables()) {
+    c.fail("perimeter.edge", "expected [[perimeter.edge]] tables");
+    return;
+  }
+  for (std::size_t i = 0; i < a->size() && c.ok(); ++i) {
+    const toml::table& e = *(*a)[i].as_table();
+    EdgeRule r;
+    r.key = "perimeter.edge[" + std::to_string(i + 1) + "]";
+    const std::string p = r.key + ".";
+    c.only_keys(e, p, {"kind", "from", "to", "tolerance_m"});
+    const auto kind = edge_kind(c, e, p, "kind");
+    if (c.ok() && !kind) c.fail(p + "kind", "missing");
+    const auto from = c.ok() ? edge_point(c, e, p, "from", edge_rule_crs(s)) : std::nullopt;
+    const auto to = c.ok() ? edge_point(c, e, p, "to", edge_rule_crs(s)) : std::nullopt;
+    const auto tol = c.ok() ? c.number(e, p, "tolerance_m", 0.01, 100.0) : std::nullopt;
+    if (c.ok() && !tol) c.fail(p + "tolerance_m", "missing");
+    if (!c.ok()) return;
+    r.kind = *kind;
+    r.from = *from;
+    r.to = *to;
+    r.tolerance_m = *tol;
+    s.perimeter_edge_rules.push_back(r);
+  }
+}
+
 void read_perimeter(Checker& c, const toml::table& t, SiteConfig& s) {
   const std::string p = "perimeter.";
-  c.only_keys(t, p, {"nmea", "waypoints", "geojson", "gml", "crs"});
+  c.only_keys(t, p, {"nmea", "waypoints", "geojson", "gml", "crs", "edges", "edge"});
   s.perimeter_nmea = c.file(t, p, "nmea");
   s.perimeter_waypoints = c.file(t, p, "waypoints");
   s.perimeter_geojson = c.file(t, p, "geojson");
@@ -172,6 +243,9 @@ void read_perimeter(Checker& c, const toml::table& t, SiteConfig& s) {
   } else if (s.perimeter_nmea && s.perimeter_crs == SiteCrs::local) {
     c.fail(p + "crs", "\"local\" is not possible for nmea (NMEA positions are always WGS84)");
   }
+  if (!c.ok()) return;
+  s.perimeter_edges = edge_kind(c, t, p, "edges");
+  read_edge_rules(c, t, s);
 }
 
 void read_origin(Checker& c, const toml::table& t, SiteConfig& s) {
@@ -233,6 +307,15 @@ void read_dock(Checker& c, const toml::table& t, SiteConfig& s) {
 
 const char* to_string(SiteCrs crs) { return crs == SiteCrs::local ? "local" : "wgs84"; }
 
+SiteCrs edge_rule_crs(const SiteConfig& site) {
+  return site.perimeter_geojson || site.perimeter_gml ? site.perimeter_crs : SiteCrs::wgs84;
+}
+
+EdgeKind default_edge_kind(const SiteConfig& site) {
+  if (site.perimeter_edges) return *site.perimeter_edges;
+  return site.perimeter_nmea ? EdgeKind::soft : EdgeKind::hard;
+}
+
 Result<SiteConfig> parse_site(std::string_view toml_text, const std::filesystem::path& dir,
                               const std::string& origin) {
   toml::table root;
@@ -246,6 +329,7 @@ Result<SiteConfig> parse_site(std::string_view toml_text, const std::filesystem:
   Checker c(origin, dir);
   SiteConfig s;
   s.dir = std::filesystem::absolute(dir).lexically_normal();
+  s.source = origin;
   c.only_keys(root, "",
               {"name", "description", "robot", "perimeter", "origin", "obstacles", "dock"});
   if (auto v = c.string(root, "", "name")) s.name = *v;

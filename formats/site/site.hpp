@@ -2,9 +2,11 @@
 // toml++; every error names the file, the key and the problem. Keys: formats/README.md.
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "formats/geo/result.hpp"
 #include "formats/route/route.hpp"
@@ -25,8 +27,22 @@ struct DockFix {
   double heading_deg = 0.0;  // true heading the dock faces, clockwise from north
 };
 
+// [[perimeter.edge]]: the boundary edges along one stretch of the perimeter get `kind`. The
+// stretch is a segment between two points in the boundary's own coordinates, so it names the
+// same edges however the perimeter is simplified: an edge of the final boundary belongs to it
+// when both its ends lie within tolerance_m of the segment.
+struct EdgeRule {
+  EdgeKind kind = EdgeKind::hard;
+  // In edge_rule_crs: [lat, lon] degrees for WGS84, [east, north] metres for "local".
+  std::array<double, 2> from{};
+  std::array<double, 2> to{};
+  double tolerance_m = 0.0;
+  std::string key;  // "perimeter.edge[N]" (1-based), for messages
+};
+
 struct SiteConfig {
   std::filesystem::path dir;   // the folder holding site.toml; file paths below are absolute
+  std::string source;          // what the text was read from (a path), for messages naming keys
   std::string name;
   std::string description;
   RobotParams robot;           // [robot], defaults = the paper's platform
@@ -40,6 +56,10 @@ struct SiteConfig {
   std::optional<std::filesystem::path> perimeter_geojson;    // Polygon / MultiPolygon
   std::optional<std::filesystem::path> perimeter_gml;        // gml:Polygon (Fields2Cover parcels)
   SiteCrs perimeter_crs = SiteCrs::wgs84;                    // never local for nmea
+  // [perimeter] edges: the kind of every edge no [[perimeter.edge]] names; absent: the source's
+  // default (default_edge_kind). Rules apply in file order, a later one over an earlier one.
+  std::optional<EdgeKind> perimeter_edges;
+  std::vector<EdgeRule> perimeter_edge_rules;
   // [origin]: optional; required when any source is local
   std::optional<GeoPoint> origin;
   // [obstacles]: optional; either an image with control points, or GeoJSON
@@ -51,6 +71,14 @@ struct SiteConfig {
   std::optional<std::filesystem::path> dock_csv;
   std::optional<DockFix> dock_fix;
 };
+
+// The kind of the edges no rule names: `[perimeter] edges` when given, else by the source. A
+// driven perimeter (nmea) is the path the reference point took, so soft (the paper's rule); a
+// boundary drawn from a map, GIS file or waypoint list is the physical edge, so hard.
+EdgeKind default_edge_kind(const SiteConfig& site);
+// The coordinates [[perimeter.edge]] points are given in: the boundary's own (waypoint CSVs and
+// NMEA logs are always WGS84).
+SiteCrs edge_rule_crs(const SiteConfig& site);
 
 // Reads SITE_DIR/site.toml (or the file itself if given one).
 Result<SiteConfig> load_site(const std::filesystem::path& dir_or_file);

@@ -201,6 +201,93 @@ TEST_F(SiteTest, CoordinateSystems) {
   EXPECT_DOUBLE_EQ(s->origin->alt_m, 0.0);
 }
 
+TEST_F(SiteTest, EdgeKindsDefaultByWhereTheBoundaryCameFrom) {
+  auto driven = parse(kMinimal);
+  ASSERT_TRUE(driven.ok()) << driven.error();
+  EXPECT_FALSE(driven->perimeter_edges);
+  EXPECT_TRUE(driven->perimeter_edge_rules.empty());
+  EXPECT_EQ(default_edge_kind(*driven), EdgeKind::soft);
+  for (const char* source : {"waypoints = \"perimeter_waypoints.csv\"", "geojson = \"perimeter.geojson\"",
+                             "gml = \"parcel.gml\""}) {
+    auto drawn = parse(std::string("name = \"t\"\n[perimeter]\n") + source + "\n[dock]\ncsv = \"dock.csv\"\n");
+    ASSERT_TRUE(drawn.ok()) << drawn.error();
+    EXPECT_EQ(default_edge_kind(*drawn), EdgeKind::hard) << source;
+  }
+  auto stated = parse("name = \"t\"\n[perimeter]\nwaypoints = \"perimeter_waypoints.csv\"\nedges = \"soft\"\n"
+                      "[dock]\ncsv = \"dock.csv\"\n");
+  ASSERT_TRUE(stated.ok()) << stated.error();
+  EXPECT_EQ(default_edge_kind(*stated), EdgeKind::soft);
+  auto hard_drive = parse("name = \"t\"\n[perimeter]\nnmea = \"perimeter.nmea\"\nedges = \"hard\"\n"
+                          "[dock]\ncsv = \"dock.csv\"\n");
+  ASSERT_TRUE(hard_drive.ok()) << hard_drive.error();
+  EXPECT_EQ(default_edge_kind(*hard_drive), EdgeKind::hard);
+}
+
+const std::string kEdgeRules = R"(name = "t"
+[perimeter]
+geojson = "perimeter.geojson"
+crs = "local"
+edges = "soft"
+[[perimeter.edge]]
+kind = "hard"
+from = [0, 0]
+to = [40.5, 0]
+tolerance_m = 0.5
+[[perimeter.edge]]
+kind = "soft"
+from = [10, -1]
+to = [12, 1.5]
+tolerance_m = 2
+[origin]
+lat = 47
+lon = 8
+[dock]
+csv = "dock.csv"
+)";
+
+TEST_F(SiteTest, EdgeRulesAreReadInOrder) {
+  auto s = parse(kEdgeRules);
+  ASSERT_TRUE(s.ok()) << s.error();
+  EXPECT_EQ(default_edge_kind(*s), EdgeKind::soft);
+  EXPECT_EQ(edge_rule_crs(*s), SiteCrs::local);
+  ASSERT_EQ(s->perimeter_edge_rules.size(), 2U);
+  const EdgeRule& a = s->perimeter_edge_rules[0];
+  EXPECT_EQ(a.kind, EdgeKind::hard);
+  EXPECT_DOUBLE_EQ(a.from[0], 0.0);
+  EXPECT_DOUBLE_EQ(a.to[0], 40.5);
+  EXPECT_DOUBLE_EQ(a.tolerance_m, 0.5);
+  EXPECT_EQ(a.key, "perimeter.edge[1]");
+  const EdgeRule& b = s->perimeter_edge_rules[1];
+  EXPECT_EQ(b.kind, EdgeKind::soft);
+  EXPECT_DOUBLE_EQ(b.to[1], 1.5);
+  EXPECT_EQ(b.key, "perimeter.edge[2]");
+  EXPECT_EQ(s->source, (dir_ / "site.toml").string());
+}
+
+TEST_F(SiteTest, EdgeRuleErrorsNameTheKeyAndTheValue) {
+  auto with = [](const std::string& from, const std::string& to) {
+    std::string t = kEdgeRules;
+    t.replace(t.find(from), from.size(), to);
+    return t;
+  };
+  expect_error(with("edges = \"soft\"", "edges = \"fence\""), "perimeter.edges",
+               "'fence' is not one of \"hard\", \"soft\"");
+  expect_error(with("kind = \"soft\"", "kind = \"wall\""), "perimeter.edge[2].kind", "'wall' is not one of");
+  expect_error(with("to = [12, 1.5]", "to = [12]"), "perimeter.edge[2].to", "expected two numbers [east_m, north_m]");
+  expect_error(with("from = [0, 0]", "from = [0, 2e6]"), "perimeter.edge[1].from", "[0, 2e+06] is out of range");
+  expect_error(with("tolerance_m = 2", "tolerance_m = 0"), "perimeter.edge[2].tolerance_m", "0 is out of range");
+  expect_error(with("tolerance_m = 2\n", ""), "perimeter.edge[2].tolerance_m", "missing");
+  expect_error(with("kind = \"hard\"\n", ""), "perimeter.edge[1].kind", "missing");
+  expect_error(with("tolerance_m = 2", "tolerance_m = 2\nbearing_deg = 30"), "perimeter.edge[2].bearing_deg",
+               "unknown key");
+  expect_error("name = \"t\"\n[perimeter]\nnmea = \"perimeter.nmea\"\nedge = 3\n[dock]\ncsv = \"dock.csv\"\n",
+               "perimeter.edge", "expected [[perimeter.edge]] tables");
+  // A WGS84 boundary takes [lat, lon]: a longitude in the first place is out of range.
+  expect_error("name = \"t\"\n[perimeter]\nwaypoints = \"perimeter_waypoints.csv\"\n[[perimeter.edge]]\n"
+               "kind = \"soft\"\nfrom = [120, 8]\nto = [47, 8]\ntolerance_m = 1\n[dock]\ncsv = \"dock.csv\"\n",
+               "perimeter.edge[1].from", "[120, 8] is out of range for [lat, lon]");
+}
+
 TEST(SiteFiles, AllSixSitesLoad) {
   const fs::path sites = fs::path(SWATH_SOURCE_DIR) / "sites";
   for (const char* name : {"seq01", "seq02", "seq03", "seq04", "seq05", "pv15"}) {
