@@ -13,6 +13,7 @@ constexpr const char* kNames[] = {"geofence", "gnss_stale", "lidar_stale", "base
                                   "localization", "stop_zone", "estop", "no_pose"};
 // Below this speed the robot counts as standing (encoder and command noise).
 constexpr double kStandstill_mps = 0.01;
+constexpr double kStandstill_radps = 0.02;  // the same at the footprint's edge (0.01 m/s at 0.6 m)
 // The swept footprint is sampled this densely: a 0.62 m circle then bulges less than 1 mm
 // between samples.
 constexpr double kSweepStep_m = 0.05;
@@ -94,6 +95,50 @@ double SafetyMonitor::outside_distance_m(Point2 p) const {
   return std::min(outside_ring_m(boundary_, p), corridor_.signed_distance_m(p));
 }
 
+double stopping_distance_m(double v_mps, double latency_s, double decel_mps2) {
+  const double s = std::fabs(v_mps);
+  return s * latency_s + s * s / (2.0 * decel_mps2);
+}
+
+double speed_for_stopping_distance_mps(double distance_m, double latency_s, double decel_mps2) {
+  if (!(distance_m > 0.0)) return 0.0;
+  // v·T + v² / (2a) = d, the positive root.
+  return decel_mps2 * (std::sqrt(latency_s * latency_s + 2.0 * distance_m / decel_mps2) - latency_s);
+}
+
+void SafetyMonitor::set_mapped_obstacles(std::vector<Ring> obstacles) {
+  mapped_ = std::move(obstacles);
+  mapped_box_.clear();
+  for (const Ring& r : mapped_) {
+    std::array<double, 4> b{INFINITY, INFINITY, -INFINITY, -INFINITY};
+    for (const Point2& q : r) b = {std::min(b[0], q.x), std::min(b[1], q.y), std::max(b[2], q.x), std::max(b[3], q.y)};
+    mapped_box_.push_back(b);
+  }
+}
+
+bool SafetyMonitor::on_mapped_obstacle(Point2 p) const {
+  const double tol = p_.mapped_tolerance_m;
+  for (std::size_t i = 0; i < mapped_.size(); ++i) {
+    const auto& b = mapped_box_[i];
+    if (p.x < b[0] - tol || p.y < b[1] - tol || p.x > b[2] + tol || p.y > b[3] + tol) continue;
+    if (mapped_[i].size() >= 3 && outside_ring_m(mapped_[i], p) <= tol) return true;
+  }
+  return false;
+}
+
+bool SafetyMonitor::on_dock_body(Point2 q, const Pose2& r) const {
+  if (dock_body_.empty()) return false;
+  const double c = std::cos(r.yaw_rad), s = std::sin(r.yaw_rad);
+  const double x = r.x_m + c * q.x - s * q.y, y = r.y_m + s * q.x + c * q.y;
+  const double m = p_.dock_margin_m;
+  return x >= dock_body_.back_x_m - m && x <= dock_body_.front_x_m + m && std::fabs(y) <= dock_body_.half_width_m + m;
+}
+
+double SafetyMonitor::approach_allowance_m(double v_mps, double w_radps) const {
+  if (std::fabs(v_mps) < kStandstill_mps && std::fabs(w_radps) < kStandstill_radps) return 0.0;
+  return p_.approach_speed_mps * (latency_s() + std::fabs(v_mps) / p_.stop_decel_mps2);
+}
+
 double SafetyMonitor::stop_zone_length_m(double v_mps) const {
   const double s = std::fabs(v_mps);
   if (s < kStandstill_mps) return 0.0;
@@ -101,41 +146,72 @@ double SafetyMonitor::stop_zone_length_m(double v_mps) const {
 }
 
 double SafetyMonitor::stop_zone_reach_m(double max_speed_mps) const {
-  return p_.footprint_radius_m + p_.stop_ring_m + stop_zone_length_m(max_speed_mps);
+  return p_.footprint_radius_m + p_.stop_ring_m + stop_zone_length_m(max_speed_mps) +
+         approach_allowance_m(max_speed_mps, 0.0);
 }
 
-int SafetyMonitor::stop_zone_hits(std::span<const Point2> points, double v_mps, double w_radps) const {
-  const double radius = p_.footprint_radius_m + p_.stop_ring_m;
-  const double length = stop_zone_length_m(v_mps);
-  // Footprint centres along the arc the motion follows (body frame): heading κ·s after a signed
-  // distance s, κ = w / v.
+// Footprint centres along the arc the motion follows (body frame): heading κ·s after a signed
+// distance s, κ = w / v. Forwards it lies ahead, reversing behind.
+struct SafetyMonitor::Sweep {
   Point2 centre[kMaxSweepSamples + 1];
   int n = 1;
-  centre[0] = {0.0, 0.0};
-  if (length > 0.0) {
+  double radius_m = 0.0;
+  double length_m = 0.0;
+};
+
+SafetyMonitor::Sweep SafetyMonitor::sweep(double v_mps, double w_radps) const {
+  Sweep z;
+  z.radius_m = p_.footprint_radius_m + p_.stop_ring_m;
+  z.length_m = stop_zone_length_m(v_mps);
+  z.centre[0] = {0.0, 0.0};
+  if (z.length_m > 0.0) {
     const double dir = v_mps > 0.0 ? 1.0 : -1.0;
     const double kappa = w_radps / v_mps;
-    const int steps = std::clamp(static_cast<int>(std::ceil(length / kSweepStep_m)), 1, kMaxSweepSamples);
+    const int steps = std::clamp(static_cast<int>(std::ceil(z.length_m / kSweepStep_m)), 1, kMaxSweepSamples);
     for (int k = 1; k <= steps; ++k) {
-      const double s = dir * length * k / steps;
-      centre[n++] = std::fabs(kappa * s) < 1e-9 ? Point2{s, 0.0}
-                                                : Point2{std::sin(kappa * s) / kappa, (1.0 - std::cos(kappa * s)) / kappa};
+      const double s = dir * z.length_m * k / steps;
+      z.centre[z.n++] = std::fabs(kappa * s) < 1e-9 ? Point2{s, 0.0}
+                                                    : Point2{std::sin(kappa * s) / kappa, (1.0 - std::cos(kappa * s)) / kappa};
     }
   }
-  const double r2 = radius * radius;
-  const double reach2 = (radius + length) * (radius + length);
+  return z;
+}
+
+// With `classify` each point is sorted: on the dock's body left out, on a mapped obstacle
+// within the robot's own zone, the rest within the zone grown by `allowance_m`; without it
+// every point counts within the grown zone.
+int SafetyMonitor::count_in_zone(std::span<const Point2> points, const Pose2& robot, const Pose2& robot_in_dock,
+                                 const Sweep& z, bool classify, double allowance_m) const {
+  const double allowance = allowance_m;
+  const double reach = z.radius_m + z.length_m + allowance;
+  const double c = std::cos(robot.yaw_rad), s = std::sin(robot.yaw_rad);
   int hits = 0;
   for (const Point2& p : points) {
-    if (dot(p, p) >= reach2) continue;
-    for (int k = 0; k < n; ++k) {
-      const Point2 d = p - centre[k];
-      if (dot(d, d) < r2) {
+    if (dot(p, p) >= reach * reach) continue;
+    double r = z.radius_m + allowance;
+    if (classify) {
+      if (on_dock_body(p, robot_in_dock)) continue;
+      const Point2 w{robot.x_m + c * p.x - s * p.y, robot.y_m + s * p.x + c * p.y};
+      if (on_mapped_obstacle(w)) r = z.radius_m;
+    }
+    for (int k = 0; k < z.n; ++k) {
+      const Point2 d = p - z.centre[k];
+      if (dot(d, d) < r * r) {
         ++hits;
         break;
       }
     }
   }
   return hits;
+}
+
+int SafetyMonitor::stop_zone_hits(std::span<const Point2> points, double v_mps, double w_radps, double grow_m) const {
+  return count_in_zone(points, {}, {}, sweep(v_mps, w_radps), false, std::max(0.0, grow_m));
+}
+
+int SafetyMonitor::stop_zone_hits_classified(std::span<const Point2> points, const Pose2& robot,
+                                             const Pose2& robot_in_dock, double v_mps, double w_radps) const {
+  return count_in_zone(points, robot, robot_in_dock, sweep(v_mps, w_radps), true, approach_allowance_m(v_mps, w_radps));
 }
 
 std::uint16_t SafetyMonitor::update(const SafetyInputs& in) {
@@ -157,9 +233,10 @@ std::uint16_t SafetyMonitor::update(const SafetyInputs& in) {
       now |= kFaultLocalization;
     }
   }
-  if (p_.stop_zone_enabled &&
-      stop_zone_hits(in.obstacle_points, in.v_mps, in.w_radps) >= std::max(1, p_.stop_min_points)) {
-    now |= kFaultStopZone;
+  if (p_.stop_zone_enabled) {
+    const int hits = stop_zone_hits_classified(in.obstacle_points, in.pose, in.robot_in_dock, in.v_mps, in.w_radps) +
+                     stop_zone_hits_classified(in.remembered_points, in.pose, in.robot_in_dock, in.v_mps, in.w_radps);
+    if (hits >= std::max(1, p_.stop_min_points)) now |= kFaultStopZone;
   }
   if (p_.estop_enabled && in.estop) now |= kFaultEstop;
 

@@ -3,6 +3,7 @@
 // been gone for `clear_hold_s`, so a flickering sensor cannot make the robot lurch.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <span>
@@ -43,6 +44,20 @@ struct SafetyParams {
   double stop_decel_mps2 = 0.8;       // braking distance at this deceleration on top
   int stop_min_points = 4;            // hits needed (Nav2's min_points): one noisy return is not an obstacle
   double footprint_radius_m = 0.60;   // the route's (apply_route_robot)
+  // A person walking towards the robot (ISO 13855: S = K·T + C). Points not on a mapped
+  // obstacle may be a person: the zone around them grows by K·T while the robot moves, T the
+  // time from the person stepping in to the robot at rest: a LiDAR frame, an executor cycle, a
+  // CAN command period, and the braking time |v| / stop_decel_mps2. C is stop_ring_m: the
+  // Mid-360's rings see a leg at every height of the band, so no reach-over allowance.
+  double approach_speed_mps = 1.6;    // K: ISO 13855's walking speed, 1600 mm/s
+  double scan_period_s = 0.10;        // Livox Mid-360 point-cloud frame, 10 Hz (datasheet)
+  double cycle_period_s = 0.05;       // the executor's 20 Hz loop
+  double can_period_s = 0.02;         // WheelCmd every 20 ms (firmware_bridge/PROTOCOL.md)
+  // A point this close to a mapped obstacle is on it: the global grid's cell diagonal (a
+  // polygon is rasterised at 5 cm cell centres, 0.071 m) plus the Mid-360's 2 cm range error.
+  double mapped_tolerance_m = 0.10;
+  // Around the dock's body (DockBody): the dock pose's error in the frame it is given in.
+  double dock_margin_m = 0.05;
   bool estop_enabled = true;          // the base's e-stop (a hardware stop also acts on its own)
   bool rearm_after_estop = true;      // re-arm the base once the e-stop is released
   double clear_hold_s = 1.0;
@@ -83,6 +98,24 @@ struct Corridor {
 // outside the boundary becomes admissible.
 Corridor dock_corridor(const Route& route, double half_width_m);
 
+// The dock's own body (its back wall with the marker, the housing behind it) as a box in the
+// dock frame D of executor/dock_marker/dock_geometry.hpp (origin at the contact plate, x out of
+// the dock): x in [back_x_m, front_x_m], |y| <= half_width_m. LiDAR points on it, and only
+// those, are left out of the stop zone, so the zone stays on while docking, charging and
+// undocking and still stops for a person or a box beside or behind the robot.
+struct DockBody {
+  double front_x_m = 0.0;
+  double back_x_m = 0.0;
+  double half_width_m = 0.0;
+  bool empty() const { return !(front_x_m > back_x_m) || !(half_width_m > 0.0); }
+};
+
+// Distance the robot covers from the moment an obstacle appears until it is at rest: the
+// latency at speed plus the braking distance v² / (2a).
+double stopping_distance_m(double v_mps, double latency_s, double decel_mps2);
+// The speed whose stopping_distance_m is `distance_m` (0 for a distance <= 0).
+double speed_for_stopping_distance_mps(double distance_m, double latency_s, double decel_mps2);
+
 struct SafetyInputs {
   double t_s = 0.0;
   bool pose_valid = true;  // false until the localizer is initialised: pose and sigmas mean nothing
@@ -97,6 +130,13 @@ struct SafetyInputs {
   // LiDAR hits in the obstacle height band, body frame (x forward, y left, from the reference
   // point), and the motion the stop zone is swept along.
   std::span<const Point2> obstacle_points;
+  // Obstacles the local costmap remembers where the LiDAR cannot see them now (below its
+  // field of view near the robot: nav::LocalCostmap::blind_zone_obstacles), body frame. They
+  // count as obstacle_points do.
+  std::span<const Point2> remembered_points;
+  // The robot's pose in the dock frame D (the docking controller's marker estimate while it
+  // has one, else from the route's dock pose), for leaving the dock's body out of the zone.
+  Pose2 robot_in_dock{1e9, 1e9, 0.0};
   double v_mps = 0.0;
   double w_radps = 0.0;
   bool estop = false;
@@ -119,16 +159,41 @@ class SafetyMonitor {
   // Length of the swept zone ahead of the footprint at speed |v_mps| (0 at a standstill, where
   // only the ring counts: turning in place sweeps nothing beyond a round footprint).
   double stop_zone_length_m(double v_mps) const;
-  // Farthest a point can be from the reference point and still be in the zone at `max_speed`:
-  // points beyond need not be kept.
+  // ISO 13855's K·T for the motion (v, w): how far a walking person comes before the robot is
+  // at rest; 0 while the robot stands still (it then reaches no one).
+  double approach_allowance_m(double v_mps, double w_radps) const;
+  // Detection and reaction latency T without the braking time (scan + cycle + CAN), seconds.
+  double latency_s() const { return p_.scan_period_s + p_.cycle_period_s + p_.can_period_s; }
+  // Farthest a point can be from the reference point and still be in the zone at `max_speed`,
+  // approach allowance included: points beyond need not be kept.
   double stop_zone_reach_m(double max_speed_mps) const;
-  // Number of points inside the zone for the motion (v, w).
-  int stop_zone_hits(std::span<const Point2> points, double v_mps, double w_radps) const;
+  // Number of points inside the zone for the motion (v, w), the zone grown by `grow_m` (the
+  // robot's own motion only for 0).
+  int stop_zone_hits(std::span<const Point2> points, double v_mps, double w_radps, double grow_m = 0.0) const;
+  // The zone as update() applies it: points on the dock's body are left out, points on a
+  // mapped obstacle count within the zone of the robot's motion, all others within the zone
+  // grown by the approach allowance. `robot` is the pose in the world, `robot_in_dock` in D.
+  int stop_zone_hits_classified(std::span<const Point2> points, const Pose2& robot, const Pose2& robot_in_dock,
+                                double v_mps, double w_radps) const;
+
+  // Mapped obstacles (the route's): LiDAR points on them cannot walk.
+  void set_mapped_obstacles(std::vector<Ring> obstacles);
+  bool on_mapped_obstacle(Point2 world) const;
+  void set_dock_body(const DockBody& body) { dock_body_ = body; }
+  bool on_dock_body(Point2 body_point, const Pose2& robot_in_dock) const;
 
  private:
+  struct Sweep;
+  Sweep sweep(double v_mps, double w_radps) const;
+  int count_in_zone(std::span<const Point2> points, const Pose2& robot, const Pose2& robot_in_dock,
+                    const Sweep& s, bool classify, double allowance_m) const;
+
   SafetyParams p_;
   Ring boundary_;
   Corridor corridor_;
+  std::vector<Ring> mapped_;
+  std::vector<std::array<double, 4>> mapped_box_;  // per mapped obstacle: min x, min y, max x, max y
+  DockBody dock_body_;
   std::uint16_t active_ = kFaultNone;
   std::uint16_t latched_ = kFaultNone;
   double last_bad_s_[8] = {};  // per held fault bit (1..6)

@@ -252,6 +252,150 @@ TEST(StopZone, NeedsMinPointsAndUsesTheRoutesFootprint) {
   EXPECT_GT(SafetyMonitor(big, kField).stop_zone_hits(wall_beside(0.65), 0.4, 0.0), 4);
 }
 
+// The dock's back wall as the LiDAR sees it: hits along its face, `ahead_x_m` in D from the
+// plate, across its 0.6 m width, in the body frame of a robot at `r` in D.
+std::vector<Point2> dock_wall_in_body(const Pose2& r, double wall_x_m = -0.30) {
+  std::vector<Point2> pts;
+  const double c = std::cos(r.yaw_rad), s = std::sin(r.yaw_rad);
+  for (double y = -0.30; y <= 0.30; y += 0.02) {
+    const double dx = wall_x_m - r.x_m, dy = y - r.y_m;
+    pts.push_back({c * dx + s * dy, -s * dx + c * dy});
+  }
+  return pts;
+}
+
+// A box's face in D (x, y centre), 0.3 m wide across the axis, in the body frame of `r`.
+std::vector<Point2> box_in_dock_frame(const Pose2& r, double x_m, double y_m) {
+  std::vector<Point2> pts;
+  const double c = std::cos(r.yaw_rad), s = std::sin(r.yaw_rad);
+  for (double y = y_m - 0.15; y <= y_m + 0.15; y += 0.03) {
+    const double dx = x_m - r.x_m, dy = y - r.y_m;
+    pts.push_back({c * dx + s * dy, -s * dx + c * dy});
+  }
+  return pts;
+}
+
+const DockBody kDockBody{-0.30, -0.45, 0.30};  // the marker wall: 0.15 m deep, 0.6 m wide
+
+// Reversing onto the plate (the robot 0.25 m past docked, heading +x in D, v < 0), the zone
+// stays on: the dock's own wall does not trip it, a box or a person behind the robot does.
+TEST(StopZone, StaysOnWhileDockingAndLeavesOutOnlyTheDocksBody) {
+  SafetyMonitor m({}, kField);
+  m.set_dock_body(kDockBody);
+  const Pose2 r{0.60, 0.0, 0.0};
+  SafetyInputs in = healthy(0);
+  in.robot_in_dock = r;
+  in.v_mps = -0.10;
+  const auto wall = dock_wall_in_body(r);
+  ASSERT_GT(m.stop_zone_hits(wall, -0.10, 0.0, m.approach_allowance_m(-0.10, 0.0)), 4);  // in the zone
+  in.obstacle_points = wall;
+  EXPECT_EQ(m.update(in), kFaultNone);
+  // A box on the plate between the robot and the wall.
+  const auto box = box_in_dock_frame(r, -0.05, 0.0);
+  std::vector<Point2> both = wall;
+  both.insert(both.end(), box.begin(), box.end());
+  in.t_s = 0.05;
+  in.obstacle_points = both;
+  EXPECT_EQ(m.update(in), kFaultStopZone);
+  // A person beside the dock, off its body.
+  SafetyMonitor m2({}, kField);
+  m2.set_dock_body(kDockBody);
+  in.obstacle_points = box_in_dock_frame(r, -0.20, 0.55);
+  EXPECT_EQ(m2.update(in), kFaultStopZone);
+  // Charging on the plate, standing: the wall 5 cm behind the body is outside the ring anyway,
+  // and a hand on the robot stops it (no undocking into it).
+  SafetyMonitor m3({}, kField);
+  m3.set_dock_body(kDockBody);
+  in.robot_in_dock = {0.35, 0.0, 0.0};
+  in.v_mps = 0.0;
+  in.obstacle_points = dock_wall_in_body(in.robot_in_dock);
+  EXPECT_EQ(m3.update(in), kFaultNone);
+  const std::vector<Point2> hand(5, Point2{0.0, 0.61});
+  in.obstacle_points = hand;
+  EXPECT_EQ(m3.update(in), kFaultStopZone);
+}
+
+// Reversing sweeps the zone behind the robot: a box 0.3 m behind the body stops the reverse
+// approach; driving forwards away from it does not.
+TEST(StopZone, ReverseSweepsBehind) {
+  const SafetyMonitor m({}, kField);
+  const auto behind = person_at(-0.95);
+  const double reverse = m.approach_allowance_m(-0.10, 0.0);
+  EXPECT_GT(m.stop_zone_hits(behind, -0.10, 0.0, reverse), 4);
+  EXPECT_EQ(m.stop_zone_hits(behind, 0.10, 0.0, 0.0), 0);
+}
+
+// ISO 13855: S = K·T + C with K = 1.6 m/s and T the latency (scan 0.1 s, cycle 0.05 s, CAN
+// 0.02 s) plus the braking time v / a.
+TEST(StopZone, SizedForAPersonWalkingTowardsTheRobot) {
+  const SafetyMonitor m({}, kField);
+  EXPECT_NEAR(m.latency_s(), 0.17, 1e-12);
+  EXPECT_NEAR(m.approach_allowance_m(0.4, 0.0), 1.6 * (0.17 + 0.4 / 0.8), 1e-12);
+  EXPECT_NEAR(m.approach_allowance_m(0.0, 1.0), 1.6 * 0.17, 1e-12);  // turning in place
+  EXPECT_EQ(m.approach_allowance_m(0.0, 0.0), 0.0);                  // standing reaches no one
+  // A person 1.3 m ahead at 0.4 m/s: beyond the robot's own 0.92 m, within K·T of it.
+  SafetyInputs in = healthy(0);
+  in.obstacle_points = kPersonAhead;
+  const auto far_person = person_at(1.30);
+  in.obstacle_points = far_person;
+  SafetyMonitor a({}, kField);
+  EXPECT_EQ(m.stop_zone_hits(far_person, 0.4, 0.0), 0);
+  EXPECT_EQ(a.update(in), kFaultStopZone);
+  // The same person beside the robot, 1.3 m to the left: it can walk into the side.
+  SafetyMonitor b({}, kField);
+  const auto beside = person_at(-0.05, 1.30);
+  in.obstacle_points = beside;
+  EXPECT_EQ(b.update(in), kFaultStopZone);
+  EXPECT_GE(m.stop_zone_reach_m(0.4), 0.62 + 0.30 + 1.072 - 1e-9);
+}
+
+// Hits on a mapped obstacle cannot walk: only the robot's own motion counts for them, so the
+// robot passes mapped obstacles at the planner's δ = 0.65 m; the same wall unmapped stops it.
+TEST(StopZone, MappedObstaclesGetOnlyTheRobotsMotion) {
+  // A wall 0.65 m left of the robot at (5, 5) heading east: from x = 3 to 7, 0.2 m thick.
+  const Ring wall{{3.0, 5.65}, {7.0, 5.65}, {7.0, 5.85}, {3.0, 5.85}};
+  SafetyInputs in = healthy(0);
+  const auto hits = wall_beside(0.65);
+  in.obstacle_points = hits;
+  SafetyMonitor mapped({}, kField);
+  mapped.set_mapped_obstacles({wall});
+  EXPECT_TRUE(mapped.on_mapped_obstacle({5.0, 5.65}));
+  EXPECT_FALSE(mapped.on_mapped_obstacle({5.0, 5.40}));
+  EXPECT_EQ(mapped.update(in), kFaultNone);
+  SafetyMonitor unmapped({}, kField);
+  EXPECT_EQ(unmapped.update(in), kFaultStopZone);
+  // A person stepping off the mapped wall towards the robot is no longer explained by it.
+  SafetyMonitor m2({}, kField);
+  m2.set_mapped_obstacles({wall});
+  const auto person = person_at(0.0, 1.20);
+  std::vector<Point2> both = hits;
+  both.insert(both.end(), person.begin(), person.end());
+  in.obstacle_points = both;
+  EXPECT_EQ(m2.update(in), kFaultStopZone);
+}
+
+// A low box the LiDAR no longer sees (below its field of view near the robot) but the local
+// costmap remembers stops the robot as a scan hit would.
+TEST(StopZone, RememberedObstaclesCount) {
+  SafetyMonitor m({}, kField);
+  SafetyInputs in = healthy(0);
+  const auto box = person_at(0.85);
+  in.remembered_points = box;
+  EXPECT_EQ(m.update(in), kFaultStopZone);
+  SafetyParams off;
+  off.stop_zone_enabled = false;
+  EXPECT_EQ(SafetyMonitor(off, kField).update(in), kFaultNone);
+}
+
+TEST(StopZone, StoppingDistanceAndTheSpeedThatMeetsIt) {
+  EXPECT_NEAR(stopping_distance_m(0.2, 0.17, 0.8), 0.2 * 0.17 + 0.04 / 1.6, 1e-12);
+  EXPECT_NEAR(stopping_distance_m(-0.2, 0.17, 0.8), stopping_distance_m(0.2, 0.17, 0.8), 1e-12);
+  for (double d : {0.01, 0.05, 0.3}) {
+    EXPECT_NEAR(stopping_distance_m(speed_for_stopping_distance_mps(d, 0.17, 0.8), 0.17, 0.8), d, 1e-12);
+  }
+  EXPECT_EQ(speed_for_stopping_distance_mps(0.0, 0.17, 0.8), 0.0);
+}
+
 // pv15-like: the dock stands 5 m west of the field, the route leaves east from staging.
 Route dock_outside_route() {
   Route r;
