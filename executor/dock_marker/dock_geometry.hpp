@@ -39,6 +39,11 @@ struct DockGeometry {
   double marker_height_m = 0.30;
   double marker_behind_plate_m = 0.30;
   double docked_offset_m = 0.35;
+  // The dock's body behind the plate, what the LiDAR sees of the dock: the back wall carrying
+  // the marker (its face marker_behind_plate_m behind the plate centre) and the housing behind
+  // it. Measure them on the dock; the stop zone leaves out exactly this box.
+  double wall_width_m = 0.60;
+  double wall_depth_m = 0.15;
 };
 
 // a ⊕ b: b expressed in a's frame, composed.

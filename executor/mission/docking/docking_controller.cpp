@@ -9,6 +9,15 @@ namespace {
 double clampd(double v, double lo, double hi) { return std::min(hi, std::max(lo, v)); }
 }  // namespace
 
+double docking_speed_cap_mps(const DockingParams& p) {
+  return std::min(p.max_speed_mps,
+                  speed_for_stopping_distance_mps(p.reverse_stop_distance_m, p.stop_latency_s, p.stop_decel_mps2));
+}
+
+DockBody dock_body(const DockGeometry& g) {
+  return {-g.marker_behind_plate_m, -g.marker_behind_plate_m - g.wall_depth_m, 0.5 * g.wall_width_m};
+}
+
 const char* to_string(DockPhase p) {
   switch (p) {
     case DockPhase::idle: return "idle";
@@ -102,7 +111,7 @@ bool DockingController::reposition(const Pose2& r, VelocityCommand& cmd) {
       if (std::abs(e) < 0.03) reposition_step_ = 1;
     } else {
       const double along = dist * std::cos(e);
-      cmd.v_mps = dir * clampd(0.6 * along, p_.min_speed_mps, p_.max_speed_mps);
+      cmd.v_mps = dir * clampd(0.6 * along, p_.min_speed_mps, docking_speed_cap_mps(p_));
       if (along < 0.01) reposition_step_ = 2;
     }
     return false;
@@ -130,7 +139,7 @@ void DockingController::approach(const Pose2& r, VelocityCommand& cmd) const {
   }
   const double e = wrap_angle_rad(desired - r.yaw_rad);
   cmd.w_radps = clampd(p_.heading_gain * e, -p_.max_turn_radps, p_.max_turn_radps);
-  const double speed = clampd(0.5 * remaining + p_.min_speed_mps, p_.min_speed_mps, p_.max_speed_mps);
+  const double speed = clampd(0.5 * remaining + p_.min_speed_mps, p_.min_speed_mps, docking_speed_cap_mps(p_));
   cmd.v_mps = std::abs(e) > 0.35 ? 0.0 : -speed * std::cos(e);
 }
 
@@ -208,7 +217,7 @@ StepResult UndockController::update(const Pose2& odom, VelocityCommand& cmd) con
   const double look = clampd(target - r.x_m, p_.lookahead_min_m, p_.lookahead_max_m);
   const double e = wrap_angle_rad(std::atan2(-r.y_m, look) - r.yaw_rad);
   cmd.w_radps = clampd(p_.heading_gain * e, -p_.max_turn_radps, p_.max_turn_radps);
-  cmd.v_mps = clampd(0.5 * (target - r.x_m) + p_.min_speed_mps, p_.min_speed_mps, p_.max_speed_mps);
+  cmd.v_mps = clampd(0.5 * (target - r.x_m) + p_.min_speed_mps, p_.min_speed_mps, docking_speed_cap_mps(p_));
   return StepResult::running;
 }
 

@@ -15,6 +15,7 @@
 
 #include "executor/dock_marker/dock_geometry.hpp"
 #include "executor/dock_marker/marker_detector.hpp"
+#include "executor/mission/safety/safety_monitor.hpp"
 
 namespace swath::exec {
 
@@ -51,7 +52,23 @@ struct DockingParams {
   // Per fused frame: a wheel slip turns the robot without odometry knowing, so the filter must
   // never grow so sure of itself that close-range PnP cannot pull it (a floor on the gain).
   double dock_yaw_walk_rad = 0.003;
+  // Speed cap for every docking motion, reversing onto the plate above all: from the moment
+  // the approach must stop (a stop-zone fault for what is behind, the overshoot check) the
+  // robot covers v·T + v²/(2a) before it is at rest, T the detection and reaction latency and
+  // a the braking deceleration (SafetyMonitor::latency_s, SafetyParams::stop_decel_mps2; the
+  // executor copies both). It must come to rest within reverse_stop_distance_m: the gap
+  // between the docked robot's rear and the dock's back wall, which the stop zone leaves out
+  // (marker_behind_plate_m − (footprint radius 0.60 − docked_offset_m) = 0.05 m).
+  double reverse_stop_distance_m = 0.05;
+  double stop_latency_s = 0.17;
+  double stop_decel_mps2 = 0.8;
 };
+
+// The speed no docking motion exceeds: max_speed_mps, capped to stop within
+// reverse_stop_distance_m.
+double docking_speed_cap_mps(const DockingParams& p);
+// The dock's body (DockGeometry's wall and housing) as the stop zone leaves it out, dock frame.
+DockBody dock_body(const DockGeometry& g);
 
 enum class DockPhase : std::uint8_t {
   idle, searching, repositioning, approaching, waiting_for_charge, docked, failed
