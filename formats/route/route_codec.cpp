@@ -5,6 +5,7 @@
 #include <sodium.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -35,8 +36,12 @@ enum SectionId : std::uint16_t {
   kAdmissible = 5,
   kPoses = 6,
   kWaypoints = 7,
+  kEdges = 8,  // minor 1; only written when some edge is hard, then MUST_UNDERSTAND
 };
-constexpr std::uint16_t kLastKnownSection = kWaypoints;
+constexpr std::uint16_t kLastRequiredSection = kWaypoints;
+constexpr std::uint16_t kLastKnownSection = kEdges;
+// The minor version a file with the edges section carries; without it the file is 1.0.
+constexpr std::uint16_t kMinorWithEdges = 1;
 
 const char* section_name(std::uint16_t id) {
   switch (id) {
@@ -47,6 +52,7 @@ const char* section_name(std::uint16_t id) {
     case kAdmissible: return "admissible";
     case kPoses: return "poses";
     case kWaypoints: return "waypoints";
+    case kEdges: return "edges";
     default: return "unknown";
   }
 }
@@ -220,6 +226,38 @@ void put_waypoints(Writer& w, Quantiser& q, const std::vector<Waypoint>& wps) {
   flush();
 }
 
+// The edges section: the kind of each boundary edge as runs. Written only when some edge is
+// hard: a route with every edge soft is a 1.0 route, read the same by every reader.
+bool has_hard_edge(const Route& route) {
+  return std::find(route.boundary_edges.begin(), route.boundary_edges.end(), EdgeKind::hard) !=
+         route.boundary_edges.end();
+}
+
+std::optional<std::string> edges_problem(const Route& route) {
+  if (route.boundary_edges.empty() || route.boundary_edges.size() == route.boundary.size()) {
+    return std::nullopt;
+  }
+  return "boundary_edges has " + std::to_string(route.boundary_edges.size()) + " kinds for " +
+         std::to_string(route.boundary.size()) + " boundary edges";
+}
+
+void put_boundary_edges(Writer& w, const std::vector<EdgeKind>& kinds) {
+  w.varint(kinds.size());
+  std::vector<std::pair<std::size_t, EdgeKind>> runs;  // (length, kind)
+  for (const EdgeKind k : kinds) {
+    if (!runs.empty() && runs.back().second == k) {
+      ++runs.back().first;
+    } else {
+      runs.emplace_back(1, k);
+    }
+  }
+  w.varint(runs.size());
+  for (const auto& [length, kind] : runs) {
+    w.varint(length);
+    w.u8(static_cast<std::uint8_t>(kind));
+  }
+}
+
 // ---------------------------------------------------------------------------------------
 // Reading
 
@@ -366,6 +404,41 @@ void read_site(Reader& r, Route& route) {
   if (alt > kMaxAltMm || alt < -kMaxAltMm) r.fail("origin altitude out of range");
   route.origin = {static_cast<double>(lat) * 1e-9, static_cast<double>(lon) * 1e-9,
                   static_cast<double>(alt) / 1000.0};
+}
+
+// Runs of (length >= 1, kind 0 soft / 1 hard) covering the edge count exactly. Read after the
+// boundary: the count must equal its vertex count, which bounds what is allocated.
+void read_boundary_edges(Reader& r, Route& route) {
+  const std::size_t at = r.pos();
+  const std::uint64_t n = r.varint();
+  if (r.ok() && n != route.boundary.size()) {
+    r.fail("edge count " + std::to_string(n) + " at byte " + std::to_string(at) + " does not match the " +
+           std::to_string(route.boundary.size()) + " boundary edges");
+    return;
+  }
+  const std::size_t runs = r.count(2, "edge run");
+  route.boundary_edges.reserve(static_cast<std::size_t>(n));
+  for (std::size_t k = 0; k < runs && r.ok(); ++k) {
+    const std::size_t run_at = r.pos();
+    const std::uint64_t length = r.varint();
+    const std::uint8_t kind = r.u8();
+    if (!r.ok()) return;
+    if (length == 0 || length > n - route.boundary_edges.size()) {
+      r.fail("edge run " + std::to_string(k) + " at byte " + std::to_string(run_at) + " has length " +
+             std::to_string(length) + " but " + std::to_string(n - route.boundary_edges.size()) +
+             " edges are left");
+      return;
+    }
+    if (kind > static_cast<std::uint8_t>(EdgeKind::hard)) {
+      r.fail("edge run " + std::to_string(k) + " has unknown kind " + std::to_string(kind));
+      return;
+    }
+    route.boundary_edges.insert(route.boundary_edges.end(), length, static_cast<EdgeKind>(kind));
+  }
+  if (r.ok() && route.boundary_edges.size() != n) {
+    r.fail("edge runs cover " + std::to_string(route.boundary_edges.size()) + " of " + std::to_string(n) +
+           " edges");
+  }
 }
 
 void read_robot(Reader& r, Route& route) {
@@ -608,12 +681,19 @@ Result<Encoded> encode(const Route& route, const EncodeOptions& options) {
     put_waypoints(w, q, route.waypoints);
     sections.emplace_back(kWaypoints, std::move(w.out));
   }
+  if (const auto problem = edges_problem(route)) return make_error(*problem);
+  const bool edges = has_hard_edge(route);
+  if (edges) {
+    Writer w;
+    put_boundary_edges(w, route.boundary_edges);
+    sections.emplace_back(kEdges, std::move(w.out));
+  }
   if (!q.error.empty()) return make_error(q.error);
 
   Writer w;
   w.bytes(kMagic);
   w.u16(kRouteMajorVersion);
-  w.u16(kRouteMinorVersion);
+  w.u16(edges ? kMinorWithEdges : 0);
   w.u32(0);  // must-understand flags
   w.u32(options.signing_key ? kMayIgnoreSigned : 0U);
   w.u32(static_cast<std::uint32_t>(sections.size()));
@@ -624,7 +704,9 @@ Result<Encoded> encode(const Route& route, const EncodeOptions& options) {
   PlanHasher hasher;
   for (const auto& [id, payload] : sections) {
     w.u16(id);
-    w.u16(0);  // section flags: every 1.0 section may be skipped by a reader that lacks it
+    // Every 1.0 section may be skipped by a reader that lacks it; the edges section may not: a
+    // reader that drove a hard edge as soft would let the body hit the wall.
+    w.u16(id == kEdges ? kSectionMustUnderstand : 0);
     w.u32(static_cast<std::uint32_t>(offset));
     w.u32(static_cast<std::uint32_t>(payload.size()));
     w.u32(crc32c(payload));
@@ -783,10 +865,11 @@ Result<DecodedRoute> decode_route(std::span<const std::uint8_t> b, const DecodeO
   } else {
     d.signature = is_signed ? SignatureState::not_checked : SignatureState::unsigned_route;
   }
-  for (std::uint16_t id = 1; id <= kLastKnownSection; ++id) {
+  for (std::uint16_t id = 1; id <= kLastRequiredSection; ++id) {
     if (!seen[id]) return make_error(std::string("missing section '") + section_name(id) + "'");
   }
   PlanHasher hasher;
+  std::optional<Entry> edges;
   for (const Entry& e : entries) {
     hasher.add_section(e.id, b.subspan(e.offset, e.length));
     Reader r(b, e.offset, e.offset + e.length, std::string("section '") + section_name(e.id) + "'");
@@ -824,8 +907,17 @@ Result<DecodedRoute> decode_route(std::span<const std::uint8_t> b, const DecodeO
         route.staging = read_pose(r, "staging");
         break;
       case kWaypoints: read_waypoints(r, route, options); break;
+      case kEdges: edges = e; continue;  // read last, once the boundary is known
       default: continue;  // unknown, may be skipped
     }
+    if (r.ok() && !r.at_end()) {
+      r.fail(std::to_string(r.remaining()) + " unused bytes at byte " + std::to_string(r.pos()));
+    }
+    if (!r.ok()) return make_error(r.error());
+  }
+  if (edges) {
+    Reader r(b, edges->offset, edges->offset + edges->length, "section 'edges'");
+    read_boundary_edges(r, d.route);
     if (r.ok() && !r.at_end()) {
       r.fail(std::to_string(r.remaining()) + " unused bytes at byte " + std::to_string(r.pos()));
     }
@@ -972,6 +1064,9 @@ std::string format_secret_key(const Ed25519SecretKey& key) {
   return std::string(kSecretTag) + " " + to_hex(key) + "\n";
 }
 Result<Ed25519PublicKey> parse_public_key(std::string_view text) {
+  if (text.substr(0, kSecretTag.size()) == kSecretTag) {
+    return make_error("a secret key, not a public key (give the .pub file swath keygen wrote)");
+  }
   return parse_key<32>(text, kPublicTag);
 }
 Result<Ed25519SecretKey> parse_secret_key(std::string_view text) {

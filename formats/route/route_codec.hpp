@@ -18,7 +18,9 @@
 namespace swath {
 
 inline constexpr std::uint16_t kRouteMajorVersion = 1;
-inline constexpr std::uint16_t kRouteMinorVersion = 0;
+// The newest minor version this codec reads and writes (1.1: the boundary edges section). The
+// writer stamps a file with the lowest minor that holds its content.
+inline constexpr std::uint16_t kRouteMinorVersion = 1;
 
 using Ed25519PublicKey = std::array<std::uint8_t, 32>;
 using Ed25519SecretKey = std::array<std::uint8_t, 64>;  // libsodium form: seed || public key
