@@ -6,14 +6,6 @@
 namespace swath::fw {
 namespace {
 
-constexpr std::uint8_t kMaxDelta = 5;
-
-// A stream silent for longer than kMaxDelta of its periods is resynchronised, because the
-// 4-bit counter cannot tell how many frames were missed.
-proto::CounterChecker checker_for(std::int64_t period_us) {
-  return proto::CounterChecker(kMaxDelta, kMaxDelta * period_us);
-}
-
 std::int16_t to_mmps(double mps, double max_mps) {
   if (!std::isfinite(mps)) return 0;
   const double c = std::clamp(mps, -max_mps, max_mps);
@@ -25,11 +17,11 @@ std::int16_t to_mmps(double mps, double max_mps) {
 BaseClient::BaseClient(Transport& transport, BaseClientConfig config)
     : transport_(transport),
       cfg_(config),
-      enc_chk_(checker_for(proto::kEncoderPeriod_us)),
-      bat_chk_(checker_for(proto::kBatteryPeriod_us)),
-      chg_chk_(checker_for(proto::kChargerPeriod_us)),
-      status_chk_(checker_for(proto::kStatusPeriod_us)),
-      hb_chk_(checker_for(proto::kBaseHeartbeatPeriod_us)) {}
+      enc_chk_(proto::stream_checker(proto::kEncoderPeriod_us)),
+      bat_chk_(proto::stream_checker(proto::kBatteryPeriod_us)),
+      chg_chk_(proto::stream_checker(proto::kChargerPeriod_us)),
+      status_chk_(proto::stream_checker(proto::kStatusPeriod_us)),
+      hb_chk_(proto::stream_checker(proto::kBaseHeartbeatPeriod_us)) {}
 
 void BaseClient::set_wheel_speeds(double left_mps, double right_mps) {
   const double m = std::min(cfg_.max_wheel_speed_mps, 32.0);

@@ -1,7 +1,7 @@
 // The robot computer's side of the base link, used by the executor. step(t_s) drains the
 // transport, decodes and checks feedback (CRC, counter), tracks how fresh each stream is and
-// sends the wheel command (50 Hz when step() is called at least that often), the tool command
-// (10 Hz) and the host heartbeat (10 Hz). A re-arm is sent only when asked for: clearing a
+// sends the wheel command (20 Hz, the executor's loop rate), the tool command (10 Hz, and at
+// once on change) and the host heartbeat (10 Hz), each at its DBC cycle time. A re-arm is sent only when asked for: clearing a
 // latched base fault is a decision of the mission layer. No allocation, no exceptions.
 #pragma once
 
@@ -13,9 +13,9 @@
 namespace swath::fw {
 
 struct BaseClientConfig {
-  double wheel_cmd_period_s = 0.02;
-  double tool_cmd_period_s = 0.1;
-  double heartbeat_period_s = 0.1;
+  double wheel_cmd_period_s = proto::kWheelCmdPeriod_us * 1e-6;
+  double tool_cmd_period_s = proto::kToolCmdPeriod_us * 1e-6;
+  double heartbeat_period_s = proto::kHostHeartbeatPeriod_us * 1e-6;
   // A stream older than this is stale (a few periods of the base's send rate).
   double encoder_timeout_s = 0.05;
   double status_timeout_s = 0.25;

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -58,27 +59,69 @@ TEST(BaseClient, SendsCommandsAtTheirRates) {
   const auto tx0 = rig.client->stats().tx_ok;
   const auto applied0 = rig.emulator->stats().wheel_cmds_applied;
   rig.run_for(2.0);
-  // 50 wheel + 10 tool + 10 heartbeat frames per second.
-  EXPECT_NEAR(static_cast<double>(rig.client->stats().tx_ok - tx0), 140, 1);
+  // 20 wheel + 10 tool + 10 heartbeat frames per second.
+  EXPECT_NEAR(static_cast<double>(rig.client->stats().tx_ok - tx0), 80, 1);
   EXPECT_EQ(rig.client->stats().tx_failed, 0u);
-  EXPECT_NEAR(static_cast<double>(rig.emulator->stats().wheel_cmds_applied - applied0), 100, 1);
+  EXPECT_NEAR(static_cast<double>(rig.emulator->stats().wheel_cmds_applied - applied0), 40, 1);
 }
 
-// The executor may step the client at exactly the command rate, with scheduling jitter:
+// The executor steps the client at exactly the command rate (20 Hz), with scheduling jitter:
 // one wheel command per call must still go out.
-TEST(BaseClient, FiftyHertzUnderJitter) {
+TEST(BaseClient, TwentyHertzUnderJitter) {
   auto [host, base] = SeqpacketTransport::make_pair();
   BaseClient client(*host);
   std::uint64_t seed = 12345;
   int wheel = 0;
   for (int i = 0; i < 100; ++i) {
     seed = seed * 6364136223846793005ull + 1442695040888963407ull;
-    const double jitter_s = (static_cast<double>(seed >> 40) / 16777216.0 - 0.5) * 0.008;
-    client.step(10.0 + 0.02 * i + jitter_s);
+    const double jitter_s = (static_cast<double>(seed >> 40) / 16777216.0 - 0.5) * 0.02;
+    client.step(10.0 + 0.05 * i + jitter_s);
     RxFrame rx;
     while (base->receive(rx, 0) == RecvResult::frame) wheel += rx.frame.can_id == proto::kWheelCmdId;
   }
   EXPECT_EQ(wheel, 100);
+}
+
+// A host stall through the whole stack (BaseClient, SEQPACKET link, BaseEmulator): with 50 ms
+// commands and the 200 ms watchdog, a 150 ms gap between two commands is tolerated and the
+// wheels keep the command; a 250 ms gap trips the watchdog and the wheels stop.
+struct StallOutcome {
+  bool faulted = false;
+  double min_speed_mps = 1e9;
+  double final_speed_mps = 0.0;
+  std::uint64_t resyncs_during = 0;
+};
+StallOutcome host_stall_of(double gap_s) {
+  Rig rig;
+  rig.client->set_wheel_speeds(0.8, 0.8);
+  rig.run_for(2.0);
+  EXPECT_NEAR(rig.emulator->left_speed_mps(), 0.8, 1e-9);
+  const auto applied = rig.emulator->stats().wheel_cmds_applied;
+  while (rig.emulator->stats().wheel_cmds_applied == applied) rig.tick();  // a command just went out
+  const auto resyncs0 = rig.emulator->stats().resyncs;
+  StallOutcome out;
+  auto watch = [&] { out.min_speed_mps = std::min(out.min_speed_mps, rig.emulator->left_speed_mps()); };
+  rig.stall_host(gap_s, watch);
+  rig.run_for(0.5, watch);
+  out.resyncs_during = rig.emulator->stats().resyncs - resyncs0;
+  out.faulted = rig.emulator->faulted();
+  out.final_speed_mps = rig.emulator->left_speed_mps();
+  EXPECT_EQ(rig.client->status().faulted, out.faulted);
+  return out;
+}
+
+TEST(BaseClient, HostStallOf150msIsToleratedAndTheWheelsKeepTheCommand) {
+  const StallOutcome s = host_stall_of(0.15);
+  EXPECT_FALSE(s.faulted);
+  EXPECT_EQ(s.resyncs_during, 0u) << "a tolerated gap made the next command a resync frame";
+  EXPECT_NEAR(s.min_speed_mps, 0.8, 1e-9);
+  EXPECT_NEAR(s.final_speed_mps, 0.8, 1e-9);
+}
+
+TEST(BaseClient, HostStallOf250msTripsTheWatchdogAndTheWheelsStop) {
+  const StallOutcome s = host_stall_of(0.25);
+  EXPECT_TRUE(s.faulted);
+  EXPECT_EQ(s.final_speed_mps, 0.0);
 }
 
 TEST(BaseClient, FivePercentDroppedBothWays) {
@@ -89,8 +132,10 @@ TEST(BaseClient, FivePercentDroppedBothWays) {
   rig.client->set_wheel_speeds(0.6, 0.6);
   int link_down_ticks = 0;
   rig.run_for(30.0, [&] { link_down_ticks += rig.t_s > 0.5 && !rig.client->link_ok(rig.t_s); });
-  EXPECT_GT(rig.faults->fault_stats().dropped, 300u);
-  EXPECT_EQ(rig.emulator->stats().watchdog_trips, 0u);  // 10 commands in a row never lost
+  EXPECT_GT(rig.faults->fault_stats().dropped, 250u);
+  // Three wheel commands lost in a row (a 200 ms gap) would trip the watchdog; at 5 % that is
+  // 1 in 8000 commands, and this seed's 600 commands have no such run.
+  EXPECT_EQ(rig.emulator->stats().watchdog_trips, 0u);
   EXPECT_FALSE(rig.emulator->faulted());
   EXPECT_NEAR(rig.emulator->left_speed_mps(), 0.6, 1e-9);
   // Encoder staleness is 5 frames: a drop of one or two frames does not take the link down.

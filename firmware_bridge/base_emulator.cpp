@@ -3,11 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 
 namespace swath::fw {
 namespace {
 
-constexpr std::uint8_t kMaxDelta = 5;
 constexpr double kUs = 1e-6;
 
 double approach(double v, double target, double max_change) {
@@ -16,19 +17,36 @@ double approach(double v, double target, double max_change) {
 
 std::uint16_t sat16(std::uint64_t v) { return static_cast<std::uint16_t>(std::min<std::uint64_t>(v, 0xFFFF)); }
 
+// The configuration is checked once, here: step() then runs without checks.
+const BaseEmulatorConfig& validated(const BaseEmulatorConfig& c) {
+  const double resync_s = proto::resync_after_us(proto::kWheelCmdPeriod_us) * 1e-6;
+  if (!(c.watchdog_timeout_s > 0.0 && c.watchdog_timeout_s < resync_s)) {
+    throw std::invalid_argument("BaseEmulatorConfig: watchdog_timeout_s = " +
+                                std::to_string(c.watchdog_timeout_s) +
+                                " s, must be > 0 and below the WheelCmd resync window of " +
+                                std::to_string(resync_s) + " s");
+  }
+  if (!(c.watchdog_stop_s > 0.0 && c.tool_timeout_s > 0.0)) {
+    throw std::invalid_argument("BaseEmulatorConfig: watchdog_stop_s = " +
+                                std::to_string(c.watchdog_stop_s) + " s and tool_timeout_s = " +
+                                std::to_string(c.tool_timeout_s) + " s must both be > 0");
+  }
+  return c;
+}
+
 }  // namespace
 
 BaseEmulator::BaseEmulator(Transport& transport, BaseEmulatorConfig config)
     : transport_(transport),
-      cfg_(config),
+      cfg_(validated(config)),
       stop_decel_mps2_(std::max(config.accel_limit_mps2,
                                 config.max_wheel_speed_mps / config.watchdog_stop_s)),
       soc_(std::clamp(config.initial_soc, 0.0, 1.0)),
-      wheel_chk_(kMaxDelta, kMaxDelta * proto::kWheelCmdPeriod_us),
-      tool_chk_(kMaxDelta, kMaxDelta * proto::kToolCmdPeriod_us),
+      wheel_chk_(proto::stream_checker(proto::kWheelCmdPeriod_us)),
+      tool_chk_(proto::stream_checker(proto::kToolCmdPeriod_us)),
       // Re-arm is a one-off: only an exact repeat (a replayed frame) is refused.
-      rearm_chk_(kMaxDelta, 0),
-      host_hb_chk_(kMaxDelta, kMaxDelta * proto::kHostHeartbeatPeriod_us) {}
+      rearm_chk_(proto::kMaxDeltaCounter, 0),
+      host_hb_chk_(proto::stream_checker(proto::kHostHeartbeatPeriod_us)) {}
 
 void BaseEmulator::set_soc(double soc) { soc_ = std::clamp(soc, 0.0, 1.0); }
 

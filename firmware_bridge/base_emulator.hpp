@@ -23,7 +23,7 @@ struct BaseEmulatorConfig {
   int ticks_per_rev = 1024;
   double max_wheel_speed_mps = 1.5;
   double accel_limit_mps2 = 1.5;
-  double watchdog_timeout_s = 0.2;
+  double watchdog_timeout_s = proto::kWatchdogTimeout_us * 1e-6;  // < the WheelCmd resync window
   double watchdog_stop_s = 0.25;      // time to stop from max speed after a fault (bound: 0.3)
   double tool_timeout_s = 0.5;        // tool off without a fresh tool command
   double battery_capacity_ah = 20.0;

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <numbers>
 
 #include "firmware_bridge/bridge_test_rig.hpp"
@@ -124,8 +126,8 @@ struct RawHost {
 TEST(BaseEmulator, OnlyFreshValidWheelCommandsFeedTheWatchdog) {
   RawHost h;
   proto::CounterSender ctr;
-  for (int i = 0; i < 50; ++i) {  // 0.5 s of good commands at 50 Hz
-    if (i % 2 == 0) h.host->send(proto::pack(proto::WheelCmd{500, 500}, ctr.next()));
+  for (int i = 0; i < 50; ++i) {  // 0.5 s of good commands at 20 Hz
+    if (i % 5 == 0) h.host->send(proto::pack(proto::WheelCmd{500, 500}, ctr.next()));
     h.tick();
   }
   ASSERT_FALSE(h.emu->faulted());
@@ -155,6 +157,63 @@ TEST(BaseEmulator, OnlyFreshValidWheelCommandsFeedTheWatchdog) {
   EXPECT_GE(h.emu->stats().counter_errors, 9u);
   EXPECT_GE(h.emu->stats().crc_errors, 9u);
   EXPECT_TRUE(h.emu->fault_bits() & proto::kFaultWatchdog);
+}
+
+// The base alone, driven by hand-made 50 ms commands with one gap of gap_s in the stream:
+// returns whether the watchdog tripped, the lowest wheel speed from the gap on and the
+// resyncs the gap caused.
+struct GapOutcome {
+  bool faulted = false;
+  double min_speed_mps = 1e9;
+  std::uint64_t resyncs = 0;
+  std::uint64_t trips = 0;
+};
+GapOutcome command_gap_of(double gap_s) {
+  RawHost h;
+  proto::CounterSender ctr;
+  auto send = [&] { h.host->send(proto::pack(proto::WheelCmd{800, 800}, ctr.next())); };
+  for (int i = 0; i < 150; ++i) {  // 1.5 s at 20 Hz: at speed
+    if (i % 5 == 0) send();
+    h.tick();
+  }
+  EXPECT_NEAR(h.emu->left_speed_mps(), 0.8, 1e-9);
+  const auto resyncs0 = h.emu->stats().resyncs;
+  GapOutcome out;
+  const int gap_ticks = static_cast<int>(std::lround(gap_s / 0.01));
+  send();
+  for (int i = 1; i <= gap_ticks + 50; ++i) {
+    if (i >= gap_ticks && (i - gap_ticks) % 5 == 0) send();  // the stream resumes gap_s later
+    h.tick();
+    out.min_speed_mps = std::min(out.min_speed_mps, h.emu->left_speed_mps());
+  }
+  out.faulted = h.emu->faulted();
+  out.resyncs = h.emu->stats().resyncs - resyncs0;
+  out.trips = h.emu->stats().watchdog_trips;
+  return out;
+}
+
+TEST(BaseEmulator, CommandGapBelowTheWatchdogTimeoutIsTolerated) {
+  const GapOutcome g = command_gap_of(0.15);
+  EXPECT_FALSE(g.faulted);
+  EXPECT_EQ(g.trips, 0u);
+  EXPECT_EQ(g.resyncs, 0u) << "the command after a tolerated gap was taken as a resync frame";
+  EXPECT_NEAR(g.min_speed_mps, 0.8, 1e-9);
+}
+
+TEST(BaseEmulator, CommandGapAboveTheWatchdogTimeoutTrips) {
+  const GapOutcome g = command_gap_of(0.25);
+  EXPECT_TRUE(g.faulted);
+  EXPECT_EQ(g.trips, 1u);
+  EXPECT_EQ(g.min_speed_mps, 0.0);
+}
+
+TEST(BaseEmulator, RejectsAWatchdogTheCounterResyncWouldUndercut) {
+  auto [a, b] = SeqpacketTransport::make_pair();
+  BaseEmulatorConfig cfg;
+  cfg.watchdog_timeout_s = 0.3;  // longer than the 250 ms WheelCmd resync window
+  EXPECT_THROW(BaseEmulator(*b, cfg), std::invalid_argument);
+  cfg.watchdog_timeout_s = 0.0;
+  EXPECT_THROW(BaseEmulator(*b, cfg), std::invalid_argument);
 }
 
 TEST(BaseEmulator, NoWatchdogBeforeTheFirstCommandAndAfterRearm) {

@@ -24,7 +24,7 @@ struct Rig {
     client = std::make_unique<BaseClient>(*faults);
     emulator = std::make_unique<BaseEmulator>(*base_end, ecfg);
   }
-  // One 10 ms tick: the client (50 Hz commands) and the base run every tick.
+  // One 10 ms tick: the client (20 Hz wheel commands) and the base run every tick.
   void tick(double dt_s = 0.01) {
     t_s += dt_s;
     now_us = static_cast<std::int64_t>(std::llround(t_s * 1e6));
@@ -41,6 +41,20 @@ struct Rig {
   }
   void run_for(double duration_s) {
     run_for(duration_s, [] {});
+  }
+  // A host stall: the client's next step comes gap_s after its last one (the base keeps its
+  // 10 ms ticks), so a command sent at the last step and the next are gap_s apart.
+  template <class F>
+  void stall_host(double gap_s, F&& each_tick) {
+    const int n = static_cast<int>(std::lround(gap_s / 0.01));
+    for (int i = 1; i < n; ++i) {
+      t_s += 0.01;
+      now_us = static_cast<std::int64_t>(std::llround(t_s * 1e6));
+      emulator->step(t_s);
+      each_tick();
+    }
+    tick();
+    each_tick();
   }
 
   double t_s = 0.0;

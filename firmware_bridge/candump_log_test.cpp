@@ -87,7 +87,7 @@ TEST(Candump, IndependentReadersAcceptOurLog) {
     writer->flush();
     lines = writer->lines();
   }
-  ASSERT_GT(lines, 200u);  // one second: 70 frames sent, 150 received, one error frame
+  ASSERT_GT(lines, 180u);  // one second: 40 frames sent, 150 received, one error frame
 
   // Our own reader reads back every line.
   auto reader = CandumpReader::open(path, &err);
@@ -101,7 +101,7 @@ TEST(Candump, IndependentReadersAcceptOurLog) {
   }
   EXPECT_TRUE(reader->error().empty()) << reader->error();
   EXPECT_EQ(n, lines);
-  EXPECT_NEAR(static_cast<double>(wheel), 50, 1);
+  EXPECT_NEAR(static_cast<double>(wheel), 20, 1);
 
   if (std::system("/usr/bin/python3 -c 'import can' 2>/dev/null") != 0) {
     GTEST_SKIP() << "python3-can not installed: independent reader not run";
@@ -171,7 +171,7 @@ TEST(Candump, ReplayedCommandsDriveAFreshEmulator) {
     fresh.emulator->step(fresh.t_s);
   }
   EXPECT_TRUE(replay.done());
-  EXPECT_NEAR(static_cast<double>(replay.sent()), 1.5 * 70, 3);  // 1.5 s of 50 + 10 + 10 Hz
+  EXPECT_NEAR(static_cast<double>(replay.sent()), 1.5 * 40, 3);  // 1.5 s of 20 + 10 + 10 Hz
   EXPECT_TRUE(reader->error().empty()) << reader->error();
   // 0.1 s after the log ends the base is still running on the last replayed command.
   EXPECT_NEAR(fresh.emulator->left_speed_mps(), 0.7, 1e-9);

@@ -11,8 +11,12 @@
 #include <fstream>
 #include <map>
 #include <string>
+#include <vector>
 
+#include "firmware_bridge/base_client.hpp"
+#include "firmware_bridge/base_emulator.hpp"
 #include "firmware_bridge/protocol.hpp"
+#include "firmware_bridge/seqpacket_transport.hpp"
 
 namespace swath::fw::proto {
 namespace {
@@ -37,7 +41,24 @@ struct Message {
   int dlc = 0;
   std::string sender;
   std::map<std::string, Signal> signals;
+  int cycle_ms = 0;                 // GenMsgCycleTime (0: not cyclic)
+  std::string send_type = "Cyclic";  // GenMsgSendType, by its ENUM name
 };
+
+// BA_DEF_ BO_ "GenMsgSendType" ENUM "A","B",... ;  -> the names in index order.
+std::vector<std::string> parse_enum_def(const std::string& line) {
+  std::vector<std::string> names;
+  std::size_t p = line.find("ENUM");
+  while (p != std::string::npos) {
+    const std::size_t a = line.find('"', p + 1);
+    if (a == std::string::npos) break;
+    const std::size_t b = line.find('"', a + 1);
+    if (b == std::string::npos) break;
+    names.push_back(line.substr(a + 1, b - a - 1));
+    p = b;
+  }
+  return names;
+}
 
 // VAL_ <id> <signal> (<int> "<text>")+ ;  -> id, signal; false if malformed.
 bool parse_val(const std::string& line, unsigned& id, std::string& signal) {
@@ -66,6 +87,7 @@ std::map<unsigned, Message> load_dbc(const std::string& path, int& value_tables)
   std::map<unsigned, Message> msgs;
   Message* cur = nullptr;
   std::string line;
+  std::vector<std::string> send_types;
   value_tables = 0;
   while (std::getline(in, line)) {
     if (line.rfind("BO_ ", 0) == 0) {
@@ -97,6 +119,22 @@ std::map<unsigned, Message> load_dbc(const std::string& path, int& value_tables)
       EXPECT_TRUE(receiver == "Host" || receiver == "Base") << line;
       EXPECT_LE(s.start + s.length, cur->dlc * 8) << cur->name << "." << name;
       cur->signals[name] = s;
+    } else if (line.rfind("BA_DEF_ BO_ \"GenMsgSendType\" ENUM ", 0) == 0) {
+      send_types = parse_enum_def(line);
+    } else if (line.rfind("BA_ \"GenMsgCycleTime\" BO_ ", 0) == 0) {
+      unsigned id = 0;
+      int ms = 0;
+      ASSERT_EQ_RET(std::sscanf(line.c_str(), "BA_ \"GenMsgCycleTime\" BO_ %u %d ;", &id, &ms), 2, line);
+      EXPECT_TRUE(msgs.count(id)) << line;
+      msgs[id].cycle_ms = ms;
+    } else if (line.rfind("BA_ \"GenMsgSendType\" BO_ ", 0) == 0) {
+      unsigned id = 0;
+      int index = -1;
+      ASSERT_EQ_RET(std::sscanf(line.c_str(), "BA_ \"GenMsgSendType\" BO_ %u %d ;", &id, &index), 2, line);
+      EXPECT_TRUE(msgs.count(id)) << line;
+      // An ENUM attribute's value is the index of its name in the BA_DEF_ list.
+      ASSERT_EQ_RET(index >= 0 && index < static_cast<int>(send_types.size()), true, line);
+      msgs[id].send_type = send_types[static_cast<std::size_t>(index)];
     } else if (line.rfind("VAL_ ", 0) == 0) {
       unsigned id = 0;
       std::string signal;
@@ -142,6 +180,51 @@ TEST_F(Dbc, DescribesEveryFrameOfTheCodec) {
   }
   for (canid_t id : {kEncoderId, kBatteryId, kChargerId, kStatusId, kBaseHeartbeatId}) {
     EXPECT_EQ(msgs.at(id).sender, "Base");
+  }
+}
+
+// The DBC's cycle time of every frame is the codec's period, and its send type says which
+// frames also go out on an event.
+TEST_F(Dbc, CycleTimesAndSendTypesAreTheCodecs) {
+  const std::map<canid_t, std::int64_t> period_us = {
+      {kWheelCmdId, kWheelCmdPeriod_us}, {kToolCmdId, kToolCmdPeriod_us},
+      {kHostHeartbeatId, kHostHeartbeatPeriod_us}, {kEncoderId, kEncoderPeriod_us},
+      {kBatteryId, kBatteryPeriod_us}, {kChargerId, kChargerPeriod_us},
+      {kStatusId, kStatusPeriod_us}, {kBaseHeartbeatId, kBaseHeartbeatPeriod_us}};
+  for (const auto& [id, us] : period_us) {
+    EXPECT_EQ(msgs.at(id).cycle_ms * 1000, us) << msgs.at(id).name;
+  }
+  EXPECT_EQ(msgs.at(kRearmCmdId).cycle_ms, 0);
+  EXPECT_EQ(msgs.at(kRearmCmdId).send_type, "Event");
+  EXPECT_EQ(msgs.at(kToolCmdId).send_type, "CyclicAndEvent");  // at once on change
+  EXPECT_EQ(msgs.at(kStatusId).send_type, "CyclicAndEvent");   // at once on a fault change
+  for (canid_t id : {kWheelCmdId, kHostHeartbeatId, kEncoderId, kBatteryId, kChargerId, kBaseHeartbeatId}) {
+    EXPECT_EQ(msgs.at(id).send_type, "Cyclic") << msgs.at(id).name;
+  }
+}
+
+// What BaseClient and BaseEmulator actually put on the bus, frame by frame over 10 s, is the
+// DBC's cycle time (each stepped every 10 ms, the emulator's fastest period).
+TEST_F(Dbc, EachSideSendsEveryFrameAtItsCycleTime) {
+  std::int64_t now_us = 0;
+  auto clock = [&now_us] { return now_us; };
+  auto [client_end, client_peer] = fw::SeqpacketTransport::make_pair(clock);
+  auto [base_peer, base_end] = fw::SeqpacketTransport::make_pair(clock);
+  fw::BaseClient client(*client_end);
+  fw::BaseEmulator base(*base_end);
+  std::map<canid_t, int> sent;
+  constexpr double kDuration_s = 10.0;
+  for (int i = 1; i <= 1000; ++i) {
+    now_us = i * 10'000;
+    client.step(static_cast<double>(now_us) * 1e-6);
+    base.step(static_cast<double>(now_us) * 1e-6);
+    fw::RxFrame rx;
+    while (client_peer->receive(rx, 0) == fw::RecvResult::frame) ++sent[rx.frame.can_id];
+    while (base_peer->receive(rx, 0) == fw::RecvResult::frame) ++sent[rx.frame.can_id];
+  }
+  for (const auto& [id, m] : msgs) {
+    const int expected = m.cycle_ms > 0 ? static_cast<int>(std::lround(kDuration_s * 1000 / m.cycle_ms)) : 0;
+    EXPECT_NEAR(sent[id], expected, 1) << m.name << " at " << m.cycle_ms << " ms";
   }
 }
 
@@ -209,13 +292,19 @@ TEST(DbcIndependentTool, CanmatrixLoadsIt) {
       "      int(d['LeftTicks'].phys_value), int(d['RightTicks'].phys_value),\n"
       "      float(d['BaseTime'].phys_value), int(d['Counter'].raw_value),\n"
       "      db.frame_by_id(canmatrix.ArbitrationId(0x182)).signal_by_name('ChargeState').values.get(2))\n"
+      "print(' '.join('%s:%s:%s' % (g.name, g.attribute('GenMsgCycleTime', db), g.attribute('GenMsgSendType', db))\n"
+      "               for g in sorted(db.frames, key=lambda g: g.arbitration_id.id)))\n"
       "\" 2>/dev/null";
   FILE* p = popen(cmd.c_str(), "r");
   ASSERT_NE(p, nullptr);
   char buf[512] = {};
   const std::size_t n = fread(buf, 1, sizeof buf - 1, p);
   pclose(p);
-  EXPECT_EQ(std::string(buf, n), "9 EncoderFb 8 10 -20000 31000 54.321 14 full\n");
+  EXPECT_EQ(std::string(buf, n),
+            "9 EncoderFb 8 10 -20000 31000 54.321 14 full\n"
+            "WheelCmd:50:Cyclic ToolCmd:100:CyclicAndEvent RearmCmd:0:Event HostHeartbeat:100:Cyclic "
+            "EncoderFb:10:Cyclic BatteryFb:100:Cyclic ChargerFb:100:Cyclic StatusFb:50:CyclicAndEvent "
+            "BaseHeartbeat:100:Cyclic\n");
 }
 
 }  // namespace

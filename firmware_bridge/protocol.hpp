@@ -26,7 +26,8 @@ inline constexpr canid_t kChargerId = 0x182;
 inline constexpr canid_t kStatusId = 0x183;
 inline constexpr canid_t kBaseHeartbeatId = 0x18F;
 
-inline constexpr std::int64_t kWheelCmdPeriod_us = 20'000;
+// Nominal periods: each is the rate actually sent and the DBC's GenMsgCycleTime.
+inline constexpr std::int64_t kWheelCmdPeriod_us = 50'000;  // the executor's 20 Hz loop
 inline constexpr std::int64_t kToolCmdPeriod_us = 100'000;
 inline constexpr std::int64_t kHostHeartbeatPeriod_us = 100'000;
 inline constexpr std::int64_t kEncoderPeriod_us = 10'000;
@@ -36,6 +37,18 @@ inline constexpr std::int64_t kStatusPeriod_us = 50'000;
 inline constexpr std::int64_t kBaseHeartbeatPeriod_us = 100'000;
 
 inline constexpr std::uint8_t kCounterModulo = 15;     // counter runs 0..14
+// AUTOSAR E2E P1 MaxDeltaCounter: up to 4 lost frames between two accepted ones.
+inline constexpr std::uint8_t kMaxDeltaCounter = 5;
+// A stream silent for longer than kMaxDeltaCounter of its periods is resynchronised: past that
+// the 4-bit counter cannot tell how many frames were missed.
+inline constexpr std::int64_t resync_after_us(std::int64_t period_us) {
+  return kMaxDeltaCounter * period_us;
+}
+// The base's wheel-command watchdog (BaseEmulatorConfig::watchdog_timeout_s). The WheelCmd
+// resync window (250 ms) is longer, so a gap the watchdog tolerates never makes the next
+// command a resync frame that would not feed it.
+inline constexpr std::int64_t kWatchdogTimeout_us = 200'000;
+static_assert(resync_after_us(kWheelCmdPeriod_us) > kWatchdogTimeout_us);
 inline constexpr std::uint8_t kRearmMagic = 0x5A;      // byte 2 of the re-arm command
 
 enum class DecodeError : std::uint8_t {
@@ -166,5 +179,10 @@ class CounterChecker {
   std::int64_t last_t_us_ = 0;
   std::uint32_t lost_ = 0;
 };
+
+// The checker for a stream sent every period_us (both ends use it for every cyclic frame).
+inline CounterChecker stream_checker(std::int64_t period_us) {
+  return CounterChecker(kMaxDeltaCounter, resync_after_us(period_us));
+}
 
 }  // namespace swath::fw::proto
