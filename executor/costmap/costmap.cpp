@@ -223,7 +223,38 @@ LocalCostmap::LocalCostmap(const LocalCostmapParams& params)
   obstacles_ = Costmap2D(n, n, params.resolution_m, {0.0, 0.0}, kCostUnknown);
   master_ = Costmap2D(n, n, params.resolution_m, {0.0, 0.0}, kCostFree);
   traced_.assign(static_cast<std::size_t>(n) * static_cast<std::size_t>(n), 0);
+  top_m_.assign(traced_.size(), 0.0f);
+  end_z_m_.assign(traced_.size(), 0.0f);
 }
+
+namespace {
+
+// In place: new cell (x, y) of an n × n grid takes old cell (x + sx, y + sy), `fill` where
+// there is none. Rows are visited in the order that reads each old row before it is
+// overwritten; memmove handles the overlap in a row.
+template <class T>
+void shift_grid(T* cells, int n, int sx, int sy, T fill) {
+  const int keep = n - std::abs(sx);
+  for (int i = 0; i < n; ++i) {
+    const int y = sy > 0 ? i : n - 1 - i;
+    T* dst = cells + static_cast<std::ptrdiff_t>(y) * n;
+    const int oy = y + sy;
+    if (oy < 0 || oy >= n || keep <= 0) {
+      std::fill(dst, dst + n, fill);
+      continue;
+    }
+    const T* src = cells + static_cast<std::ptrdiff_t>(oy) * n;
+    if (sx >= 0) {
+      std::memmove(dst, src + sx, static_cast<std::size_t>(keep) * sizeof(T));
+      std::fill(dst + keep, dst + n, fill);
+    } else {
+      std::memmove(dst - sx, src, static_cast<std::size_t>(keep) * sizeof(T));
+      std::fill(dst, dst - sx, fill);
+    }
+  }
+}
+
+}  // namespace
 
 void LocalCostmap::recentre(Point2 robot) {
   const double res = params_.resolution_m;
@@ -233,45 +264,31 @@ void LocalCostmap::recentre(Point2 robot) {
   const int sx = static_cast<int>(std::lround((new_origin.x - old_origin.x) / res));
   const int sy = static_cast<int>(std::lround((new_origin.y - old_origin.y) / res));
   if (sx == 0 && sy == 0) return;
-  // In place: new cell (x, y) takes old cell (x + sx, y + sy). Rows are visited in the order
-  // that reads each old row before it is overwritten; memmove handles the overlap in a row.
-  std::uint8_t* cells = obstacles_.data().data();
-  const int keep = n - std::abs(sx);
-  for (int i = 0; i < n; ++i) {
-    const int y = sy > 0 ? i : n - 1 - i;
-    std::uint8_t* dst = cells + static_cast<std::ptrdiff_t>(y) * n;
-    const int oy = y + sy;
-    if (oy < 0 || oy >= n || keep <= 0) {
-      std::fill(dst, dst + n, kCostUnknown);
-      continue;
-    }
-    const std::uint8_t* src = cells + static_cast<std::ptrdiff_t>(oy) * n;
-    if (sx >= 0) {
-      std::memmove(dst, src + sx, static_cast<std::size_t>(keep));
-      std::fill(dst + keep, dst + n, kCostUnknown);
-    } else {
-      std::memmove(dst - sx, src, static_cast<std::size_t>(keep));
-      std::fill(dst, dst - sx, kCostUnknown);
-    }
-  }
+  shift_grid(obstacles_.data().data(), n, sx, sy, kCostUnknown);
+  shift_grid(top_m_.data(), n, sx, sy, 0.0f);
   obstacles_.set_origin(new_origin);
   master_.set_origin(new_origin);
 }
 
-void LocalCostmap::raytrace_clear(Cell a, Cell b) {
-  // Bresenham from a to b (b excluded); a is in the window.
+void LocalCostmap::raytrace_clear(Cell a, Cell b, double z_from_m, double z_to_m) {
+  // Bresenham from a to b (b excluded); a is in the window. Step k of the L = max(|dx|, |dy|)
+  // steps is at height z_from + (z_to − z_from)·k / L.
   const int n = obstacles_.width();
   const int dx = std::abs(b.x - a.x), dy = -std::abs(b.y - a.y);
   const int stepx = a.x < b.x ? 1 : -1, stepy = a.y < b.y ? 1 : -1;
   int err = dx + dy;
+  const double dz_per_step = (z_to_m - z_from_m) / std::max(1, std::max(dx, -dy));
+  const float* top = top_m_.data();
+  std::uint8_t* cells = obstacles_.data().data();
+  int k = 0;
   if (obstacles_.in_bounds(b)) {
     // Every cell of the ray lies in the box spanned by a and b, inside the window.
-    std::uint8_t* cells = obstacles_.data().data();
     int i = a.y * n + a.x;
     const int end = b.y * n + b.x;
     const int step_row = stepy * n;
     while (i != end) {
-      cells[i] = kCostFree;
+      if (cells[i] != kCostLethal || z_from_m + dz_per_step * k <= top[i]) cells[i] = kCostFree;
+      ++k;
       const int e2 = 2 * err;
       if (e2 >= dy) {
         err += dy;
@@ -287,7 +304,9 @@ void LocalCostmap::raytrace_clear(Cell a, Cell b) {
   int x = a.x, y = a.y;
   while (x != b.x || y != b.y) {
     if (!obstacles_.in_bounds({x, y})) return;  // monotone in x and y: the ray has left the window
-    obstacles_.set_cost({x, y}, kCostFree);
+    const int i = obstacles_.index({x, y});
+    if (cells[i] != kCostLethal || z_from_m + dz_per_step * k <= top[i]) cells[i] = kCostFree;
+    ++k;
     const int e2 = 2 * err;
     if (e2 >= dy) {
       err += dy;
@@ -300,60 +319,129 @@ void LocalCostmap::raytrace_clear(Cell a, Cell b) {
   }
 }
 
+Point2 LocalCostmap::sensor_in_world(const Pose2& robot) const {
+  const double c = std::cos(robot.yaw_rad), s = std::sin(robot.yaw_rad);
+  const Point2 o = params_.sensor_offset_m;
+  return {robot.x_m + c * o.x - s * o.y, robot.y_m + s * o.x + c * o.y};
+}
+
 void LocalCostmap::update(double t_s, const Pose2& robot, std::span<const exec::LidarPoint> points) {
   recentre(robot.position());
+  last_pose_ = robot;
   const double c = std::cos(robot.yaw_rad), s = std::sin(robot.yaw_rad);
   auto to_world = [&](double bx, double by) {
     return Point2{robot.x_m + c * bx - s * by, robot.y_m + s * bx + c * by};
   };
   const double ox = params_.sensor_offset_m.x, oy = params_.sensor_offset_m.y;
-  const Point2 sensor = to_world(ox, oy);
-  const Cell sensor_cell = obstacles_.world_to_cell(sensor);
+  const double sz = params_.sensor_z_m;
+  const Cell sensor_cell = obstacles_.world_to_cell(sensor_in_world(robot));
+  // Where the ray of point p ends for clearing (cut at the raytrace range), and its height there.
+  struct RayEnd {
+    Cell cell;
+    double z_m;
+    bool cut;
+  };
+  auto ray_end = [&](const exec::LidarPoint& p, RayEnd& e) {
+    const double rx = p.x_m - ox, ry = p.y_m - oy;
+    const double range = std::sqrt(rx * rx + ry * ry);
+    if (!(range > 1e-6)) return false;
+    const double clear_range = std::min(range, params_.raytrace_max_range_m);
+    const double f = clear_range < range ? clear_range / range : 1.0;  // range / range is 1 exactly
+    // Heights are kept as floats, as the cells' tops are.
+    e = {obstacles_.world_to_cell(to_world(ox + rx * f, oy + ry * f)),
+         static_cast<double>(static_cast<float>(sz + (p.z_m - sz) * f)), clear_range < range};
+    return true;
+  };
   // Clear first, then mark, so a beam through a cell another beam hit does not erase it.
-  // A ray from outside the window clears nothing (it would leave at its first cell).
+  // A ray from outside the window clears nothing (it would leave at its first cell). Rays to
+  // one end cell follow the same cells; the lowest of them clears every cell any of them
+  // would (height falls with the end height at every step), so each end cell is traced once,
+  // with the lowest end: a first pass finds it, the second traces.
   if (obstacles_.in_bounds(sensor_cell)) {
     if (++trace_generation_ == 0) {
       std::fill(traced_.begin(), traced_.end(), std::uint16_t{0});
       trace_generation_ = 1;
     }
+    RayEnd e{};
     for (const exec::LidarPoint& p : points) {
-      const double rx = p.x_m - ox, ry = p.y_m - oy;
-      const double range = std::sqrt(rx * rx + ry * ry);
-      if (!(range > 1e-6)) continue;
-      const double clear_range = std::min(range, params_.raytrace_max_range_m);
-      const double f = clear_range < range ? clear_range / range : 1.0;  // range / range is 1 exactly
-      const Cell end = obstacles_.world_to_cell(to_world(ox + rx * f, oy + ry * f));
-      if (!obstacles_.in_bounds(end)) {
-        raytrace_clear(sensor_cell, end);
+      if (!ray_end(p, e) || !obstacles_.in_bounds(e.cell)) continue;
+      const auto i = static_cast<std::size_t>(obstacles_.index(e.cell));
+      if (traced_[i] != trace_generation_) {
+        traced_[i] = trace_generation_;
+        end_z_m_[i] = static_cast<float>(e.z_m);
+      } else {
+        end_z_m_[i] = std::min(end_z_m_[i], static_cast<float>(e.z_m));
+      }
+    }
+    for (const exec::LidarPoint& p : points) {
+      if (!ray_end(p, e)) continue;
+      if (!obstacles_.in_bounds(e.cell)) {
+        raytrace_clear(sensor_cell, e.cell, sz, e.z_m);
         continue;
       }
+      const auto i = static_cast<std::size_t>(obstacles_.index(e.cell));
       // The end cell itself is cleared only for beams without a return (or cut at the range).
-      if (!p.hit || clear_range < range) obstacles_.set_cost(end, kCostFree);
-      std::uint16_t& seen = traced_[static_cast<std::size_t>(obstacles_.index(end))];
-      if (seen == trace_generation_) continue;
-      seen = trace_generation_;
-      raytrace_clear(sensor_cell, end);
+      if ((!p.hit || e.cut) && (obstacles_.data()[i] != kCostLethal || e.z_m <= top_m_[i])) {
+        obstacles_.data()[i] = kCostFree;
+      }
+      if (traced_[i] != trace_generation_) continue;
+      traced_[i] = 0;  // traced (0 is never the current generation)
+      raytrace_clear(sensor_cell, e.cell, sz, end_z_m_[i]);
     }
   }
   for (const exec::LidarPoint& p : points) {
     if (!p.hit || p.z_m < params_.min_obstacle_z_m || p.z_m > params_.max_obstacle_z_m) continue;
     const double rx = p.x_m - ox, ry = p.y_m - oy;
     if (rx * rx + ry * ry > params_.obstacle_max_range_m * params_.obstacle_max_range_m) continue;
-    obstacles_.set_cost(obstacles_.world_to_cell(to_world(p.x_m, p.y_m)), kCostLethal);
+    const Cell cell = obstacles_.world_to_cell(to_world(p.x_m, p.y_m));
+    if (!obstacles_.in_bounds(cell)) continue;
+    const auto i = static_cast<std::size_t>(obstacles_.index(cell));
+    top_m_[i] = obstacles_.data()[i] == kCostLethal ? std::max(top_m_[i], p.z_m) : p.z_m;
+    obstacles_.data()[i] = kCostLethal;
   }
   inflator_.inflate(obstacles_, master_);
   last_update_s_ = t_s;
 }
 
+bool LocalCostmap::in_blind_zone(Cell cell, Point2 sensor) const {
+  const double d = distance(obstacles_.cell_centre(cell), sensor);
+  return params_.sensor_z_m + d * std::tan(params_.min_elevation_rad) > top_m_[obstacles_.index(cell)];
+}
+
+std::size_t LocalCostmap::blind_zone_obstacles(const Pose2& robot, double reach_m, std::span<Point2> out) const {
+  const Point2 sensor = sensor_in_world(robot);
+  const Cell lo = obstacles_.world_to_cell({robot.x_m - reach_m, robot.y_m - reach_m});
+  const Cell hi = obstacles_.world_to_cell({robot.x_m + reach_m, robot.y_m + reach_m});
+  const double c = std::cos(robot.yaw_rad), s = std::sin(robot.yaw_rad);
+  std::size_t n = 0;
+  for (int y = std::max(0, lo.y); y <= std::min(obstacles_.height() - 1, hi.y); ++y) {
+    for (int x = std::max(0, lo.x); x <= std::min(obstacles_.width() - 1, hi.x); ++x) {
+      if (obstacles_.cost({x, y}) != kCostLethal || n == out.size()) continue;
+      const Point2 d = obstacles_.cell_centre({x, y}) - robot.position();
+      if (dot(d, d) > reach_m * reach_m || !in_blind_zone({x, y}, sensor)) continue;
+      out[n++] = {c * d.x + s * d.y, -s * d.x + c * d.y};
+    }
+  }
+  return n;
+}
+
 void LocalCostmap::move_to(const Pose2& robot) {
   const Point2 before = obstacles_.origin();
   recentre(robot.position());
+  last_pose_ = robot;
   if (!(obstacles_.origin() == before)) inflator_.inflate(obstacles_, master_);
 }
 
 void LocalCostmap::clear() {
-  std::fill(obstacles_.data().begin(), obstacles_.data().end(), kCostUnknown);
-  std::fill(master_.data().begin(), master_.data().end(), kCostFree);
+  const Point2 sensor = sensor_in_world(last_pose_);
+  for (int y = 0; y < obstacles_.height(); ++y) {
+    for (int x = 0; x < obstacles_.width(); ++x) {
+      const int i = obstacles_.index({x, y});
+      if (obstacles_.data()[i] == kCostLethal && in_blind_zone({x, y}, sensor)) continue;
+      obstacles_.data()[i] = kCostUnknown;
+    }
+  }
+  inflator_.inflate(obstacles_, master_);
 }
 
 void combine(const Costmap2D& global, const Costmap2D& local, Costmap2D& dst) {

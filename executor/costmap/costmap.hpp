@@ -6,6 +6,7 @@
 // build on Costmap2D; nothing here allocates after construction.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -150,10 +151,19 @@ struct LocalCostmapParams {
   double obstacle_max_range_m = 4.5;  // mark hits up to this range from the sensor
   double raytrace_max_range_m = 5.0;  // clear along beams up to this range
   Point2 sensor_offset_m;             // sensor position in the body frame (x fwd, y left)
+  double sensor_z_m = 0.45;           // sensor height above the ground (robot.toml [lidar] z_m)
+  // The lowest beam's elevation: the Livox Mid-360's vertical field of view is −7° to +52°
+  // (datasheet). Nearer than (sensor_z_m − h) / tan(7°) an obstacle of height h is below every
+  // beam (0.2 m: 2.0 m from a sensor 0.45 m up): the map keeps what it saw there.
+  double min_elevation_rad = -7.0 * M_PI / 180.0;
 };
 
 // Rolling window around the robot: marking and Bresenham ray-trace clearing from LiDAR,
 // then inflation. Unknown cells count as free (Nav2's track_unknown_space = false).
+// Each marked cell keeps the highest hit seen in it (the obstacle's known top). A ray clears a
+// marked cell only where it passes through it at or below that top, i.e. through the
+// obstacle's height band: a beam passing over a low box (a bag, a sprinkler head) says nothing
+// about it, so the box stays in the map while it is below the field of view near the robot.
 // Clearing traces each distinct end cell of a scan once (all rays start in the sensor cell,
 // so rays to points in the same cell visit the same cells) with index arithmetic and no
 // per-step bounds check when the end cell is inside the window (the box spanned by two
@@ -169,15 +179,27 @@ class LocalCostmap {
   const Costmap2D& costmap() const { return master_; }
   // Obstacle layer (254 marked, 0 seen free, 255 never seen), for tests and logging.
   const Costmap2D& obstacles() const { return obstacles_; }
-  // Recovery "clear local costmap": forget every obstacle.
+  // Recovery "clear local costmap": forget every obstacle the LiDAR can see again; obstacles
+  // in its blind zone (blind_zone_obstacles) stay, as nothing could bring them back.
   void clear();
+  // Marked cells within reach_m of the robot's reference point that every beam now passes
+  // over (the lowest beam is above their known top there): what the scan cannot show. Their
+  // centres in the body frame go into `out`; returns how many (at most out.size()).
+  std::size_t blind_zone_obstacles(const Pose2& robot, double reach_m, std::span<Point2> out) const;
+  // The known top of a marked cell (metres above the ground); meaningless for other cells.
+  double obstacle_top_m(Cell c) const { return obstacles_.in_bounds(c) ? top_m_[obstacles_.index(c)] : 0.0; }
   double last_update_s() const { return last_update_s_; }
   const LocalCostmapParams& params() const { return params_; }
 
  private:
   void recentre(Point2 robot);
-  // Clears the cells of the Bresenham ray from the sensor cell towards `to`, excluding `to`.
-  void raytrace_clear(Cell from, Cell to);
+  // Clears the cells of the Bresenham ray from the sensor cell towards `to`, excluding `to`;
+  // the ray runs from height z_from_m to z_to_m, and marked cells clear only at or below
+  // their top.
+  void raytrace_clear(Cell from, Cell to, double z_from_m, double z_to_m);
+  // Whether a marked cell is below every beam from `sensor` (world, height sensor_z_m).
+  bool in_blind_zone(Cell c, Point2 sensor) const;
+  Point2 sensor_in_world(const Pose2& robot) const;
 
   LocalCostmapParams params_;
   Inflator inflator_;
@@ -186,6 +208,10 @@ class LocalCostmap {
   // traced_[cell] == trace_generation_: a ray to that end cell was traced in this update.
   std::vector<std::uint16_t> traced_;
   std::uint16_t trace_generation_ = 0;
+  // Per cell: the highest hit of a marked cell; the lowest ray end of this scan (traced_).
+  std::vector<float> top_m_;
+  std::vector<float> end_z_m_;
+  Pose2 last_pose_;
   double last_update_s_ = -1.0;
 };
 

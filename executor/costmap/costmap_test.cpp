@@ -211,6 +211,74 @@ TEST(LocalCostmap, ClearForgetsEverything) {
   EXPECT_EQ(lc.costmap().cost_at({2.0, 0.0}), kCostFree);
 }
 
+// A Mid-360-like scan (rings at −7°, −2°, 3°, 10°, sensor 0.45 m up) of a box `height_m` tall
+// whose near face is `face_x_m` ahead of the sensor (at the body origin), 0.3 m wide, on open
+// ground: each beam meets the face if it is below the top there, else the ground or nothing.
+std::vector<exec::LidarPoint> low_box_scan(double face_x_m, double height_m) {
+  const double sensor_z = 0.45;
+  std::vector<exec::LidarPoint> pts;
+  for (double el_deg : {-7.0, -2.0, 3.0, 10.0}) {
+    const double t = std::tan(el_deg * M_PI / 180.0);
+    for (int i = 0; i < 720; ++i) {
+      const double a = 2.0 * M_PI * i / 720.0;
+      const double ca = std::cos(a), sa = std::sin(a);
+      double r = 30.0;
+      bool hit = false;
+      if (ca > 0.0) {
+        const double to_face = face_x_m / ca;
+        const double z = sensor_z + to_face * t;
+        if (std::abs(to_face * sa) <= 0.15 && z >= 0.0 && z <= height_m) {
+          r = to_face;
+          hit = true;
+        }
+      }
+      if (!hit && t < 0.0) {
+        r = sensor_z / -t;
+        hit = true;
+      }
+      pts.push_back({static_cast<float>(r * ca), static_cast<float>(r * sa),
+                     static_cast<float>(std::max(0.0, sensor_z + r * t)), hit});
+    }
+  }
+  return pts;
+}
+
+// A 0.2 m box is marked from 2.85 m (the −7° ring meets it 0.1 m up) to 2.0 m; nearer, every
+// beam passes over it. The map keeps it there and reports it as in the blind zone, while a box
+// the scan shows is not.
+TEST(LocalCostmap, KeepsALowObstacleBelowTheFieldOfView) {
+  LocalCostmapParams p;
+  p.sensor_z_m = 0.45;
+  LocalCostmap lc(p);
+  const Point2 box{10.025, 0.0};  // mid-cell: the face's hits all fall in one cell column
+  std::vector<Point2> blind(4096);
+  for (double x = 6.5; x <= 9.0; x += 0.1) {  // driving east towards it at 0.1 m a scan
+    lc.update(x, {x, 0.0, 0.0}, low_box_scan(box.x - x, 0.2));
+    const double ahead = box.x - x;
+    if (ahead < 2.8) {
+      ASSERT_EQ(lc.obstacles().cost_at(box), kCostLethal) << "at " << ahead << " m";
+    }
+    const std::size_t n = lc.blind_zone_obstacles({x, 0.0, 0.0}, 2.5, blind);
+    if (ahead > 2.1 && ahead < 2.5) {
+      EXPECT_EQ(n, 0u) << "seen at " << ahead << " m";
+    }
+    if (ahead < 1.9) {
+      ASSERT_GT(n, 0u) << "at " << ahead << " m";
+      EXPECT_NEAR(blind[0].x, ahead, 0.06);  // body frame, ahead of the robot
+    }
+  }
+  EXPECT_NEAR(lc.obstacle_top_m(lc.obstacles().world_to_cell(box)), 0.2, 0.02);
+  // Clearing the costmaps (a recovery) keeps what the LiDAR could not bring back.
+  lc.clear();
+  EXPECT_EQ(lc.obstacles().cost_at(box), kCostLethal);
+  // A tall obstacle that left is still cleared by the beams through its height band.
+  LocalCostmap tall(p);
+  tall.update(0.0, {0.0, 0.0, 0.0}, low_box_scan(2.0, 1.5));
+  ASSERT_EQ(tall.obstacles().cost_at({2.01, 0.0}), kCostLethal);
+  tall.update(0.1, {0.0, 0.0, 0.0}, low_box_scan(50.0, 0.0));
+  EXPECT_EQ(tall.obstacles().cost_at({2.01, 0.0}), kCostFree);
+}
+
 // The straightforward local costmap the fast one must reproduce: one bounds-checked Bresenham
 // ray per point, re-centring through a scratch copy, an offset-list inflation stamp (checked
 // against true distances by Inflator.StampMatchesDistanceToNearestLethalCell).
@@ -218,6 +286,7 @@ class ReferenceLocalCostmap {
  public:
   explicit ReferenceLocalCostmap(const LocalCostmapParams& p) : p_(p) {
     n_ = static_cast<int>(std::lround(p.size_m / p.resolution_m));
+    top_.assign(static_cast<std::size_t>(n_) * static_cast<std::size_t>(n_), 0.0f);
     obstacles_ = Costmap2D(n_, n_, p.resolution_m, {0.0, 0.0}, kCostUnknown);
     master_ = Costmap2D(n_, n_, p.resolution_m, {0.0, 0.0}, kCostFree);
     const double reach_m = std::max(p.inflation.inflation_radius_m, p.inflation.inscribed_radius_m);
@@ -245,12 +314,18 @@ class ReferenceLocalCostmap {
       if (!(range > 1e-6)) continue;
       const double clear_range = std::min(range, p_.raytrace_max_range_m);
       const double f = clear_range / range;
-      ray(sensor, obstacles_.world_to_cell(to_world(o.x + rx * f, o.y + ry * f)), !pt.hit || clear_range < range);
+      const double z_end = static_cast<float>(p_.sensor_z_m + (pt.z_m - p_.sensor_z_m) * f);
+      ray(sensor, obstacles_.world_to_cell(to_world(o.x + rx * f, o.y + ry * f)), !pt.hit || clear_range < range,
+          z_end);
     }
     for (const exec::LidarPoint& pt : points) {
       if (!pt.hit || pt.z_m < p_.min_obstacle_z_m || pt.z_m > p_.max_obstacle_z_m) continue;
       if (std::hypot(pt.x_m - o.x, pt.y_m - o.y) > p_.obstacle_max_range_m) continue;
-      obstacles_.set_cost(obstacles_.world_to_cell(to_world(pt.x_m, pt.y_m)), kCostLethal);
+      const Cell cell = obstacles_.world_to_cell(to_world(pt.x_m, pt.y_m));
+      if (!obstacles_.in_bounds(cell)) continue;
+      float& top = top_[static_cast<std::size_t>(obstacles_.index(cell))];
+      top = obstacles_.cost(cell) == kCostLethal ? std::max(top, pt.z_m) : pt.z_m;
+      obstacles_.set_cost(cell, kCostLethal);
     }
     inflate();
   }
@@ -270,21 +345,32 @@ class ReferenceLocalCostmap {
     const int sx = static_cast<int>(std::lround((origin.x - obstacles_.origin().x) / res));
     const int sy = static_cast<int>(std::lround((origin.y - obstacles_.origin().y) / res));
     Costmap2D moved(n_, n_, res, origin, kCostUnknown);
+    std::vector<float> moved_top(top_.size(), 0.0f);
     for (int y = 0; y < n_; ++y)
       for (int x = 0; x < n_; ++x)
-        if (obstacles_.in_bounds({x + sx, y + sy})) moved.set_cost({x, y}, obstacles_.cost({x + sx, y + sy}));
+        if (obstacles_.in_bounds({x + sx, y + sy})) {
+          moved.set_cost({x, y}, obstacles_.cost({x + sx, y + sy}));
+          moved_top[static_cast<std::size_t>(moved.index({x, y}))] = top_[static_cast<std::size_t>(obstacles_.index({x + sx, y + sy}))];
+        }
     obstacles_ = moved;
+    top_ = moved_top;
     master_.set_origin(origin);
   }
-  void ray(Cell a, Cell b, bool clear_end) {
+  // The ray runs from the sensor's height to z_end: at step k of L at
+  // z_sensor + (z_end − z_sensor)·k / L, z_end at the end. A marked cell clears only where the
+  // ray passes at or below its top.
+  void ray(Cell a, Cell b, bool clear_end, double z_end) {
     int x = a.x, y = a.y;
     const int dx = std::abs(b.x - a.x), dy = -std::abs(b.y - a.y);
     const int stepx = a.x < b.x ? 1 : -1, stepy = a.y < b.y ? 1 : -1;
     int err = dx + dy;
-    for (;;) {
+    const double dz = (z_end - p_.sensor_z_m) / std::max(1, std::max(dx, -dy));
+    for (int k = 0;; ++k) {
       const bool at_end = x == b.x && y == b.y;
       if ((at_end && !clear_end) || !obstacles_.in_bounds({x, y})) return;
-      obstacles_.set_cost({x, y}, kCostFree);
+      const double z = at_end ? z_end : p_.sensor_z_m + dz * k;
+      if (obstacles_.cost({x, y}) != kCostLethal || z <= top_[static_cast<std::size_t>(obstacles_.index({x, y}))])
+        obstacles_.set_cost({x, y}, kCostFree);
       if (at_end) return;
       const int e2 = 2 * err;
       if (e2 >= dy) {
@@ -316,6 +402,7 @@ class ReferenceLocalCostmap {
   LocalCostmapParams p_;
   int n_ = 0;
   Costmap2D obstacles_, master_;
+  std::vector<float> top_;
   std::vector<Offset> stamp_;
 };
 
