@@ -1,12 +1,18 @@
 #include "sim/sensors/lidar_model.hpp"
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace swath::sim {
 
 LidarModel::LidarModel(const World& world, LidarParams params, std::uint64_t seed)
     : world_(world), params_(std::move(params)), rng_(seed) {
   for (double e : params_.elevations_deg) {
+    if (!(e >= params_.fov_min_deg && e <= params_.fov_max_deg)) {
+      throw std::invalid_argument("lidar ring at " + std::to_string(e) + " deg is outside the vertical field of view [" +
+                                  std::to_string(params_.fov_min_deg) + ", " + std::to_string(params_.fov_max_deg) + "] deg");
+    }
     elevations_rad_.push_back(e * M_PI / 180.0);
     tan_el_.push_back(std::tan(elevations_rad_.back()));
   }

@@ -17,6 +17,11 @@ namespace swath::sim {
 
 struct LidarParams {
   int n_azimuth = 500;
+  // The rings lie inside the vertical field of view: the Mid-360's is −7° to +52° (datasheet).
+  // Below the lowest beam is a blind zone: an obstacle of height h nearer than
+  // (sensor_z_m − h) / tan(7°) returns nothing (0.2 m at 2.0 m from a sensor 0.45 m up).
+  double fov_min_deg = -7.0;
+  double fov_max_deg = 52.0;
   std::vector<double> elevations_deg{-7.0, -2.0, 3.0, 10.0};
   double sensor_x_m = 0.0;   // mounting in the body frame
   double sensor_z_m = 0.50;  // above the ground
@@ -28,6 +33,7 @@ struct LidarParams {
 class LidarModel {
  public:
   static constexpr double kPeriod_s = 0.1;
+  // Throws std::invalid_argument for a ring outside the field of view (naming it).
   LidarModel(const World& world, LidarParams params, std::uint64_t seed);
   // The points of one scan; the span stays valid until the next call.
   std::span<const exec::LidarPoint> scan(double t_s, const Pose2& truth);

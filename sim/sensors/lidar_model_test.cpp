@@ -35,6 +35,38 @@ TEST(LidarModel, SeesTheObstacleAheadInTheBodyFrameAndTheGround) {
   EXPECT_GE(ground, 450);   // the -7 deg ring on open ground (~4 m away)
 }
 
+// A 0.2 m box straight ahead of the sensor (0.45 m up): the −7° ring shows its face from 2.85 m
+// (0.1 m up) to 2.04 m; nearer, every ring passes over it. A ring outside the −7°..+52° field
+// of view is refused.
+TEST(LidarModel, LowObstacleIsBelowTheFieldOfViewNearTheSensor) {
+  Route r;
+  r.boundary = {{-20, -20}, {20, -20}, {20, 20}, {-20, 20}};
+  LidarParams p;
+  p.dropout = 0.0;
+  p.range_sigma_m = 0.0;
+  p.sensor_z_m = 0.45;
+  auto box_hits = [&](double ahead_m) {
+    Scenario sc;
+    Box b;
+    b.at.p = Point2{ahead_m + 0.15, 0.0};
+    b.length_m = b.width_m = 0.3;
+    b.height_m = 0.2;
+    sc.boxes.push_back(b);
+    World w(r, sc);
+    LidarModel lidar(w, p, 1);
+    int n = 0;
+    for (const auto& q : lidar.scan(0.0, {0.0, 0.0, 0.0})) n += q.hit && q.z_m > 0.05 && q.x_m > 0.0 && q.x_m < ahead_m + 0.35;
+    return n;
+  };
+  EXPECT_GT(box_hits(2.5), 0);
+  EXPECT_EQ(box_hits(1.5), 0);
+  Scenario sc;
+  World w(r, sc);
+  LidarParams wide = p;
+  wide.elevations_deg = {-15.0, 0.0};
+  EXPECT_THROW(LidarModel(w, wide, 1), std::invalid_argument);
+}
+
 TEST(LidarModel, DropoutsThinTheScan) {
   Route r;
   r.boundary = {{-20, -20}, {20, -20}, {20, 20}, {-20, 20}};
