@@ -182,25 +182,23 @@ SafetyMonitor::Sweep SafetyMonitor::sweep(double v_mps, double w_radps) const {
 // every point counts within the grown zone.
 int SafetyMonitor::count_in_zone(std::span<const Point2> points, const Pose2& robot, const Pose2& robot_in_dock,
                                  const Sweep& z, bool classify, double allowance_m) const {
-  const double allowance = allowance_m;
-  const double reach = z.radius_m + z.length_m + allowance;
+  const double grown = z.radius_m + allowance_m;
+  const double reach = grown + z.length_m;
   const double c = std::cos(robot.yaw_rad), s = std::sin(robot.yaw_rad);
   int hits = 0;
   for (const Point2& p : points) {
     if (dot(p, p) >= reach * reach) continue;
-    double r = z.radius_m + allowance;
+    // Squared distance to the nearest footprint centre of the sweep.
+    double d2 = INFINITY;
+    for (int k = 0; k < z.n && d2 >= z.radius_m * z.radius_m; ++k) d2 = std::min(d2, dot(p - z.centre[k], p - z.centre[k]));
+    if (d2 >= grown * grown) continue;
     if (classify) {
       if (on_dock_body(p, robot_in_dock)) continue;
+      // Only in the approach allowance: it counts unless a mapped obstacle explains it.
       const Point2 w{robot.x_m + c * p.x - s * p.y, robot.y_m + s * p.x + c * p.y};
-      if (on_mapped_obstacle(w)) r = z.radius_m;
+      if (d2 >= z.radius_m * z.radius_m && on_mapped_obstacle(w)) continue;
     }
-    for (int k = 0; k < z.n; ++k) {
-      const Point2 d = p - z.centre[k];
-      if (dot(d, d) < r * r) {
-        ++hits;
-        break;
-      }
-    }
+    ++hits;
   }
   return hits;
 }
