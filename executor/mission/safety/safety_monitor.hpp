@@ -110,6 +110,10 @@ struct DockBody {
   bool empty() const { return !(front_x_m > back_x_m) || !(half_width_m > 0.0); }
 };
 
+// T of ISO 13855 without the braking time: a LiDAR frame, an executor cycle and a CAN command
+// period, from an obstacle appearing to the base acting on the stop.
+inline double detection_latency_s(const SafetyParams& p) { return p.scan_period_s + p.cycle_period_s + p.can_period_s; }
+
 // Distance the robot covers from the moment an obstacle appears until it is at rest: the
 // latency at speed plus the braking distance v² / (2a).
 double stopping_distance_m(double v_mps, double latency_s, double decel_mps2);
@@ -163,7 +167,7 @@ class SafetyMonitor {
   // at rest; 0 while the robot stands still (it then reaches no one).
   double approach_allowance_m(double v_mps, double w_radps) const;
   // Detection and reaction latency T without the braking time (scan + cycle + CAN), seconds.
-  double latency_s() const { return p_.scan_period_s + p_.cycle_period_s + p_.can_period_s; }
+  double latency_s() const { return detection_latency_s(p_); }
   // Farthest a point can be from the reference point and still be in the zone at `max_speed`,
   // approach allowance included: points beyond need not be kept.
   double stop_zone_reach_m(double max_speed_mps) const;
