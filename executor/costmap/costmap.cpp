@@ -408,7 +408,20 @@ bool LocalCostmap::in_blind_zone(Cell cell, Point2 sensor) const {
   return params_.sensor_z_m + d * std::tan(params_.min_elevation_rad) > top_m_[obstacles_.index(cell)];
 }
 
+double LocalCostmap::blind_zone_reach_m() const {
+  const double window_m = params_.size_m;
+  if (!(params_.min_elevation_rad < 0.0)) return window_m;
+  const double below_m = std::max(0.0, params_.sensor_z_m - params_.min_obstacle_z_m);
+  return std::min(window_m, norm(params_.sensor_offset_m) + below_m / std::tan(-params_.min_elevation_rad));
+}
+
+std::size_t LocalCostmap::blind_zone_capacity() const {
+  const auto side = static_cast<std::size_t>(2.0 * blind_zone_reach_m() / params_.resolution_m) + 2;
+  return side * side;
+}
+
 std::size_t LocalCostmap::blind_zone_obstacles(const Pose2& robot, double reach_m, std::span<Point2> out) const {
+  reach_m = std::min(reach_m, blind_zone_reach_m());
   const Point2 sensor = sensor_in_world(robot);
   const Cell lo = obstacles_.world_to_cell({robot.x_m - reach_m, robot.y_m - reach_m});
   const Cell hi = obstacles_.world_to_cell({robot.x_m + reach_m, robot.y_m + reach_m});

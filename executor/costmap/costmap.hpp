@@ -186,6 +186,12 @@ class LocalCostmap {
   // over (the lowest beam is above their known top there): what the scan cannot show. Their
   // centres in the body frame go into `out`; returns how many (at most out.size()).
   std::size_t blind_zone_obstacles(const Pose2& robot, double reach_m, std::span<Point2> out) const;
+  // How far from the reference point the blind zone reaches: where the lowest beam comes down
+  // to min_obstacle_z_m (a lower obstacle is never marked), plus the sensor's offset; the whole
+  // window when no beam looks down. blind_zone_obstacles looks no farther.
+  double blind_zone_reach_m() const;
+  // The most cells blind_zone_obstacles can report (an `out` of this size never runs short).
+  std::size_t blind_zone_capacity() const;
   // The known top of a marked cell (metres above the ground); meaningless for other cells.
   double obstacle_top_m(Cell c) const { return obstacles_.in_bounds(c) ? top_m_[obstacles_.index(c)] : 0.0; }
   double last_update_s() const { return last_update_s_; }

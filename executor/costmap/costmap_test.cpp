@@ -268,6 +268,9 @@ TEST(LocalCostmap, KeepsALowObstacleBelowTheFieldOfView) {
     }
   }
   EXPECT_NEAR(lc.obstacle_top_m(lc.obstacles().world_to_cell(box)), 0.2, 0.02);
+  // The blind zone ends where the −7° beam comes down to the band's 0.1 m floor: 2.85 m.
+  EXPECT_NEAR(lc.blind_zone_reach_m(), (0.45 - 0.1) / std::tan(7.0 * M_PI / 180.0), 1e-9);
+  EXPECT_GE(lc.blind_zone_capacity(), static_cast<std::size_t>(M_PI * 2.85 * 2.85 / 0.0025));
   // Clearing the costmaps (a recovery) keeps what the LiDAR could not bring back.
   lc.clear();
   EXPECT_EQ(lc.obstacles().cost_at(box), kCostLethal);
