@@ -5,7 +5,9 @@ swath_library(swath_robot_config LAYER executor SOURCES robot_config.cpp
 swath_test(robot_config_test SOURCES robot_config_test.cpp LINKS swath_robot_config LABELS unit TIMEOUT 30)
 # The device adapters ride along as PUBLIC links so swath-exec (executor/cli links
 # swath_executor) gets them; the Executor itself does no I/O.
-swath_library(swath_executor LAYER executor SOURCES executor.cpp checkpoint_writer.cpp
+swath_library(swath_executor LAYER executor
+  SOURCES executor.cpp sensor_intake.cpp base_link.cpp safety_supervision.cpp mission_leaves.cpp
+          mission_progress.cpp mission_log.cpp checkpoint_writer.cpp
   LINKS PUBLIC swath_robot_config swath_checkpoint swath_recovery swath_dock_marker_api swath_geo
         swath_lidar_udp swath_camera_v4l2 swath_gnss_serial Threads::Threads)
 swath_test(checkpoint_writer_test SOURCES checkpoint_writer_test.cpp ../mission/bt/alloc_counter.cpp

@@ -1,0 +1,77 @@
+// The log: a queue of the cycle's records in memory reserved at construction, and the records
+// of a cycle (pose and command at the log period, state, goals and docking on change).
+#include <algorithm>
+#include <cinttypes>
+#include <cstdio>
+
+#include "executor/app/executor_impl.hpp"
+
+namespace swath::exec {
+
+bool LogQueue::push(const char* topic, double t_s, std::string_view json) {
+  if (count_ == records_.size() || json.size() > bytes_.size() - used_) return false;
+  std::copy(json.begin(), json.end(), bytes_.begin() + static_cast<std::ptrdiff_t>(used_));
+  records_[count_++] = {topic, t_s, used_, json.size()};
+  used_ += json.size();
+  return true;
+}
+
+void LogQueue::drain(MissionLogSink& sink) {
+  for (std::size_t i = 0; i < count_; ++i) {
+    const Record& r = records_[i];
+    sink.write(r.topic, r.t_s, std::string_view(bytes_.data() + r.offset, r.size));
+  }
+  count_ = used_ = 0;
+}
+
+void Executor::Impl::log_cycle(double t_s) {
+  if (log == nullptr) return;
+  auto put = [&](const char* topic, int n) {
+    if (n > 0 && static_cast<std::size_t>(n) < sizeof json &&
+        !log_queue.push(topic, t_s, std::string_view(json, static_cast<std::size_t>(n))))
+      ++status.log_records_dropped;
+  };
+  if (!checkpoint_note.empty()) {
+    put("/mission/checkpoint", std::snprintf(json, sizeof json, R"({"plan_hash":"%016)" PRIx64 R"(","note":"%.400s"})",
+                                             plan_hash, checkpoint_note.c_str()));
+    checkpoint_note.clear();
+  }
+  if (t_s >= next_pose_log_s) {
+    next_pose_log_s = t_s + cfg.log_pose_period_s;
+    put("/estimate/pose", std::snprintf(json, sizeof json,
+                                        R"({"x":%.4f,"y":%.4f,"yaw":%.5f,"sigma":%.4f,"yaw_sigma":%.5f,"degraded":%s})",
+                                        pose_.x_m, pose_.y_m, pose_.yaw_rad, status.pose_sigma_m, status.yaw_sigma_rad,
+                                        status.localization_degraded ? "true" : "false"));
+    put("/cmd_vel", std::snprintf(json, sizeof json, R"({"v":%.4f,"w":%.4f,"tool":%s})", status.cmd_v_mps,
+                                  status.cmd_w_radps, status.tool_on ? "true" : "false"));
+  }
+  if (state_ != logged_state || safety.faults() != last_faults) {
+    logged_state = state_;
+    last_faults = safety.faults();
+    char faults[160];
+    describe_faults(safety.faults(), faults, sizeof faults);
+    put("/mission/state", std::snprintf(json, sizeof json,
+                                        R"({"state":"%s","faults":"%s","soc":%.3f,"recoveries":%u,"dockings":%u})",
+                                        to_string(state_), faults, status.battery_soc, recoveries, dockings));
+  }
+  if (status.goals_reached != logged_reached || status.goals_deferred != logged_deferred ||
+      status.goals_dropped != logged_dropped) {
+    logged_reached = status.goals_reached;
+    logged_deferred = status.goals_deferred;
+    logged_dropped = status.goals_dropped;
+    put("/goals", std::snprintf(json, sizeof json,
+                                R"({"total":%u,"reached":%u,"deferred":%u,"dropped":%u,"next":%u})",
+                                status.goals_total, status.goals_reached, status.goals_deferred,
+                                status.goals_dropped, status.next_goal_index));
+  }
+  if (docking.phase() != logged_dock) {
+    logged_dock = docking.phase();
+    const Pose2 r = docking.robot_in_dock(odom_);
+    put("/docking", std::snprintf(json, sizeof json,
+                                  R"({"phase":"%s","attempts":%d,"detections":%d,"x":%.4f,"y":%.4f,"yaw":%.5f})",
+                                  to_string(docking.phase()), docking.attempts(), docking.detections(), r.x_m,
+                                  r.y_m, r.yaw_rad));
+  }
+}
+
+}  // namespace swath::exec
