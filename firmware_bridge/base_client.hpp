@@ -1,8 +1,9 @@
 // The robot computer's side of the base link, used by the executor. step(t_s) drains the
 // transport, decodes and checks feedback (CRC, counter), tracks how fresh each stream is and
 // sends the wheel command (20 Hz, the executor's loop rate), the tool command (10 Hz, and at
-// once on change) and the host heartbeat (10 Hz), each at its DBC cycle time. A re-arm is sent only when asked for: clearing a
-// latched base fault is a decision of the mission layer. No allocation, no exceptions.
+// once on change) and the host heartbeat (10 Hz), each at its DBC cycle time. A RearmCmd is
+// sent only by rearm(), on the operator's deliberate reset: clearing a latched base fault is
+// never a reflex of the host. No allocation, no exceptions.
 #pragma once
 
 #include <cstdint>
@@ -47,7 +48,7 @@ struct ChargerState {
 };
 struct BaseStatus {
   std::uint8_t fault_bits = 0;  // proto::kFault* bits
-  bool faulted = false;         // drive disabled until rearm()
+  bool faulted = false;         // drive disabled until an operator reset
   bool tool_on = false;
   bool estop_input = false;
   std::uint16_t crc_errors = 0;      // the base's counts of our bad frames
@@ -76,11 +77,16 @@ class BaseClient {
 
   // Desired wheel surface speeds; clamped to ±max_wheel_speed_mps, sent at the next due step.
   void set_wheel_speeds(double left_mps, double right_mps);
+  // The base switches the tool on only after a fresh off then a fresh on since boot, the last
+  // fault or reset and the last host restart: to start the tool, ask for off for at least
+  // two tool periods (0.2 s), then for on.
   void set_tool(bool on);
-  // Ask the base to clear its latched fault (sent once, at the next step). The base refuses
-  // while the e-stop is pressed or the motor fault persists, and the frame can be lost:
-  // check status().faulted a status period later and ask again if needed. After an
-  // executor restart of more than 200 ms the base is latched and needs this.
+  // The operator's reset (`swath-exec reset`), the only way a RearmCmd is sent: asks the base
+  // to clear its latched fault (sent once, at the next step); never call it automatically.
+  // The base refuses while the e-stop, a motor fault, lift/tilt or the bumper is present,
+  // and the frame can be lost: status().faulted tells, a status period later. After the
+  // reset the base applies wheel speeds only once it has received a zero command, and the
+  // tool needs a new off -> on: the reset starts nothing by itself.
   void rearm();
   void set_host_state(proto::HostState s) { host_state_ = s; }
 

@@ -193,6 +193,9 @@ TEST(BaseClient, OneSecondSilenceThenCleanRecovery) {
   EXPECT_NEAR(static_cast<double>(rig.client->encoders().left_ticks),
               static_cast<double>(rig.emulator->left_ticks()), 1.0);
   rig.client->rearm();
+  rig.client->set_wheel_speeds(0.0, 0.0);  // the base moves again only after a zero command
+  rig.run_for(0.3);
+  rig.client->set_wheel_speeds(0.5, 0.5);
   rig.run_for(1.0);
   EXPECT_TRUE(rig.client->drive_ready(rig.t_s));
   EXPECT_NEAR(rig.emulator->left_speed_mps(), 0.5, 1e-9);

@@ -31,6 +31,10 @@ const BaseEmulatorConfig& validated(const BaseEmulatorConfig& c) {
                                 std::to_string(c.watchdog_stop_s) + " s and tool_timeout_s = " +
                                 std::to_string(c.tool_timeout_s) + " s must both be > 0");
   }
+  if (!(c.max_tilt_rad > 0.0 && c.max_tilt_rad < 0.5 * std::numbers::pi)) {
+    throw std::invalid_argument("BaseEmulatorConfig: max_tilt_rad = " +
+                                std::to_string(c.max_tilt_rad) + ", must be in (0, pi/2)");
+  }
   return c;
 }
 
@@ -53,12 +57,44 @@ void BaseEmulator::set_soc(double soc) { soc_ = std::clamp(soc, 0.0, 1.0); }
 std::int64_t BaseEmulator::left_ticks() const { return static_cast<std::int64_t>(std::floor(ticks_left_)); }
 std::int64_t BaseEmulator::right_ticks() const { return static_cast<std::int64_t>(std::floor(ticks_right_)); }
 
+void BaseEmulator::set_estop(bool pressed) {
+  estop_input_ = pressed;
+  latch_inputs();
+}
+void BaseEmulator::set_motor_fault(bool present) {
+  motor_fault_input_ = present;
+  latch_inputs();
+}
+void BaseEmulator::set_lift(bool lifted) {
+  lift_input_ = lifted;
+  latch_inputs();
+}
+void BaseEmulator::set_tilt_rad(double tilt_rad) {
+  tilted_ = !(std::fabs(tilt_rad) <= cfg_.max_tilt_rad);  // NaN: tilted
+  latch_inputs();
+}
+void BaseEmulator::set_bumper(bool pressed) {
+  bumper_input_ = pressed;
+  latch_inputs();
+}
+void BaseEmulator::set_reset_input(bool pressed) {
+  const bool press = pressed && !reset_input_;
+  reset_input_ = pressed;
+  if (press) reset(ResetSource::button);
+}
+
+bool BaseEmulator::fault_input_present() const {
+  return estop_input_ || motor_fault_input_ || lift_input_ || tilted_ || bumper_input_;
+}
+
 std::uint8_t BaseEmulator::fault_bits() const {
   std::uint8_t b = latched_bits_;
   if (crc_recent_) b |= proto::kFaultCrcErrors;
   if (counter_recent_) b |= proto::kFaultCounterErrors;
   if (estop_input_) b |= proto::kFaultEstop;
   if (motor_fault_input_) b |= proto::kFaultMotor;
+  if (lift_input_ || tilted_) b |= proto::kFaultLiftTilt;
+  if (bumper_input_) b |= proto::kFaultBumper;
   return b;
 }
 
@@ -72,6 +108,13 @@ proto::ChargeState BaseEmulator::charge_state() const {
   return soc_ >= 0.999 ? proto::ChargeState::full : proto::ChargeState::charging;
 }
 
+void BaseEmulator::latch_inputs() {
+  if (estop_input_) latch(proto::kFaultEstop);
+  if (motor_fault_input_) latch(proto::kFaultMotor);
+  if (lift_input_ || tilted_) latch(proto::kFaultLiftTilt);
+  if (bumper_input_) latch(proto::kFaultBumper);
+}
+
 void BaseEmulator::latch(std::uint8_t cause) {
   if (!faulted_ && cause == proto::kFaultWatchdog) ++stats_.watchdog_trips;
   const bool changed = !faulted_ || (latched_bits_ & cause) == 0;
@@ -79,7 +122,32 @@ void BaseEmulator::latch(std::uint8_t cause) {
   latched_bits_ |= cause;
   target_left_mps_ = target_right_mps_ = 0.0;
   tool_out_ = false;
+  clear_tool_request();
   if (changed) send_status();  // the host learns of a new fault at once, not at the period
+}
+
+// The operator's reset: the same rule for the button and for RearmCmd. It never starts
+// anything by itself: the drive waits for a zero command, the tool for a new off -> on.
+void BaseEmulator::reset(ResetSource source) {
+  if (!faulted_) return;  // nothing latched, nothing to clear
+  if (fault_input_present()) {
+    ++stats_.rearms_refused;
+    return;
+  }
+  faulted_ = false;
+  latched_bits_ = 0;
+  watchdog_armed_ = false;  // armed again by the first applied command
+  awaiting_zero_ = true;
+  target_left_mps_ = target_right_mps_ = 0.0;
+  clear_tool_request();
+  ++stats_.rearms;
+  ++(source == ResetSource::button ? stats_.resets_button : stats_.resets_cmd);
+  send_status();
+}
+
+void BaseEmulator::clear_tool_request() {
+  tool_primed_ = false;
+  tool_request_ = false;
 }
 
 void BaseEmulator::send(const can_frame& f, std::int64_t period_us) {
@@ -126,41 +194,68 @@ void BaseEmulator::handle(const can_frame& f, double t_s, std::int64_t t_us) {
   if (v == proto::CounterVerdict::repeated || v == proto::CounterVerdict::stale) {
     ++stats_.counter_errors;
     counter_recent_ = true;
+    if (f.can_id == proto::kToolCmdId && v == proto::CounterVerdict::stale) clear_tool_request();
     return;
   }
-  const bool fresh = v == proto::CounterVerdict::fresh;
   if (v == proto::CounterVerdict::resync) ++stats_.resyncs;
 
   switch (f.can_id) {
-    case proto::kWheelCmdId:
-      // After a silence the counter cannot prove freshness: the frame only re-anchors it.
-      if (!fresh || faulted_) return;
-      target_left_mps_ = std::clamp(wheel.left_mmps * 1e-3, -cfg_.max_wheel_speed_mps,
-                                    cfg_.max_wheel_speed_mps);
-      target_right_mps_ = std::clamp(wheel.right_mmps * 1e-3, -cfg_.max_wheel_speed_mps,
-                                     cfg_.max_wheel_speed_mps);
-      last_fresh_cmd_s_ = t_s;
-      watchdog_armed_ = true;
-      ++stats_.wheel_cmds_applied;
-      break;
-    case proto::kToolCmdId:
-      tool_cmd_ = tool.on;
-      last_tool_cmd_s_ = t_s;
-      break;
-    case proto::kRearmCmdId:
-      if (estop_input_ || motor_fault_input_) {
-        ++stats_.rearms_refused;
-        return;
-      }
-      if (faulted_) ++stats_.rearms;
-      faulted_ = false;
-      latched_bits_ = 0;
-      watchdog_armed_ = false;  // waits for the next fresh command
-      send_status();
-      break;
-    default:
-      break;  // host heartbeat: liveness only, it does not feed the watchdog
+    case proto::kWheelCmdId: on_wheel_cmd(wheel, v == proto::CounterVerdict::fresh, t_s); break;
+    case proto::kToolCmdId: on_tool_cmd(tool, v, t_s); break;
+    case proto::kRearmCmdId: reset(ResetSource::command); break;
+    default: on_host_heartbeat(hb, v); break;  // liveness only: it does not feed the watchdog
   }
+}
+
+void BaseEmulator::on_wheel_cmd(const proto::WheelCmd& m, bool fresh, double t_s) {
+  // After a silence the counter cannot prove freshness: the frame only re-anchors it.
+  if (!fresh || faulted_) return;
+  if (awaiting_zero_) {
+    if (m.left_mmps != 0 || m.right_mmps != 0) {
+      ++stats_.wheel_cmds_before_ack;  // the host has not yet acknowledged the stop
+      return;
+    }
+    awaiting_zero_ = false;
+  }
+  target_left_mps_ = std::clamp(m.left_mmps * 1e-3, -cfg_.max_wheel_speed_mps, cfg_.max_wheel_speed_mps);
+  target_right_mps_ = std::clamp(m.right_mmps * 1e-3, -cfg_.max_wheel_speed_mps, cfg_.max_wheel_speed_mps);
+  last_fresh_cmd_s_ = t_s;
+  watchdog_armed_ = true;
+  ++stats_.wheel_cmds_applied;
+}
+
+void BaseEmulator::on_tool_cmd(const proto::ToolCmd& m, proto::CounterVerdict v, double t_s) {
+  // A resync frame cannot prove it is new: it may be a stored "on" from before a silence.
+  if (v != proto::CounterVerdict::fresh) {
+    clear_tool_request();
+    return;
+  }
+  if (faulted_) return;  // checked and counted; the reset clears the request anyway
+  if (!m.on) {
+    tool_primed_ = true;
+    tool_request_ = false;
+    return;
+  }
+  if (!tool_primed_) {
+    ++stats_.tool_on_ignored;  // "on" without a fresh "off" since the clear
+    return;
+  }
+  tool_request_ = true;
+  last_tool_cmd_s_ = t_s;
+}
+
+void BaseEmulator::on_host_heartbeat(const proto::HostHeartbeat& m, proto::CounterVerdict v) {
+  // A host (re)starting or back after a silence: whatever it asked for before is void.
+  if (v == proto::CounterVerdict::resync || m.state == proto::HostState::starting) {
+    clear_tool_request();
+  }
+}
+
+void BaseEmulator::update_tool_output(double t_s) {
+  if (tool_request_ && t_s - last_tool_cmd_s_ > cfg_.tool_timeout_s) clear_tool_request();
+  const bool on = !faulted_ && watchdog_armed_ && tool_request_;
+  if (on && !tool_out_) ++stats_.tool_enables;
+  tool_out_ = on;
 }
 
 void BaseEmulator::drain(double t_s) {
@@ -215,8 +310,7 @@ void BaseEmulator::step(double t_s) {
     next_enc_s_ = next_bat_s_ = next_chg_s_ = next_status_s_ = next_hb_s_ = t_s;
   }
   drain(t_s);
-  if (estop_input_) latch(proto::kFaultEstop);
-  if (motor_fault_input_) latch(proto::kFaultMotor);
+  latch_inputs();
 
   constexpr double kEps = 1e-9;
   for (;;) {
@@ -226,7 +320,7 @@ void BaseEmulator::step(double t_s) {
     if (watchdog_armed_ && !faulted_ && tau - last_fresh_cmd_s_ >= cfg_.watchdog_timeout_s - kEps) {
       latch(proto::kFaultWatchdog);
     }
-    tool_out_ = !faulted_ && tool_cmd_ && tau - last_tool_cmd_s_ <= cfg_.tool_timeout_s;
+    update_tool_output(tau);
     if (tau + kEps >= next_enc_s_) {
       proto::EncoderFb m;
       m.left_ticks = static_cast<std::int16_t>(static_cast<std::uint16_t>(left_ticks() & 0xFFFF));

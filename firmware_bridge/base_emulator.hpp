@@ -1,17 +1,32 @@
 // The base MCU's firmware, emulated: what the simulator runs on the far side of the CAN
 // transport. Wheel speed controllers with acceleration limits and encoder ticks, a battery
 // that discharges with motor and tool load and charges on the charger contacts, the tool
-// output, the e-stop input, and the command watchdog: no fresh valid wheel command (CRC good
-// AND counter advanced) for watchdog_timeout_s -> both wheels ramp to zero (within
-// watchdog_stop_s), tool off, fault latched until a re-arm command. Heartbeats and other
-// frames do not feed it. Corrupt and repeated/stale frames are rejected and counted.
+// output, the safety inputs (e-stop, motor fault, lift, tilt, bumper, operator reset button)
+// and the command watchdog: no fresh valid wheel command (CRC good AND counter advanced) for
+// watchdog_timeout_s -> both wheels ramp to zero (within watchdog_stop_s), tool off, fault
+// latched. Heartbeats and other frames do not feed it. Corrupt and repeated/stale frames are
+// rejected and counted.
+//
+// Safety rules (PROTOCOL.md, "What each side does"):
+// - Any latched fault (watchdog, e-stop, motor, lift/tilt, bumper) stops the wheels like the
+//   watchdog and turns the tool off at once. Only an operator reset clears it: a press of the
+//   reset input or a RearmCmd, refused while a fault input is still present.
+// - After a reset the wheels move only once a fresh ZERO WheelCmd has arrived (the host has
+//   acknowledged the stop); non-zero commands before it are counted and ignored.
+// - Blade interlock: the tool output is on only while no fault is latched, the drive is
+//   enabled (a fresh WheelCmd was applied since boot or the last reset) and a fresh ToolCmd{on}
+//   newer than tool_timeout_s stands that followed a fresh ToolCmd{off}. A fault latch, a
+//   reset, a ToolCmd resync or stale counter, a tool timeout and a host restart (HostHeartbeat
+//   `starting` or resync) clear the request: the tool then needs a new off -> on.
 //
 // step(t_s) first reads every received frame (they take effect at t_s), then advances the
 // motor and battery models to t_s, sending each feedback frame at its own period on the way.
-// Call it at least every 10 ms of (simulated) time for feedback at its nominal rates.
+// Call it at least every 10 ms of (simulated) time for feedback at its nominal rates. The
+// input setters take effect at once (a new fault latches and is reported immediately).
 #pragma once
 
 #include <cstdint>
+#include <numbers>
 
 #include "firmware_bridge/protocol.hpp"
 #include "firmware_bridge/transport.hpp"
@@ -26,6 +41,11 @@ struct BaseEmulatorConfig {
   double watchdog_timeout_s = proto::kWatchdogTimeout_us * 1e-6;  // < the WheelCmd resync window
   double watchdog_stop_s = 0.25;      // time to stop from max speed after a fault (bound: 0.3)
   double tool_timeout_s = 0.5;        // tool off without a fresh tool command
+  // |tilt| beyond this latches the lift/tilt fault. IEC 60335-2-107 (robotic lawnmowers) asks
+  // that the blade stop when the machine is lifted or tilted and leaves the angle to the
+  // maker; robotic mowers built to it specify working slopes up to about 22 deg (40 %) and
+  // stop at a tilt of 30 deg, which keeps this margin above the steepest slope mowed.
+  double max_tilt_rad = std::numbers::pi / 6.0;  // 30 deg
   double battery_capacity_ah = 20.0;
   double voltage_full_v = 29.4;
   double voltage_empty_v = 23.0;
@@ -45,8 +65,13 @@ struct BaseEmulatorStats {
   std::uint64_t resyncs = 0;          // first frame after a silence: anchors the counter only
   std::uint64_t malformed = 0;
   std::uint64_t watchdog_trips = 0;
-  std::uint64_t rearms = 0;
-  std::uint64_t rearms_refused = 0;   // e-stop or motor fault still present
+  std::uint64_t rearms = 0;           // latches cleared: resets_button + resets_cmd
+  std::uint64_t rearms_refused = 0;   // a reset while a fault input was still present
+  std::uint64_t resets_button = 0;    // by a press of the reset input
+  std::uint64_t resets_cmd = 0;       // by a RearmCmd
+  std::uint64_t wheel_cmds_before_ack = 0;  // non-zero after a reset, before a zero: ignored
+  std::uint64_t tool_enables = 0;     // times the tool output switched on
+  std::uint64_t tool_on_ignored = 0;  // fresh ToolCmd{on} without a fresh off since the clear
   std::uint64_t tx_failed = 0;
 };
 
@@ -56,10 +81,16 @@ class BaseEmulator {
 
   void step(double t_s);
 
-  // Simulator inputs.
+  // Simulator inputs. A fault input latches at once; a non-finite tilt counts as tilted.
   void set_charger_contact(bool on) { charger_contact_ = on; }
-  void set_estop(bool pressed) { estop_input_ = pressed; }
-  void set_motor_fault(bool present) { motor_fault_input_ = present; }
+  void set_estop(bool pressed);
+  void set_motor_fault(bool present);
+  void set_lift(bool lifted);
+  void set_tilt_rad(double tilt_rad);
+  void set_bumper(bool pressed);
+  // The operator's reset button: a press (rising edge) clears the latch unless a fault input
+  // is still present.
+  void set_reset_input(bool pressed);
   void set_soc(double soc);
 
   // Wheel surface speeds after the motor model, m/s (what the vehicle model integrates).
@@ -80,7 +111,17 @@ class BaseEmulator {
   void drain(double t_s);
   void handle(const can_frame& f, double t_s, std::int64_t t_us);
   void advance(double dt_s);
+  enum class ResetSource : std::uint8_t { button, command };
+
+  void on_wheel_cmd(const proto::WheelCmd& m, bool fresh, double t_s);
+  void on_tool_cmd(const proto::ToolCmd& m, proto::CounterVerdict v, double t_s);
+  void on_host_heartbeat(const proto::HostHeartbeat& m, proto::CounterVerdict v);
+  bool fault_input_present() const;
+  void latch_inputs();
   void latch(std::uint8_t cause);
+  void reset(ResetSource source);
+  void clear_tool_request();
+  void update_tool_output(double t_s);
   void send(const can_frame& f, std::int64_t period_us);
   void send_status();
   double next_event_s(double t_end) const;
@@ -95,9 +136,11 @@ class BaseEmulator {
 
   // Commands.
   double target_left_mps_ = 0.0, target_right_mps_ = 0.0;
-  bool watchdog_armed_ = false;   // a fresh command arrived since boot / the last re-arm
+  bool watchdog_armed_ = false;   // drive enabled: a command was applied since boot / reset
+  bool awaiting_zero_ = false;    // after a reset: until a fresh zero WheelCmd arrives
   double last_fresh_cmd_s_ = 0.0;
-  bool tool_cmd_ = false;
+  bool tool_primed_ = false;      // a fresh ToolCmd{off} arrived since the request was cleared
+  bool tool_request_ = false;     // a fresh ToolCmd{on} followed it
   double last_tool_cmd_s_ = -1e9;
 
   // State.
@@ -108,6 +151,7 @@ class BaseEmulator {
   std::uint8_t latched_bits_ = 0;
   bool crc_recent_ = false, counter_recent_ = false;
   bool estop_input_ = false, motor_fault_input_ = false, charger_contact_ = false;
+  bool lift_input_ = false, tilted_ = false, bumper_input_ = false, reset_input_ = false;
   double soc_;
   double current_a_ = 0.0;
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <stdexcept>
 #include <numbers>
 
@@ -58,7 +59,7 @@ TEST(BaseEmulator, EncoderTicksMatchDistanceAndReachTheClient) {
 TEST(BaseEmulator, WatchdogStopsWithinBoundAndLatches) {
   Rig rig;
   rig.client->set_wheel_speeds(1.5, 1.5);  // the emulator's maximum: the worst case
-  rig.client->set_tool(true);
+  rig.switch_tool_on();
   rig.run_for(2.0);
   ASSERT_NEAR(rig.emulator->left_speed_mps(), 1.5, 1e-9);
   ASSERT_TRUE(rig.emulator->tool_on());
@@ -92,14 +93,21 @@ TEST(BaseEmulator, WatchdogStopsWithinBoundAndLatches) {
   EXPECT_EQ(rig.emulator->left_speed_mps(), 0.0);
   EXPECT_TRUE(rig.client->status().faulted);
   EXPECT_TRUE(rig.client->link_ok(rig.t_s));
-  // An explicit re-arm clears it and the base follows commands again.
+  // An explicit re-arm clears it; the base follows commands again once the host has sent
+  // a zero command.
   rig.client->rearm();
-  rig.run_for(1.5);
+  rig.run_for(0.5);
   EXPECT_FALSE(rig.emulator->faulted());
   EXPECT_FALSE(rig.client->status().faulted);
   EXPECT_TRUE(rig.client->drive_ready(rig.t_s));
+  EXPECT_EQ(rig.emulator->left_speed_mps(), 0.0);
+  rig.client->set_wheel_speeds(0.0, 0.0);
+  rig.run_for(0.1);
+  rig.client->set_wheel_speeds(1.5, 1.5);
+  rig.run_for(1.5);
   EXPECT_NEAR(rig.emulator->left_speed_mps(), 1.5, 1e-9);
   EXPECT_EQ(rig.emulator->stats().rearms, 1u);
+  EXPECT_EQ(rig.emulator->stats().resets_cmd, 1u);
 }
 
 // Drives the base by hand-made frames.
@@ -117,11 +125,110 @@ struct RawHost {
     RxFrame rx;
     while (host->receive(rx, 0) == RecvResult::frame) {}
   }
+  void wheel(std::int16_t left_mmps, std::int16_t right_mmps) {
+    host->send(proto::pack(proto::WheelCmd{left_mmps, right_mmps}, wheel_ctr.next()));
+  }
+  void tool(bool on) { host->send(proto::pack(proto::ToolCmd{on}, tool_ctr.next())); }
+  void heartbeat(proto::HostState s) { host->send(proto::pack(proto::HostHeartbeat{s}, hb_ctr.next())); }
+  // Runs for duration_s with the host's streams at their periods: zero wheel commands every
+  // 50 ms, the tool command every 100 ms (on or off as given, unless tool_on is empty) and
+  // heartbeats every 100 ms (unless heartbeats is false).
+  void run(double duration_s, int tool_on, bool heartbeats = true) {
+    const int n = static_cast<int>(std::lround(duration_s / 0.01));
+    for (int i = 0; i < n; ++i) {
+      if (tick_no % 5 == 0) wheel(0, 0);
+      if (tick_no % 10 == 0 && tool_on >= 0) tool(tool_on == 1);
+      if (tick_no % 10 == 0 && heartbeats) heartbeat(proto::HostState::running);
+      ++tick_no;
+      tick();
+    }
+  }
+  static constexpr int kNoTool = -1, kOff = 0, kOn = 1;
+
   double t_s = 0;
   std::int64_t now_us = 0;
+  long tick_no = 0;
+  proto::CounterSender wheel_ctr, tool_ctr, hb_ctr;
   std::unique_ptr<SeqpacketTransport> host, base_end;
   std::unique_ptr<BaseEmulator> emu;
 };
+
+// The blade interlock: a host that asks for "on" from its first frame never gets the tool;
+// a fresh off, then a fresh on, does.
+TEST(BaseEmulator, ToolNeedsAFreshOffThenAFreshOn) {
+  RawHost h;
+  h.run(1.0, RawHost::kOn);
+  EXPECT_FALSE(h.emu->tool_on());
+  EXPECT_EQ(h.emu->stats().tool_enables, 0u);
+  EXPECT_GT(h.emu->stats().tool_on_ignored, 5u);
+  h.run(0.1, RawHost::kOff);
+  h.run(0.3, RawHost::kOn);
+  EXPECT_TRUE(h.emu->tool_on());
+  EXPECT_EQ(h.emu->stats().tool_enables, 1u);
+}
+
+// ... and only while the drive is enabled: no fresh wheel command since boot, no tool.
+TEST(BaseEmulator, ToolNeedsTheDriveEnabled) {
+  RawHost h;
+  for (int i = 0; i < 100; ++i) {
+    if (i % 10 == 0) {
+      h.tool(i >= 30);  // off, off, off, then on
+      h.heartbeat(proto::HostState::running);
+    }
+    h.tick();
+  }
+  EXPECT_FALSE(h.emu->tool_on());
+  h.tick_no = 0;
+  h.run(0.3, RawHost::kOn);  // wheel commands start
+  EXPECT_TRUE(h.emu->tool_on());
+  EXPECT_EQ(h.emu->stats().tool_enables, 1u);
+}
+
+// Each event that voids the host's tool request: after it the host goes on sending "on" and
+// the tool must stay off (one enable in all, before the event).
+void expect_tool_stays_off_after(const char* what, const std::function<void(RawHost&)>& event) {
+  RawHost h;
+  h.run(0.3, RawHost::kOff);
+  h.run(0.3, RawHost::kOn);
+  ASSERT_TRUE(h.emu->tool_on()) << what;
+  event(h);
+  h.run(1.0, RawHost::kOn);
+  EXPECT_FALSE(h.emu->tool_on()) << what;
+  EXPECT_EQ(h.emu->stats().tool_enables, 1u) << what;
+  EXPECT_FALSE(h.emu->faulted()) << what;
+}
+
+TEST(BaseEmulator, ToolRequestIsClearedByAHostRestart) {
+  expect_tool_stays_off_after("heartbeat 'starting'", [](RawHost& h) {
+    h.heartbeat(proto::HostState::starting);
+    h.tick();
+  });
+  expect_tool_stays_off_after("heartbeat resync", [](RawHost& h) {
+    h.run(0.7, RawHost::kOn, false);  // heartbeats silent for longer than their resync window
+  });
+}
+
+TEST(BaseEmulator, ToolRequestIsClearedByAFaultAndItsReset) {
+  // Latched and reset within one tick, well inside the tool timeout: the request must not
+  // outlive the fault even though the host's "on" frames never stopped.
+  expect_tool_stays_off_after("bumper and button reset", [](RawHost& h) {
+    h.emu->set_bumper(true);
+    h.emu->set_bumper(false);
+    h.emu->set_reset_input(true);
+    h.tick();
+    EXPECT_FALSE(h.emu->faulted());
+  });
+}
+
+TEST(BaseEmulator, ToolRequestIsClearedByAStaleOrResyncedToolCommand) {
+  expect_tool_stays_off_after("stale counter", [](RawHost& h) {
+    h.host->send(proto::pack(proto::ToolCmd{true}, static_cast<std::uint8_t>((h.tool_ctr.next() + 7) % 15)));
+    h.tick();
+  });
+  expect_tool_stays_off_after("tool stream resync", [](RawHost& h) {
+    h.run(0.7, RawHost::kNoTool);  // longer than the tool timeout and its resync window
+  });
+}
 
 TEST(BaseEmulator, OnlyFreshValidWheelCommandsFeedTheWatchdog) {
   RawHost h;
@@ -225,9 +332,11 @@ TEST(BaseEmulator, NoWatchdogBeforeTheFirstCommandAndAfterRearm) {
 TEST(BaseEmulator, EstopLatchesAndRefusesRearmWhilePressed) {
   Rig rig;
   rig.client->set_wheel_speeds(1.0, 1.0);
-  rig.client->set_tool(true);
+  rig.switch_tool_on();
   rig.run_for(1.5);
+  ASSERT_TRUE(rig.emulator->tool_on());
   rig.emulator->set_estop(true);
+  EXPECT_FALSE(rig.emulator->tool_on());  // at once, not at the next step
   rig.run_for(0.35);
   EXPECT_TRUE(rig.emulator->faulted());
   EXPECT_EQ(rig.emulator->left_speed_mps(), 0.0);
@@ -244,8 +353,140 @@ TEST(BaseEmulator, EstopLatchesAndRefusesRearmWhilePressed) {
   rig.client->rearm();
   rig.run_for(1.5);
   EXPECT_FALSE(rig.emulator->faulted());
+  // The reset starts nothing: the host still asks for 1 m/s and the tool on.
+  EXPECT_FALSE(rig.emulator->tool_on());
+  EXPECT_EQ(rig.emulator->left_speed_mps(), 0.0);
+  EXPECT_EQ(rig.emulator->stats().tool_enables, 1u);
+}
+
+// ISO 13850: the reset of a stop shall not by itself start the machine. A host that keeps
+// asking for 0.8 m/s and the tool on across the fault and the reset gets neither until it
+// sends a zero command and a new tool off -> on.
+TEST(BaseEmulator, AResetStartsNeitherWheelsNorTool) {
+  Rig rig;
+  rig.client->set_wheel_speeds(0.8, 0.8);
+  rig.switch_tool_on();
+  rig.run_for(1.0);
+  ASSERT_TRUE(rig.emulator->tool_on());
+  rig.emulator->set_bumper(true);
+  rig.run_for(0.5);
+  rig.emulator->set_bumper(false);
+  rig.client->rearm();
+  rig.run_for(1.0);
+  EXPECT_FALSE(rig.emulator->faulted());
+  EXPECT_EQ(rig.emulator->left_speed_mps(), 0.0);
+  EXPECT_FALSE(rig.emulator->tool_on());
+  EXPECT_GE(rig.emulator->stats().wheel_cmds_before_ack, 15u);  // 20 Hz for ~1 s, ignored
+
+  rig.client->set_wheel_speeds(0.0, 0.0);  // the host acknowledges the stop
+  rig.run_for(0.2);
+  EXPECT_FALSE(rig.emulator->tool_on()) << "the stored 'on' came back without off -> on";
+  rig.client->set_wheel_speeds(0.8, 0.8);
+  rig.run_for(1.0);
+  EXPECT_NEAR(rig.emulator->left_speed_mps(), 0.8, 1e-9);
+  EXPECT_FALSE(rig.emulator->tool_on());
+  rig.switch_tool_on();
   EXPECT_TRUE(rig.emulator->tool_on());
-  EXPECT_NEAR(rig.emulator->left_speed_mps(), 1.0, 1e-9);
+  EXPECT_EQ(rig.emulator->stats().tool_enables, 2u);
+}
+
+// Lift, tilt and bumper: each latches its fault bit, turns the tool off at once, stops the
+// wheels like the watchdog (within 300 ms from full speed), and the latch outlives the input.
+void expect_input_latches(const char* what, std::uint8_t bit, const std::function<void(BaseEmulator&, bool)>& set) {
+  Rig rig;
+  rig.client->set_wheel_speeds(1.5, 1.5);
+  rig.switch_tool_on();
+  rig.run_for(1.5);
+  ASSERT_TRUE(rig.emulator->tool_on()) << what;
+  set(*rig.emulator, true);
+  EXPECT_TRUE(rig.emulator->faulted()) << what;
+  EXPECT_FALSE(rig.emulator->tool_on()) << what;
+  rig.run_for(0.3);
+  EXPECT_EQ(rig.emulator->left_speed_mps(), 0.0) << what;
+  EXPECT_EQ(rig.emulator->right_speed_mps(), 0.0) << what;
+  EXPECT_TRUE(rig.client->status().fault_bits & bit) << what;
+  EXPECT_TRUE(rig.client->status().faulted) << what;
+  set(*rig.emulator, false);
+  rig.run_for(0.5);
+  EXPECT_TRUE(rig.emulator->faulted()) << what << ": the latch cleared itself";
+  EXPECT_TRUE(rig.client->status().fault_bits & bit) << what;
+  EXPECT_FALSE(rig.emulator->tool_on()) << what;
+  EXPECT_EQ(rig.emulator->stats().tool_enables, 1u) << what;
+}
+
+TEST(BaseEmulator, LiftTiltAndBumperLatchAndStop) {
+  expect_input_latches("lift", proto::kFaultLiftTilt, [](BaseEmulator& b, bool on) { b.set_lift(on); });
+  expect_input_latches("tilt", proto::kFaultLiftTilt,
+                       [](BaseEmulator& b, bool on) { b.set_tilt_rad(on ? -0.6 : 0.1); });
+  expect_input_latches("bumper", proto::kFaultBumper, [](BaseEmulator& b, bool on) { b.set_bumper(on); });
+}
+
+TEST(BaseEmulator, TiltLatchesOnlyBeyondTheLimit) {
+  Rig rig;
+  rig.run_for(0.3);
+  rig.emulator->set_tilt_rad(0.45);  // a steep slope, below 30 deg
+  rig.run_for(0.1);
+  EXPECT_FALSE(rig.emulator->faulted());
+  rig.emulator->set_tilt_rad(0.53);
+  EXPECT_TRUE(rig.emulator->faulted());
+  EXPECT_TRUE(rig.emulator->fault_bits() & proto::kFaultLiftTilt);
+  Rig nan_rig;
+  nan_rig.emulator->set_tilt_rad(std::nan(""));  // a broken sensor reads as tilted
+  EXPECT_TRUE(nan_rig.emulator->faulted());
+  BaseEmulatorConfig cfg;
+  cfg.max_tilt_rad = 2.0;
+  auto [a, b] = SeqpacketTransport::make_pair();
+  EXPECT_THROW(BaseEmulator(*b, cfg), std::invalid_argument);
+}
+
+// The reset button follows the RearmCmd rule: refused while any fault input is present,
+// acting on a press (rising edge), not on a button held down.
+TEST(BaseEmulator, ResetButtonClearsTheLatchOnlyWhenNoFaultInputIsPresent) {
+  Rig rig;
+  rig.client->set_wheel_speeds(0.5, 0.5);
+  rig.run_for(1.0);
+  rig.emulator->set_lift(true);
+  rig.emulator->set_bumper(true);
+  rig.emulator->set_reset_input(true);
+  rig.emulator->set_reset_input(false);
+  rig.emulator->set_lift(false);
+  rig.emulator->set_reset_input(true);  // bumper still pressed
+  rig.run_for(0.1);
+  EXPECT_TRUE(rig.emulator->faulted());
+  EXPECT_EQ(rig.emulator->stats().rearms_refused, 2u);
+  rig.emulator->set_bumper(false);
+  rig.emulator->set_reset_input(true);  // still held (an input sampled again): no new press
+  rig.run_for(0.3);
+  EXPECT_TRUE(rig.emulator->faulted()) << "a held button acted without a new press";
+  EXPECT_TRUE(rig.client->status().fault_bits & proto::kFaultLiftTilt);
+  EXPECT_TRUE(rig.client->status().fault_bits & proto::kFaultBumper);
+  rig.emulator->set_reset_input(false);
+  rig.emulator->set_reset_input(true);
+  EXPECT_FALSE(rig.emulator->faulted());
+  rig.run_for(0.1);
+  EXPECT_FALSE(rig.client->status().faulted);
+  EXPECT_EQ(rig.client->status().fault_bits & (proto::kFaultLiftTilt | proto::kFaultBumper), 0);
+  EXPECT_EQ(rig.emulator->stats().resets_button, 1u);
+  EXPECT_EQ(rig.emulator->stats().resets_cmd, 0u);
+  EXPECT_EQ(rig.emulator->stats().rearms, 1u);
+  // An e-stop and a motor fault refuse the button too.
+  rig.emulator->set_estop(true);
+  rig.emulator->set_reset_input(false);
+  rig.emulator->set_reset_input(true);
+  rig.emulator->set_estop(false);
+  rig.emulator->set_motor_fault(true);
+  rig.emulator->set_reset_input(false);
+  rig.emulator->set_reset_input(true);
+  EXPECT_TRUE(rig.emulator->faulted());
+  EXPECT_EQ(rig.emulator->stats().rearms_refused, 4u);
+  // A RearmCmd while nothing is latched changes nothing.
+  rig.emulator->set_motor_fault(false);
+  rig.emulator->set_reset_input(false);
+  rig.emulator->set_reset_input(true);
+  rig.client->rearm();
+  rig.run_for(0.1);
+  EXPECT_EQ(rig.emulator->stats().resets_cmd, 0u);
+  EXPECT_EQ(rig.emulator->stats().rearms, 2u);
 }
 
 TEST(BaseEmulator, BatteryDischargesWithLoadAndCharges) {
@@ -254,8 +495,8 @@ TEST(BaseEmulator, BatteryDischargesWithLoadAndCharges) {
   cfg.initial_soc = 0.5;
   Rig idle(cfg), busy(cfg);
   busy.client->set_wheel_speeds(1.0, 1.0);
-  busy.client->set_tool(true);
-  idle.run_for(10.0);
+  busy.switch_tool_on();
+  idle.run_for(10.25);
   busy.run_for(10.0);
   const double idle_drop = 0.5 - idle.emulator->soc();
   const double busy_drop = 0.5 - busy.emulator->soc();

@@ -42,6 +42,14 @@ struct Rig {
   void run_for(double duration_s) {
     run_for(duration_s, [] {});
   }
+  // The blade interlock needs a fresh ToolCmd{off}, then a fresh ToolCmd{on}: the client
+  // asks for off for two tool periods, then for on.
+  void switch_tool_on() {
+    client->set_tool(false);
+    run_for(0.2);
+    client->set_tool(true);
+    run_for(0.05);
+  }
   // A host stall: the client's next step comes gap_s after its last one (the base keeps its
   // 10 ms ticks), so a command sent at the last step and the next are gap_s apart.
   template <class F>

@@ -268,6 +268,13 @@ TEST_F(Dbc, SignalsMatchCodecBytes) {
   EXPECT_EQ(sig(f, "EstopInput"), 0);
   EXPECT_EQ(sig(f, "CrcErrorCount"), 513);
   EXPECT_EQ(sig(f, "CounterErrorCount"), 7);
+  EXPECT_EQ(sig(f, "FaultLiftTilt"), 0);
+  EXPECT_EQ(sig(f, "FaultBumper"), 0);
+  f = pack(StatusFb{kFaultLiftTilt | kFaultBumper, true, false, false, 0, 0}, 8);
+  EXPECT_EQ(sig(f, "FaultLiftTilt"), 1);
+  EXPECT_EQ(sig(f, "FaultBumper"), 1);
+  EXPECT_EQ(sig(f, "FaultMotor"), 0);
+  EXPECT_EQ(sig(f, "FaultWatchdog"), 0);
 
   f = pack(BaseHeartbeat{BaseState::armed}, 7);
   EXPECT_EQ(sig(f, "BaseState"), 1);
@@ -280,8 +287,10 @@ TEST(DbcIndependentTool, CanmatrixLoadsIt) {
   }
   const std::string dbc = std::string(SWATH_SOURCE_DIR) + "/firmware_bridge/swath_base.dbc";
   const can_frame enc = pack(EncoderFb{-20000, 31000, 54321}, 14);
-  char hex[17] = {};
+  const can_frame status = pack(StatusFb{kFaultLiftTilt | kFaultBumper, true, false, false, 0, 0}, 3);
+  char hex[17] = {}, status_hex[17] = {};
   for (int i = 0; i < 8; ++i) std::snprintf(hex + 2 * i, 3, "%02x", enc.data[i]);
+  for (int i = 0; i < 8; ++i) std::snprintf(status_hex + 2 * i, 3, "%02x", status.data[i]);
   const std::string cmd =
       "/usr/bin/python3 -c \"\n"
       "import canmatrix, canmatrix.formats\n"
@@ -294,6 +303,8 @@ TEST(DbcIndependentTool, CanmatrixLoadsIt) {
       "      db.frame_by_id(canmatrix.ArbitrationId(0x182)).signal_by_name('ChargeState').values.get(2))\n"
       "print(' '.join('%s:%s:%s' % (g.name, g.attribute('GenMsgCycleTime', db), g.attribute('GenMsgSendType', db))\n"
       "               for g in sorted(db.frames, key=lambda g: g.arbitration_id.id)))\n"
+      "s = db.frame_by_id(canmatrix.ArbitrationId(0x183)).decode(bytes.fromhex('" + std::string(status_hex) + "'))\n"
+      "print(' '.join('%s=%d' % (k, int(s[k].raw_value)) for k in ('FaultMotor', 'FaultLiftTilt', 'FaultBumper', 'Faulted')))\n"
       "\" 2>/dev/null";
   FILE* p = popen(cmd.c_str(), "r");
   ASSERT_NE(p, nullptr);
@@ -304,7 +315,8 @@ TEST(DbcIndependentTool, CanmatrixLoadsIt) {
             "9 EncoderFb 8 10 -20000 31000 54.321 14 full\n"
             "WheelCmd:50:Cyclic ToolCmd:100:CyclicAndEvent RearmCmd:0:Event HostHeartbeat:100:Cyclic "
             "EncoderFb:10:Cyclic BatteryFb:100:Cyclic ChargerFb:100:Cyclic StatusFb:50:CyclicAndEvent "
-            "BaseHeartbeat:100:Cyclic\n");
+            "BaseHeartbeat:100:Cyclic\n"
+            "FaultMotor=0 FaultLiftTilt=1 FaultBumper=1 Faulted=1\n");
 }
 
 }  // namespace

@@ -149,7 +149,7 @@ can_frame pack(const ChargerFb& m, std::uint8_t counter) {
 
 can_frame pack(const StatusFb& m, std::uint8_t counter) {
   can_frame f = begin(kStatusId, 8);
-  f.data[2] = static_cast<std::uint8_t>(m.fault_bits & 0x1Fu);
+  f.data[2] = static_cast<std::uint8_t>(m.fault_bits & kFaultBitsDefined);
   f.data[3] = static_cast<std::uint8_t>((m.faulted ? 1u : 0u) | (m.tool_on ? 2u : 0u) |
                                         (m.estop_input ? 4u : 0u));
   put_u16(f.data + 4, m.crc_errors);
@@ -221,7 +221,7 @@ DecodeError unpack(const can_frame& f, ChargerFb& out, std::uint8_t& counter) {
 
 DecodeError unpack(const can_frame& f, StatusFb& out, std::uint8_t& counter) {
   if (auto e = check_header(f, kStatusId, 8, counter); e != DecodeError::ok) return e;
-  if ((f.data[2] & 0xE0u) != 0 || (f.data[3] & 0xF8u) != 0) return DecodeError::bad_value;
+  if ((f.data[2] & ~kFaultBitsDefined) != 0 || (f.data[3] & 0xF8u) != 0) return DecodeError::bad_value;
   out.fault_bits = f.data[2];
   out.faulted = (f.data[3] & 1u) != 0;
   out.tool_on = (f.data[3] & 2u) != 0;

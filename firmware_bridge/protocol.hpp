@@ -68,6 +68,9 @@ inline constexpr std::uint8_t kFaultCrcErrors = 1u << 1;     // CRC errors since
 inline constexpr std::uint8_t kFaultCounterErrors = 1u << 2; // counter errors since last status
 inline constexpr std::uint8_t kFaultEstop = 1u << 3;         // latched: e-stop pressed
 inline constexpr std::uint8_t kFaultMotor = 1u << 4;         // latched: motor driver fault
+inline constexpr std::uint8_t kFaultLiftTilt = 1u << 5;      // latched: lifted or tilted
+inline constexpr std::uint8_t kFaultBumper = 1u << 6;        // latched: bumper pressed
+inline constexpr std::uint8_t kFaultBitsDefined = 0x7F;      // bit 7 is reserved (0)
 
 enum class ChargeState : std::uint8_t { not_charging = 0, charging = 1, full = 2, fault = 3 };
 enum class HostState : std::uint8_t { starting = 0, running = 1, stopping = 2 };

@@ -67,6 +67,15 @@ TEST(Protocol, FeedbackRoundTrips) {
   EXPECT_EQ(s.crc_errors, 700);
   EXPECT_EQ(s.counter_errors, 65535);
 
+  // Lift/tilt (bit 5) and bumper (bit 6) travel; bit 7 is reserved.
+  ASSERT_EQ(unpack(pack(StatusFb{kFaultLiftTilt | kFaultBumper, true, false, false, 0, 0}, 6), s, c),
+            DecodeError::ok);
+  EXPECT_EQ(s.fault_bits, kFaultLiftTilt | kFaultBumper);
+  can_frame reserved = pack(StatusFb{kFaultBumper, true, false, false, 0, 0}, 7);
+  reserved.data[2] |= 0x80;
+  reserved.data[0] = e2e_crc(reserved.can_id, reserved.data, reserved.len);
+  EXPECT_EQ(unpack(reserved, s, c), DecodeError::bad_value);
+
   BaseHeartbeat hb;
   ASSERT_EQ(unpack(pack(BaseHeartbeat{BaseState::faulted}, 1), hb, c), DecodeError::ok);
   EXPECT_EQ(hb.state, BaseState::faulted);
