@@ -77,9 +77,13 @@ Status Recovery::on_tick(double t_s) {
     if (current_ == 0) {
       if (s == Status::success) {
         on_halt();
+        refill();
         return Status::success;
       }
-      if (used_ >= retries_ || children_.size() < 2) break;
+      if (used_ >= retries_ || children_.size() < 2) {
+        exhausted_ = children_.size() >= 2;
+        break;
+      }
       halt_child(0);
       current_ = 1;
     } else {
@@ -95,8 +99,7 @@ Status Recovery::on_tick(double t_s) {
 
 void Recovery::on_halt() {
   halt_children();
-  used_ = 0;
-  current_ = 0;
+  current_ = 0;  // the retries spent are kept: see the class comment
 }
 
 Status RoundRobin::on_tick(double t_s) {
@@ -147,6 +150,14 @@ void describe_into(const Node& n, int depth, std::string& out) {
 Node* Tree::find(std::string_view name) const {
   if (root_ == nullptr) return nullptr;
   return const_cast<Node*>(find_in(*root_, name));
+}
+
+std::vector<Node*> Tree::find_kind(std::string_view kind) const {
+  std::vector<Node*> out;
+  for (const auto& n : nodes_) {
+    if (n->kind() == kind) out.push_back(n.get());
+  }
+  return out;
 }
 
 std::string describe(const Node& root) {

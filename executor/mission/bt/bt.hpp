@@ -157,12 +157,22 @@ class Fallback : public Control {
 // Nav2's RecoveryNode: two children, the task and its recovery. When the task fails and the
 // budget allows, the recovery runs; a retry is counted only when the recovery succeeds, then the
 // task runs again. A failing recovery or an exhausted budget fails the node.
+//
+// The retries are a budget across halts: a safety stop halts the whole tree and restarts it, and
+// a count that each halt refilled would never run out for a robot that keeps tripping. Only the
+// first child's success or refill() (the caller's sign of real progress, or the operator's
+// reset) refills it; exhausted() tells a node that failed with every retry spent.
 class Recovery : public Control {
  public:
   Recovery(std::string name, int retries) : Control(std::move(name)), retries_(retries) {}
   std::string_view kind() const override { return "recovery"; }
   int retries() const { return retries_; }
   int retries_used() const { return used_; }
+  bool exhausted() const { return exhausted_; }
+  void refill() {
+    used_ = 0;
+    exhausted_ = false;
+  }
 
  protected:
   Status on_tick(double t_s) override;
@@ -171,6 +181,7 @@ class Recovery : public Control {
  private:
   int retries_;
   int used_ = 0;
+  bool exhausted_ = false;
   std::size_t current_ = 0;
 };
 
@@ -232,6 +243,8 @@ class Tree {
   }
   // The first node with this name (for tests and status reporting), or nullptr.
   Node* find(std::string_view name) const;
+  // Every node of this kind ("recovery", ...), in build order (build time, not per tick).
+  std::vector<Node*> find_kind(std::string_view kind) const;
 
  private:
   std::vector<std::unique_ptr<Node>> nodes_;

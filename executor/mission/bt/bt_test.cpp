@@ -111,6 +111,28 @@ TEST(Recovery, RunningRecoveryIsResumedAndHaltedWithTheNode) {
   EXPECT_EQ(d["Task"].halts, 0);  // it was not running
 }
 
+// A safety stop halts the whole tree; a robot that keeps tripping must still run out of retries.
+TEST(Recovery, AHaltKeepsTheRetriesSpentAndOnlyRefillStartsAfresh) {
+  Doubles d;
+  Tree t = parse("recovery retries=3\n  Task\n  Fix\n", d);
+  d["Task"].outcomes = {Status::failure};
+  d["Task"].running_ticks = 1;  // each attempt takes a tick: the halt lands in the next one
+  auto* node = static_cast<Recovery*>(t.root());
+  double t_s = 0.0;
+  for (int k = 0; k < 20 && !node->exhausted(); ++k) {
+    t.tick(t_s++);
+    t.tick(t_s++);  // the attempt fails, a recovery succeeds, the next attempt starts
+    t.halt();
+  }
+  EXPECT_TRUE(node->exhausted());
+  EXPECT_EQ(d["Fix"].starts, 3);  // 3 retries over all the halts, not 3 after each
+  node->refill();
+  EXPECT_FALSE(node->exhausted());
+  t.tick(t_s++);
+  EXPECT_EQ(t.tick(t_s++), Status::running);  // a fresh budget: recovering and trying again
+  EXPECT_EQ(d["Fix"].starts, 4);
+}
+
 TEST(RoundRobin, KeepsItsPositionBetweenAttempts) {
   Doubles d;
   Tree t = parse("round_robin\n  A\n  B\n  C\n", d);
