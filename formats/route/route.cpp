@@ -12,6 +12,4 @@ const char* to_string(SegmentKind kind) {
   return "unknown";
 }
 
-const char* to_string(EdgeKind kind) { return kind == EdgeKind::hard ? "hard" : "soft"; }
-
 }  // namespace swath

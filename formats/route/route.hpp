@@ -21,7 +21,7 @@ const char* to_string(SegmentKind kind);
 // footprint plus the safety margin stays inside.
 enum class EdgeKind : std::uint8_t { soft = 0, hard = 1 };
 
-const char* to_string(EdgeKind kind);
+inline const char* to_string(EdgeKind kind) { return kind == EdgeKind::hard ? "hard" : "soft"; }
 
 struct Waypoint {
   Point2 p;                 // local ENU, metres (stored as integer millimetres)

@@ -110,6 +110,7 @@ void run_plan(const PlanArgs& args) {
   route.origin = prepared.origin;
   route.robot = site->robot;
   route.boundary = prepared.boundary;
+  route.boundary_edges = prepared.boundary_edges;
   route.obstacles = prepared.obstacles;
   route.admissible = prepared.admissible;
   route.dock = prepared.dock;

@@ -7,6 +7,10 @@ if(TARGET swath_prepare)
   swath_test(coverage_sites_test SOURCES sites_test.cpp
     LINKS swath_coverage swath_metrics swath_prepare swath_site LABELS slow TIMEOUT 600)
 endif()
+if(TARGET swath_prepare)
+  swath_test(hard_edges_test SOURCES hard_edges_test.cpp
+    LINKS swath_coverage swath_prepare swath_site swath_region LABELS planner TIMEOUT 120)
+endif()
 if(TARGET swath_prepare AND TARGET swath_route)
   swath_test(plan_cli_test SOURCES plan_cli_test.cpp
     LINKS swath_route nlohmann_json::nlohmann_json LABELS slow TIMEOUT 300)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -266,7 +267,60 @@ bool in_region(const std::vector<PolygonWithHoles>& a, Point2 p) {
   return false;
 }
 
+Point2 rule_point(const SiteConfig& site, const std::array<double, 2>& v, const LocalFrame& frame) {
+  return edge_rule_crs(site) == SiteCrs::local ? Point2{v[0], v[1]} : frame.to_local(v[0], v[1]);
+}
+
+std::string rule_values(const EdgeRule& rule) {
+  std::ostringstream m;
+  m.precision(10);
+  m << "from [" << rule.from[0] << ", " << rule.from[1] << "] to [" << rule.to[0] << ", " << rule.to[1]
+    << "] with tolerance_m " << rule.tolerance_m;
+  return m.str();
+}
+
+region::HardEdges hard_edges(const PreparedSite& s) {
+  region::HardEdges h;
+  h.clearance_m = hard_edge_clearance_m(s.site.robot);
+  const std::size_t n = s.boundary.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (s.boundary_edges[i] == EdgeKind::hard) h.segments.push_back({s.boundary[i], s.boundary[(i + 1) % n]});
+  }
+  return h;
+}
+
 }  // namespace
+
+double hard_edge_clearance_m(const RobotParams& robot) { return robot.footprint_radius_m + robot.safety_margin_m; }
+
+std::vector<EdgeKind> resolve_edge_kinds(const SiteConfig& site, const Ring& boundary, const LocalFrame& frame) {
+  const std::size_t n = boundary.size();
+  std::vector<EdgeKind> kinds(n, default_edge_kind(site));
+  for (const EdgeRule& rule : site.perimeter_edge_rules) {
+    const Point2 a = rule_point(site, rule.from, frame);
+    const Point2 b = rule_point(site, rule.to, frame);
+    std::size_t named = 0;
+    double nearest_m = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < n; ++i) {
+      const double d0 = point_segment_distance(boundary[i], a, b);
+      const double d1 = point_segment_distance(boundary[(i + 1) % n], a, b);
+      nearest_m = std::min(nearest_m, d0);
+      if (d0 <= rule.tolerance_m && d1 <= rule.tolerance_m) {
+        kinds[i] = rule.kind;
+        ++named;
+      }
+    }
+    if (named == 0) {
+      std::ostringstream m;
+      m.precision(3);
+      m << site.source << ": key '" << rule.key << "': " << rule_values(rule)
+        << " names no boundary edge (no edge has both ends that close; the nearest vertex is " << std::fixed
+        << nearest_m << " m from the segment)";
+      throw std::invalid_argument(m.str());
+    }
+  }
+  return kinds;
+}
 
 PreparedSite prepare_site(const SiteConfig& site, const PrepareOptions& options) {
   PreparedSite out;
@@ -282,6 +336,7 @@ PreparedSite prepare_site(const SiteConfig& site, const PrepareOptions& options)
   rep.perimeter.vertices = out.boundary.size();
   rep.field_area_m2 = signed_area_m2(out.boundary);
   const LocalFrame frame(out.origin);
+  out.boundary_edges = resolve_edge_kinds(site, out.boundary, frame);
 
   Obstacles obs = read_obstacles(site, frame, rep);
   for (std::size_t i = 0; i < b.holes.size(); ++i) {
@@ -308,7 +363,7 @@ PreparedSite prepare_site(const SiteConfig& site, const PrepareOptions& options)
   } else {
     out.clusters = out.obstacles;
   }
-  out.admissible = region::admissible_region(out.boundary, out.clusters, delta);
+  out.admissible = region::admissible_region(out.boundary, out.clusters, delta, hard_edges(out));
   rep.admissible_area_m2 = region::area_m2(out.admissible);
   double cluster_area = 0;
   for (const Ring& c : out.clusters) cluster_area += std::abs(signed_area_m2(c));
@@ -316,7 +371,8 @@ PreparedSite prepare_site(const SiteConfig& site, const PrepareOptions& options)
   rep.components = out.admissible.size();
   if (out.admissible.empty()) {
     throw std::runtime_error(site.name + ": no admissible region left: the field is narrower than 2 x " +
-                             std::to_string(delta) + " m everywhere or covered by obstacles");
+                             std::to_string(delta) + " m (" + std::to_string(hard_edge_clearance_m(site.robot)) +
+                             " m from a hard edge) everywhere or covered by obstacles");
   }
   if (rep.components > 1) {
     std::ostringstream m;
@@ -385,6 +441,18 @@ nlohmann::json prepare_report(const PreparedSite& s) {
   for (const auto& c : s.admissible) areas.push_back(region::area_m2(c));
   j["component_areas_m2"] = areas;
   j["safety_margin_m"] = s.site.robot.safety_margin_m;
+  std::size_t hard = 0;
+  double hard_length_m = 0.0;
+  for (std::size_t i = 0; i < s.boundary.size(); ++i) {
+    if (s.boundary_edges[i] != EdgeKind::hard) continue;
+    ++hard;
+    hard_length_m += distance(s.boundary[i], s.boundary[(i + 1) % s.boundary.size()]);
+  }
+  j["boundary_edges"] = {{"default", to_string(default_edge_kind(s.site))},
+                         {"hard", hard},
+                         {"soft", s.boundary.size() - hard},
+                         {"hard_length_m", hard_length_m},
+                         {"hard_clearance_m", hard_edge_clearance_m(s.site.robot)}};
   j["dock"] = {{"x_m", s.dock.x_m}, {"y_m", s.dock.y_m}, {"yaw_rad", s.dock.yaw_rad}};
   j["staging"] = {{"x_m", s.staging.x_m}, {"y_m", s.staging.y_m}, {"yaw_rad", s.staging.yaw_rad}};
   j["warnings"] = r.warnings;
@@ -400,6 +468,10 @@ void write_prepare_outputs(const PreparedSite& s, const fs::path& out_dir) {
   }
   render::GeoJsonWriter g{LocalFrame(s.origin)};
   g.add_polygon(s.boundary, {}, {{"kind", "boundary"}, {"site", s.site.name}, {"area_m2", s.report.field_area_m2}});
+  for (std::size_t i = 0; i < s.boundary.size(); ++i) {
+    if (s.boundary_edges[i] != EdgeKind::hard) continue;
+    g.add_linestring({s.boundary[i], s.boundary[(i + 1) % s.boundary.size()]}, {{"kind", "hard_edge"}, {"edge", i}});
+  }
   for (std::size_t i = 0; i < s.obstacles.size(); ++i) {
     g.add_polygon(s.obstacles[i], {}, {{"kind", "obstacle"}, {"id", i + 1}, {"area_m2", std::abs(signed_area_m2(s.obstacles[i]))}});
   }

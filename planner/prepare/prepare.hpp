@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "formats/geo/geometry.hpp"
+#include "formats/geo/local_frame.hpp"
 #include "formats/site/site.hpp"
 
 namespace swath {
@@ -73,13 +74,26 @@ struct PreparedSite {
   SiteConfig site;
   GeoPoint origin;
   Ring boundary;                            // B, counter-clockwise, local ENU metres
+  // Kind of each edge of B (edge i: boundary[i] to boundary[i + 1]): site.toml's [perimeter]
+  // edges and [[perimeter.edge]] rules over the source's default.
+  std::vector<EdgeKind> boundary_edges;
   std::vector<Ring> obstacles;              // mapped, inside B (clipped), true geometry
   std::vector<Ring> clusters;               // layout-aware merged obstacles (replace obstacles)
-  std::vector<PolygonWithHoles> admissible; // A = int(B) \ U(cluster (+) delta)
+  // A = int(B) \ U(cluster (+) delta) \ U(hard edge (+) hard_edge_clearance_m)
+  std::vector<PolygonWithHoles> admissible;
   Pose2 dock;
   Pose2 staging;
   PrepareReport report;
 };
+
+// How far the reference point keeps from a hard boundary edge: the whole footprint plus the
+// safety margin stay inside (footprint_radius_m + safety_margin_m).
+double hard_edge_clearance_m(const RobotParams& robot);
+
+// The kind of each edge of `boundary` (local ENU, the frame of `frame`): the rules in file order
+// over default_edge_kind. A rule that names no edge is an error naming the file, its key and
+// its values.
+std::vector<EdgeKind> resolve_edge_kinds(const SiteConfig& site, const Ring& boundary, const LocalFrame& frame);
 
 PreparedSite prepare_site(const SiteConfig& site, const PrepareOptions& options = {});
 // The prepare.json document (ARCHITECTURE.md keys plus clusters, absorbed_area_m2,

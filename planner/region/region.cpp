@@ -102,6 +102,29 @@ bool is_convex(const Ring& r) {
   return true;
 }
 
+// A regular polygon of n sides circumscribing the disk of radius r about the origin.
+Ring circumscribing_disk(double r, int n) {
+  const double rc = r / std::cos(M_PI / n);
+  Ring disk;
+  for (int k = 0; k < n; ++k) {
+    const double a = 2 * M_PI * (k + 0.5) / n;
+    disk.push_back({rc * std::cos(a), rc * std::sin(a)});
+  }
+  return disk;
+}
+
+// Convex points (+) convex disk = the hull of the vertex sums: much cheaper than the general
+// Minkowski sum. `points` may be any convex set's vertices (a polygon, a segment's ends).
+Polygon convex_sum(const std::vector<Point2>& points, const Ring& disk) {
+  std::vector<P2> sums, hull;
+  sums.reserve(points.size() * disk.size());
+  for (const Point2& p : points) {
+    for (const Point2& d : disk) sums.emplace_back(p.x + d.x, p.y + d.y);
+  }
+  CGAL::convex_hull_2(sums.begin(), sums.end(), std::back_inserter(hull));
+  return Polygon(hull.begin(), hull.end());
+}
+
 PolygonWithHoles from_cgal(const PolygonH& p) {
   PolygonWithHoles out;
   out.outer = to_ring(p.outer_boundary());
@@ -200,17 +223,18 @@ ClipResult clip_obstacles(const Ring& boundary, const std::vector<Ring>& obstacl
 }
 
 std::vector<PolygonWithHoles> admissible_region(const Ring& boundary, const std::vector<Ring>& obstacles,
-                                                double delta_m, int disk_vertices) {
+                                                double delta_m, const HardEdges& hard, int disk_vertices) {
   if (delta_m < 0) throw std::invalid_argument("admissible_region: negative safety margin");
   if (disk_vertices < 8) throw std::invalid_argument("admissible_region: disk needs >= 8 vertices");
-  const double r = delta_m / std::cos(M_PI / disk_vertices);
-  Ring disk;
-  for (int k = 0; k < disk_vertices; ++k) {
-    const double a = 2 * M_PI * (k + 0.5) / disk_vertices;
-    disk.push_back({r * std::cos(a), r * std::sin(a)});
+  if (!hard.segments.empty() && !(hard.clearance_m > 0)) {
+    throw std::invalid_argument("admissible_region: hard edge clearance " + std::to_string(hard.clearance_m) +
+                                " m must be positive");
   }
+  const Ring disk = circumscribing_disk(delta_m, disk_vertices);
   std::vector<PolygonH> grown;
-  grown.reserve(obstacles.size());
+  grown.reserve(obstacles.size() + hard.segments.size());
+  const Ring edge_disk = circumscribing_disk(hard.clearance_m, disk_vertices);
+  for (const auto& [a, b] : hard.segments) grown.emplace_back(convex_sum({a, b}, edge_disk));
   const Polygon disk_c = to_cgal(disk);
   for (const Ring& o0 : obstacles) {
     if (o0.size() < 3) continue;
@@ -218,14 +242,7 @@ std::vector<PolygonWithHoles> admissible_region(const Ring& boundary, const std:
     if (delta_m == 0) {
       grown.emplace_back(to_cgal(o));
     } else if (is_convex(o)) {
-      // Convex (+) convex = hull of the vertex sums: much cheaper than the general sum.
-      std::vector<P2> sums, hull;
-      sums.reserve(o.size() * disk.size());
-      for (const Point2& p : o) {
-        for (const Point2& d : disk) sums.emplace_back(p.x + d.x, p.y + d.y);
-      }
-      CGAL::convex_hull_2(sums.begin(), sums.end(), std::back_inserter(hull));
-      grown.emplace_back(Polygon(hull.begin(), hull.end()));
+      grown.emplace_back(convex_sum(o, disk));
     } else {
       grown.push_back(CGAL::minkowski_sum_2(to_cgal(o), disk_c));
     }

@@ -2,6 +2,7 @@
 // kernel for the Boolean operations. CGAL stays inside region.cpp.
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -22,12 +23,21 @@ struct ClipResult {
 ClipResult clip_obstacles(const Ring& boundary, const std::vector<Ring>& obstacles,
                           const std::vector<std::string>& names);
 
+// Boundary edges the robot's footprint must keep off (a wall, fence, ditch or road): the band
+// within clearance_m of each segment is not admissible.
+struct HardEdges {
+  std::vector<std::array<Point2, 2>> segments;
+  double clearance_m = 0.0;
+};
+
 // Each obstacle grown by delta (Minkowski sum with a regular polygon of `disk_vertices` sides
 // circumscribing the disk, so the buffer is never thinner than delta; it is at most
-// delta * (1/cos(pi/n) - 1) thicker), united and removed from B. Returns the connected
-// components of A (outer CCW, holes CW), largest first.
+// delta * (1/cos(pi/n) - 1) thicker), and each hard edge segment grown by its clearance the
+// same way, united and removed from B. Returns the connected components of A (outer CCW, holes
+// CW), largest first.
 std::vector<PolygonWithHoles> admissible_region(const Ring& boundary, const std::vector<Ring>& obstacles,
-                                                double delta_m, int disk_vertices = 24);
+                                                double delta_m, const HardEdges& hard = {},
+                                                int disk_vertices = 24);
 
 double area_m2(const std::vector<PolygonWithHoles>& region);
 double area_m2(const PolygonWithHoles& polygon);
