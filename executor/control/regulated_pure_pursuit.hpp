@@ -14,61 +14,23 @@
 //   nominal speed, entered at its tangent point (early by half the turning rate's build-up), so
 //   the leg is driven straight to there; a sharper corner (or radius 0) is driven onto, braking
 //   at the deceleration limit, and turned in place, sweeping the disk the plan assumes there.
-// compute() is allocation-free and never throws.
+// compute() is allocation-free and never throws. It composes the parts, each tested on its own:
+// path handling (path_handling.hpp), speed regulation and the corner turn (regulation.hpp),
+// rotate-to-heading (rotate_to_heading.hpp) and the collision checker (collision_checker.hpp).
 #pragma once
 
 #include <cstdint>
 #include <span>
 
+#include "executor/control/collision_checker.hpp"
+#include "executor/control/path_handling.hpp"
+#include "executor/control/regulation.hpp"
+#include "executor/control/rotate_to_heading.hpp"
+#include "executor/control/rpp_params.hpp"
 #include "executor/costmap/costmap.hpp"
 #include "formats/geo/geometry.hpp"
 
 namespace swath::nav {
-
-// Defaults: Nav2's where our robot does not differ; speeds for the nominal 0.4 m/s.
-// Mapped 1:1 to robot.toml [controller] keys of the same names.
-struct RppParams {
-  double desired_linear_vel_mps = 0.4;
-  double lookahead_time_s = 1.5;       // velocity-scaled lookahead = |v|·t, clamped:
-  double min_lookahead_m = 0.3;
-  double max_lookahead_m = 0.9;
-  // Shorten the lookahead on tight path curves so the robot cuts them by at most this much.
-  double max_corner_cut_m = 0.05;
-  double rotate_to_heading_min_angle_rad = 0.785;
-  double rotate_to_heading_stop_angle_rad = 0.35;  // hysteresis: stop turning in place below
-  // Turning and acceleration limits inside what the base allows (wheels 1.5 m/s and 1.5 m/s²,
-  // track 0.6 m: 5 rad/s, 5 rad/s² in place): corners cost little time over the polyline.
-  double rotate_to_heading_angular_vel_radps = 3.0;
-  double max_angular_accel_radps2 = 4.5;
-  double max_angular_vel_radps = 3.0;
-  double max_linear_accel_mps2 = 1.0;
-  double max_linear_decel_mps2 = 1.0;
-  double regulated_linear_scaling_min_radius_m = 0.9;
-  double regulated_linear_scaling_min_speed_mps = 0.15;  // Nav2 0.25 with 0.5 m/s desired
-  // Proximity regulation: below this distance to an obstacle (from the robot cell's cost)
-  // v ← v · gain · d / dist. Nav2's 0.6 m is our footprint radius, so it starts a bit wider.
-  double cost_scaling_dist_m = 0.75;
-  double cost_scaling_gain = 1.0;
-  double approach_velocity_scaling_dist_m = 0.6;
-  double min_approach_linear_velocity_mps = 0.05;
-  double max_allowed_time_to_collision_s = 1.0;
-  // Braking to the first blocked point along the path: stop this far (arc length) before it.
-  double obstacle_stop_margin_m = 0.25;
-  double obstacle_decel_mps2 = 0.5;
-  // Corners of a path with stop_at_corners: a vertex whose heading change exceeds this angle.
-  double corner_angle_rad = 0.785;
-  double corner_reach_m = 0.04;            // the vertex counts as reached this close (arc length)
-  double corner_heading_tol_rad = 0.05;    // turn until the next segment's heading is this close
-  // 0: stop on the vertex and turn in place; > 0: turn on an arc of this radius tangent to both
-  // segments, at the nominal speed (at most radius × max_angular_vel) and the turning rate that
-  // speed needs on that radius (it cuts the vertex by r·(1/cos(θ/2) − 1)).
-  double corner_turn_radius_m = 0.3;
-  // Sharper than this (110°) the radius shrinks so the arc cuts the vertex no more than at
-  // this angle; sharper than corner_in_place_angle_rad (a near-reversal, whose legs run a few
-  // cm apart) the corner is driven onto and turned in place.
-  double corner_arc_max_angle_rad = 1.92;
-  double corner_in_place_angle_rad = 2.62;  // 150°
-};
 
 enum class ControlStatus : std::uint8_t {
   following,         // driving along the path
@@ -114,25 +76,48 @@ class RegulatedPurePursuit {
   const RppParams& params() const { return params_; }
 
  private:
+  // What one cycle of compute() steers by.
+  struct Cycle {
+    double t_s;
+    const Pose2& pose;
+    const PathToFollow& path;
+    const Costmap2D& costmap;
+    PathProjection at;
+    CornerAhead corner;
+    PathClearance clearance;
+  };
+  // The command towards the carrot at one look-ahead distance, before the acceleration limits.
+  struct Steering {
+    ControlCommand cmd;             // status, look-ahead, carrot, curvature, free distance
+    Twist twist;                    // following: the regulated speed on the arc to the carrot
+    double carrot_angle_rad = 0.0;  // rotating: the carrot's bearing to turn by
+    bool clear = true;              // the commanded arc is free of obstacles
+  };
+
   double dt(double t_s) const;
   ControlCommand rotate(double t_s, double angle_error_rad, ControlStatus status);
   ControlCommand finish(double t_s, double v, double w, ControlCommand cmd);
-  bool arc_collides(const Pose2& pose, double v, double w, double max_dist_m,
-                    const Costmap2D& costmap) const;
+  ControlCommand stop_for_collision(double t_s, ControlCommand cmd);
+  CornerAhead corner_ahead(const PathToFollow& path, const PathProjection& at) const;
+  void latch_corner_turn(const PathToFollow& path, const CornerAhead& corner);
+  ControlCommand corner_turn_command(double t_s, double heading_error_rad, double remaining_m);
+  double lookahead_m(const Cycle& cycle) const;
+  Steering steer(const Cycle& cycle, double lookahead_m);
+  double linear_speed(const Cycle& cycle, double curvature_1pm) const;
+  double arc_check_distance_m(const Cycle& cycle, double v_mps, double carrot_distance_m) const;
 
   RppParams params_;
   InflationParams inflation_;
   double last_t_s_ = -1.0;
   double last_v_ = 0.0;
   double last_w_ = 0.0;
-  bool rotating_ = false;
+  RotateToHeading rotate_to_heading_;
   // The corner vertex turned at last: driven on from, not stopped at again.
   Point2 corner_done_{1e300, 1e300};
   bool turning_ = false;  // turning at corner_at_ towards corner_yaw_rad_
   Point2 corner_at_;
   double corner_yaw_rad_ = 0.0;
-  double corner_turn_v_mps_ = 0.0;
-  double corner_turn_w_radps_ = 0.0;
+  CornerTurn corner_turn_;
 };
 
 }  // namespace swath::nav
