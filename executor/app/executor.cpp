@@ -119,6 +119,7 @@ Executor::Impl::Impl(const Route& r, PlanHash h, const RobotConfig& c, fw::Trans
   scan.resize(kMaxLidarPoints);
   near_hits.reserve(kMaxLidarPoints);  // untouched pages until a scan fills them
   stop_reach_m = safety.stop_zone_reach_m(cfg.base.max_wheel_speed_mps);
+  safety.set_hard_edges(route);
   goal_ckpt.deferred.reserve(route.waypoints.size());
   ckpt.deferred.reserve(route.waypoints.size());
   if (MarkerDetectorFactory f = marker_detector_factory()) detector = f(cfg.docking.camera, cfg.docking.geometry);

@@ -114,6 +114,7 @@ std::vector<Key> keys(RobotConfig& c) {
       {"camera.z_m", &cam.z_m},
       {"safety.geofence_enabled", &s.geofence_enabled},
       {"safety.geofence_margin_m", &s.geofence_margin_m},
+      {"safety.geofence_hard_margin_m", &s.geofence_hard_margin_m},
       {"safety.stale_sensors_enabled", &s.stale_sensors_enabled},
       {"safety.gnss_timeout_s", &s.gnss_timeout_s},
       {"safety.lidar_timeout_s", &s.lidar_timeout_s},

@@ -212,11 +212,19 @@ int SafetyMonitor::stop_zone_hits_classified(std::span<const Point2> points, con
   return count_in_zone(points, robot, robot_in_dock, sweep(v_mps, w_radps), true, approach_allowance_m(v_mps, w_radps));
 }
 
+double SafetyMonitor::hard_edge_overlap_m(Point2 p) const {
+  // The dock lane is ground the robot may use beyond the boundary: where it crosses a hard edge
+  // (a gate in the fence) the lane's own check applies.
+  if (corridor_.signed_distance_m(p) <= 0.0) return -std::numeric_limits<double>::infinity();
+  return hard_edges_.overlap_m(p);
+}
+
 std::uint16_t SafetyMonitor::update(const SafetyInputs& in) {
   std::uint16_t now = kFaultNone;
   if (!in.pose_valid) now |= kFaultNoPose;
   if (in.pose_valid && p_.geofence_enabled && boundary_.size() >= 3 &&
-      outside_distance_m(in.pose.position()) > p_.geofence_margin_m) {
+      (outside_distance_m(in.pose.position()) > p_.geofence_margin_m ||
+       hard_edge_overlap_m(in.pose.position()) > -p_.geofence_hard_margin_m)) {
     if ((latched_ & kFaultGeofence) == 0) ++breaches_;
     latched_ |= kFaultGeofence;
   }

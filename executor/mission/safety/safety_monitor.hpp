@@ -9,6 +9,7 @@
 #include <span>
 #include <vector>
 
+#include "executor/mission/safety/hard_edges.hpp"
 #include "formats/geo/geometry.hpp"
 #include "formats/route/route.hpp"
 
@@ -17,6 +18,10 @@ namespace swath::exec {
 struct SafetyParams {
   bool geofence_enabled = true;
   double geofence_margin_m = 0.30;   // stop when the pose is this far outside the boundary
+  // At a hard boundary edge (the route's edges section: a wall, fence, ditch or road) the
+  // footprint is judged, not the reference point: stop when it comes this close to the edge;
+  // >= the braking distance from 0.4 m/s at 0.8 m/s^2 (0.10 m) plus one 50 ms cycle (0.02 m).
+  double geofence_hard_margin_m = 0.12;
   bool stale_sensors_enabled = true;
   double gnss_timeout_s = 1.0;
   double lidar_timeout_s = 0.5;
@@ -159,6 +164,11 @@ class SafetyMonitor {
   std::uint32_t geofence_breaches() const { return breaches_; }
   // Clears the latched geofence stop (operator action).
   void reset_geofence() { latched_ &= static_cast<std::uint16_t>(~kFaultGeofence); }
+  // The route's hard boundary edges: the footprint keeps geofence_hard_margin_m from them.
+  void set_hard_edges(const Route& route) { hard_edges_ = HardEdgeFence(route, p_.footprint_radius_m); }
+  // How far the footprint at p reaches past the nearest hard edge (negative: its clearance);
+  // -infinity without hard edges, in the dock lane or on the dock's approach.
+  double hard_edge_overlap_m(Point2 p) const;
 
   // Length of the swept zone ahead of the footprint at speed |v_mps| (0 at a standstill, where
   // only the ring counts: turning in place sweeps nothing beyond a round footprint).
@@ -195,6 +205,7 @@ class SafetyMonitor {
   SafetyParams p_;
   Ring boundary_;
   Corridor corridor_;
+  HardEdgeFence hard_edges_;
   std::vector<Ring> mapped_;
   std::vector<std::array<double, 4>> mapped_box_;  // per mapped obstacle: min x, min y, max x, max y
   DockBody dock_body_;
