@@ -61,8 +61,12 @@ struct SafetyParams {
   // A point this close to a mapped obstacle is on it: the global grid's cell diagonal (a
   // polygon is rasterised at 5 cm cell centres, 0.071 m) plus the Mid-360's 2 cm range error.
   double mapped_tolerance_m = 0.10;
-  // Around the dock's body (DockBody): the dock pose's error in the frame it is given in.
-  double dock_margin_m = 0.05;
+  // Around the dock's body (DockBody): the error of the robot's position relative to the dock,
+  // the route's RTK-surveyed dock and the RTK-fixed pose each 3σ ≈ 0.06 m (Table 1's 0.02 m),
+  // √2 · 0.06 ≈ 0.085 m, and 1° of heading error 1 m away (the zone's reach at docking speed).
+  // Not widened by the localizer's yaw sigma: while docking the marker places the dock whatever
+  // that sigma is, and a body widened by it would cover the plate the robot reverses onto.
+  double dock_margin_m = 0.10;
   bool estop_enabled = true;          // the base's e-stop (a hardware stop also acts on its own)
   bool rearm_after_estop = true;      // re-arm the base once the e-stop is released
   double clear_hold_s = 1.0;
