@@ -17,6 +17,10 @@ swath_test(checkpoint_writer_test SOURCES checkpoint_writer_test.cpp ../mission/
 swath_test(executor_test SOURCES executor_test.cpp ../mission/bt/alloc_counter.cpp
   LINKS swath_executor swath_dock_marker swath_nav_testkit swath_sim_vehicle swath_sim_sensors
         swath_sim_camera swath_sim_scenario swath_firmware_bridge LABELS slow TIMEOUT 900)
+# The stop zone while docking: the dock's wall, a box behind the reversing robot.
+swath_test(executor_stop_zone_test SOURCES stop_zone_test.cpp
+  LINKS swath_executor swath_dock_marker swath_nav_testkit swath_sim_vehicle swath_sim_sensors
+        swath_sim_camera swath_sim_scenario swath_firmware_bridge LABELS slow TIMEOUT 300)
 swath_test(swath_exec_run_test SOURCES swath_exec_run_test.cpp
   LINKS swath_executor swath_route swath_route_store swath_dock_marker swath_nav_testkit swath_sim_vehicle
         swath_sim_sensors swath_sim_camera swath_sim_scenario swath_firmware_bridge swath_lidar_udp util

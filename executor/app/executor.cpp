@@ -119,6 +119,9 @@ Executor::Impl::Impl(const Route& r, PlanHash h, const RobotConfig& c, fw::Trans
   scan.resize(kMaxLidarPoints);
   near_hits.reserve(kMaxLidarPoints);  // untouched pages until a scan fills them
   stop_reach_m = safety.stop_zone_reach_m(cfg.base.max_wheel_speed_mps);
+  remembered.resize(local.blind_zone_capacity());
+  safety.set_mapped_obstacles(route.obstacles);
+  safety.set_dock_body(dock_body(cfg.docking.geometry));
   safety.set_hard_edges(route);
   goal_ckpt.deferred.reserve(route.waypoints.size());
   ckpt.deferred.reserve(route.waypoints.size());

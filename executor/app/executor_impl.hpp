@@ -135,6 +135,7 @@ struct Executor::Impl {
   bool scan_new = false;
   double last_lidar_s = -1e300, last_gnss_s = -1e300;
   std::vector<Point2> near_hits;  // this scan's obstacle hits the stop zone can reach (body frame)
+  std::vector<Point2> remembered;  // the local costmap's blind-zone obstacles (body frame)
   double stop_reach_m = 0.0;
   MarkerObservation marker;
   bool marker_new = false;

@@ -109,6 +109,9 @@ class Rig {
   std::vector<MissionState> states;
   long (*allocations)() = nullptr;  // set to count heap allocations inside the executor's calls
   long step_allocations = 0;
+  // Returns a test adds to each open-field scan (body frame of the reference point), given the
+  // true pose: an obstacle placed in the world.
+  std::function<void(const Pose2& truth, std::vector<LidarPoint>& extra)> lidar_extra;
 
  private:
   void physics() {
@@ -120,14 +123,16 @@ class Rig {
   void sensors() {
     bytes.clear();
     gnss->emit(t, vehicle->pose(), vehicle->speed_mps(), scenario, bytes);
-    const long before = allocations ? allocations() : 0;
-    executor->on_gnss_bytes(t, std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
-    // An open field: every beam without a return.
+    // An open field: every beam without a return (and what a test adds).
     for (std::size_t i = 0; i < beams.size(); ++i) {
       const double a = 2.0 * M_PI * static_cast<double>(i) / static_cast<double>(beams.size());
       beams[i] = {static_cast<float>(10.0 * std::cos(a)), static_cast<float>(10.0 * std::sin(a)), 0.5f, false};
     }
-    executor->on_lidar(LidarScan{t, beams});
+    scan_points.assign(beams.begin(), beams.end());
+    if (lidar_extra) lidar_extra(vehicle->pose(), scan_points);
+    const long before = allocations ? allocations() : 0;
+    executor->on_gnss_bytes(t, std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
+    executor->on_lidar(LidarScan{t, scan_points});
     if (allocations) step_allocations += allocations() - before;
     if (executor->status().camera_wanted) {
       const auto& px = camera->render(vehicle->pose());
@@ -136,6 +141,7 @@ class Rig {
   }
   std::string bytes;
   std::vector<LidarPoint> beams = std::vector<LidarPoint>(360);
+  std::vector<LidarPoint> scan_points;
 };
 
 }  // namespace swath::exec::testing

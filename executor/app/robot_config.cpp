@@ -244,6 +244,10 @@ void apply_route_robot(RobotConfig& c, const RobotParams& robot) {
   c.safety.footprint_radius_m = robot.footprint_radius_m;
   c.local_costmap.inflation = c.global_costmap.inflation;
   c.local_costmap.sensor_offset_m = {c.lidar.x_m, c.lidar.y_m};
+  c.local_costmap.sensor_z_m = c.lidar.z_m;
+  // The docking speed cap stops within the safety monitor's latency at its deceleration.
+  c.docking.stop_latency_s = detection_latency_s(c.safety);
+  c.docking.stop_decel_mps2 = c.safety.stop_decel_mps2;
 }
 
 }  // namespace swath::exec

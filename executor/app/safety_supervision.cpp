@@ -18,8 +18,6 @@ void Executor::Impl::run_safety(double t_s) {
   in.last_gnss_s = last_gnss_s;
   in.last_lidar_s = last_lidar_s;
   in.last_base_s = base.status().rx_t_s >= 0 ? base.status().rx_t_s : -1e300;
-  // On and beside the dock the wall is within the stop zone by design.
-  if (!docking_active) in.obstacle_points = near_hits;
   // The zone is swept along the last command, or the measured motion when that is faster.
   in.v_mps = status.cmd_v_mps;
   in.w_radps = status.cmd_w_radps;
@@ -27,6 +25,14 @@ void Executor::Impl::run_safety(double t_s) {
     in.w_radps = std::fabs(in.v_mps) > 1e-3 ? in.w_radps * v_now / in.v_mps : 0.0;
     in.v_mps = v_now;
   }
+  // On in every state, docking, charging and undocking included: the monitor leaves out the
+  // dock's own body, placed by the marker estimate while the docking controller has one.
+  in.obstacle_points = near_hits;
+  const std::size_t n_remembered =
+      local.blind_zone_obstacles(pose_, safety.stop_zone_reach_m(std::fabs(in.v_mps)), remembered);
+  in.remembered_points = std::span<const Point2>(remembered.data(), n_remembered);
+  const bool dock_estimated = docking.phase() != DockPhase::idle && docking.phase() != DockPhase::failed;
+  in.robot_in_dock = dock_estimated ? docking.robot_in_dock(odom_) : pose_relative(route.dock, pose_);
   // A latched base fault (e-stop, motor) disables the drive: the mission must not carry on.
   in.estop = base.status().estop_input || base.status().faulted;
   safety.update(in);
