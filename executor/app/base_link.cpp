@@ -46,6 +46,9 @@ void Executor::Impl::publish_status() {
   status.tool_on = tool;
   status.cmd_v_mps = cmd_v;
   status.cmd_w_radps = cmd_w;
+  status.park_reason = park_reason;
+  status.latched_faults = latched_faults();
+  status.base_fault_bits = base.status().fault_bits;
 }
 
 }  // namespace swath::exec

@@ -26,6 +26,7 @@ const char* to_string(MissionState s) {
     case MissionState::charging: return "charging";
     case MissionState::finished: return "finished";
     case MissionState::failed: return "failed";
+    case MissionState::parked: return "parked";
     case MissionState::safety_stop: return "safety_stop";
   }
   return "?";
@@ -69,6 +70,11 @@ std::vector<Waypoint> lane_waypoints(const Route& r, const std::vector<Point2>& 
   }
   return out;
 }
+
+// Leaving the dock and coming back without a goal reached in between: once is a mission that
+// started on a low battery (charge, then go); more means it cannot get going (the way out is
+// blocked, the route start unreachable), and undocking again at full charge would loop for ever.
+constexpr int kIdleDockCyclesAllowed = 1;
 
 // A staging approach must end close enough for the marker-guided stage (0.3 m, 15°).
 nav::GoalManagerParams staging_goal_params(nav::GoalManagerParams p) {
@@ -115,7 +121,12 @@ Executor::Impl::Impl(const Route& r, PlanHash h, const RobotConfig& c, fw::Trans
              Corridor{cfg.global_costmap.corridor, cfg.global_costmap.corridor_half_width_m, {}}),
       store(state_dir, route.waypoints.size() + 16),
       ckpt_writer(store, route.waypoints.size() + 16),
-      log(sink) {
+      log(sink),
+      route_start_budget(cfg.recovery.retries, "no way to the route start (retries spent)"),
+      staging_budget(cfg.recovery.retries, "no way to the staging pose (retries spent)"),
+      lane_budget(cfg.recovery.retries, "no way out along the dock lane (retries spent)"),
+      docking_budget(cfg.docking.max_retries + 1, "docking attempts spent"),
+      cycle_budget(kIdleDockCyclesAllowed, "undocked and returned to the dock without reaching a goal") {
   scan.resize(kMaxLidarPoints);
   near_hits.reserve(kMaxLidarPoints);  // untouched pages until a scan fills them
   stop_reach_m = safety.stop_zone_reach_m(cfg.base.max_wheel_speed_mps);
@@ -169,6 +180,9 @@ Executor::Impl::Impl(const Route& r, PlanHash h, const RobotConfig& c, fw::Trans
                                                  : bt::parse_tree(read_text(cfg.mission_tree_file), factory);
   if (!mission_r.ok()) throw std::runtime_error(cfg.mission_tree_file + ": " + mission_r.error());
   mission_tree = std::move(mission_r).value();
+  for (const bt::Tree* t : {&nav_tree, &mission_tree}) {
+    for (bt::Node* n : t->find_kind("recovery")) recovery_nodes.push_back(static_cast<bt::Recovery*>(n));
+  }
 
   status.goals_total = static_cast<std::uint32_t>(route.waypoints.size());
 }
@@ -230,6 +244,8 @@ void Executor::shutdown(double t_s) {
   if (!impl_->done) impl_->mission_tree.halt();
   impl_->send_stop(t_s);
 }
+
+ResetOutcome Executor::operator_reset(double t_s) { return impl_->operator_reset(t_s); }
 
 const ExecutorStatus& Executor::status() const { return impl_->status; }
 

@@ -31,7 +31,9 @@ struct GrayImage {
 
 enum class MissionState : std::uint8_t {
   idle, undocking, to_route_start, covering, recovering, returning_to_dock, docking, charging,
-  finished, failed, safety_stop
+  finished, failed,
+  parked,  // a retry budget ran out: wheels stopped, tool off, until operator_reset
+  safety_stop
 };
 const char* to_string(MissionState s);
 
@@ -59,6 +61,21 @@ struct ExecutorStatus {
   double last_cycle_us = 0.0;  // CPU time of the last step(), for benchmarks
   std::uint32_t log_records_dropped = 0;  // the log queue was full: flush_log() is not called
   std::uint64_t checkpoint_failures = 0;  // checkpoint writes the state folder refused
+  // Why the robot is parked (a static string; "" when not parked).
+  const char* park_reason = "";
+  // The executor's own latched safety faults (SafetyFault bits: kFaultEstop for any base fault
+  // seen, kFaultGeofence); only operator_reset (or the base's own reset input) clears them.
+  std::uint16_t latched_faults = 0;
+  std::uint8_t base_fault_bits = 0;  // the base's StatusFb fault bits as last received
+};
+
+// What Executor::operator_reset did, for the operator (`swath-exec reset` prints `message`).
+struct ResetOutcome {
+  bool refused = false;                  // nothing was cleared; `message` says why
+  bool base_rearm_sent = false;          // the base was faulted: a re-arm goes out at the next step
+  std::uint16_t cleared_faults = 0;      // executor latches cleared (SafetyFault bits)
+  const char* cleared_park_reason = "";  // the park cleared ("" when not parked)
+  char message[320] = {};                // one line: what was cleared, or why not
 };
 
 // Where the executor's log records go (the simulator and swath-exec write them to MCAP).
@@ -99,6 +116,12 @@ class Executor {
   // Orderly stop (SIGINT/SIGTERM): halts the mission, commands zero wheel speeds and the tool
   // off, and sends them now. Call it for a few cycles before exiting; step() is not needed.
   void shutdown(double t_s);
+  // The operator's deliberate reset (ISO 13850: releasing an e-stop does not by itself restart
+  // the machine). Refused while the base's e-stop is pressed or the base is silent. Otherwise
+  // it asks a faulted base to re-arm (BaseClient::rearm), clears the executor's latches (base
+  // fault, geofence) and the park, refills every retry budget; the mission then resumes at its
+  // checkpointed goal once the base reports the fault gone. Call it between steps.
+  ResetOutcome operator_reset(double t_s);
   const ExecutorStatus& status() const;
 
  private:

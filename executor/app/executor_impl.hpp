@@ -21,6 +21,7 @@
 #include "executor/app/robot_config.hpp"
 #include "executor/mission/checkpoint/checkpoint.hpp"
 #include "executor/mission/recovery/recovery_motions.hpp"
+#include "executor/mission/recovery/retry_budget.hpp"
 #include "formats/geo/local_frame.hpp"
 
 namespace swath::exec {
@@ -65,8 +66,24 @@ struct Executor::Impl {
   void take_camera(const GrayImage& image);
   // Safety (safety_supervision.cpp)
   void run_safety(double t_s);
-  // The stop when the safety monitor orders one, the mission tick otherwise.
+  // A base fault (e-stop, watchdog, motor, lift/tilt, bumper) latches here too: the stop holds
+  // until the base reports the fault gone over a link that never dropped meanwhile (the base's
+  // own reset input, or the re-arm operator_reset sent); a base that went silent (rebooted, its
+  // own latch lost) stays latched until operator_reset.
+  void latch_base_faults(double t_s);
+  // The stop when the safety monitor orders one, the park, or else the mission tick.
   void supervise(double t_s);
+  // operator_reset: reset_latches decides and clears, then the outcome is logged.
+  ResetOutcome operator_reset(double t_s);
+  ResetOutcome reset_latches(double t_s);
+  std::uint16_t latched_faults() const;
+  // Parks the robot (MissionState::parked) for `reason`, a static string; the first reason stays.
+  void park(const char* reason);
+  // Halts the tree and holds the robot still, tool off, in the parked state.
+  void hold_parked();
+  // Real progress on the route (a goal reached or dropped): the route's retry loops start afresh.
+  void note_route_progress();
+  void refill_all_budgets();
   // Mission progress (mission_progress.cpp)
   void tick_mission(double t_s);
   void maybe_checkpoint(double t_s, bool force);
@@ -89,6 +106,12 @@ struct Executor::Impl {
   // Leaves
   std::unique_ptr<bt::Node> make_leaf(std::string_view name, const bt::Attributes& a, std::string& err);
   Status docking_sequence(double t_s, bool starting, bool charge_to_resume);
+  // The marker-guided stage of docking_sequence; spends the docking budget per attempt.
+  Status docking_approach(double t_s);
+  // A navigator that failed on the way to the staging pose or out of the lane: wait
+  // cfg.recovery.wait_s, then plan again from here, spending `budget`; parks when it is spent.
+  // `retry_at_s` holds the wait's end.
+  Status retry_navigation(double t_s, nav::Navigator& n, nav::RetryBudget& budget, double& retry_at_s);
   // A recovery motion's result as the leaf's status, its command (motion_cmd) as this cycle's.
   Status motion_status(StepResult r) {
     cmd_v = motion_cmd.v_mps;
@@ -159,12 +182,27 @@ struct Executor::Impl {
   int dock_phase = 0;  // docking_sequence: 0 to staging, 1 marker approach, 2 charging
   std::uint32_t recoveries = 0, dockings = 0;
   double last_ckpt_s = -1e300;
-  double last_rearm_s = -1e300;
   std::uint32_t ckpt_reached = UINT32_MAX, ckpt_post = UINT32_MAX, ckpt_dropped = UINT32_MAX;
   nav::GoalCheckpoint goal_ckpt;
   Checkpoint ckpt;
+  // Latches and budgets only progress or operator_reset clear (see latch_base_faults, park).
+  bool base_latched = false;
+  bool base_link_kept = false;  // the base's status stayed fresh since the latch was set
+  bool parked = false;
+  const char* park_reason = "";
+  std::vector<bt::Recovery*> recovery_nodes;  // the trees' recovery nodes (their own budgets)
+  std::uint32_t route_progress = 0;           // goals reached + dropped when last noted
+  nav::RetryBudget route_start_budget;
+  Point2 route_start_fail_at;
+  nav::RetryBudget staging_budget, lane_budget;
+  double staging_retry_at_s = -1e300, lane_retry_at_s = -1e300;
+  nav::RetryBudget docking_budget;
+  int dock_attempts_seen = 0;
+  nav::RetryBudget cycle_budget;
+
   std::uint16_t last_faults = 0xFFFF;
   MissionState logged_state = MissionState::failed;
+  const char* logged_park_reason = "";
   std::uint32_t logged_reached = UINT32_MAX, logged_deferred = UINT32_MAX, logged_dropped = UINT32_MAX;
   DockPhase logged_dock = DockPhase::failed;
   double next_pose_log_s = -1e300;

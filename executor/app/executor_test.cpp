@@ -1,5 +1,7 @@
 // The whole executor on a simulated robot: a full mission, a low-battery mission (dock, charge,
-// resume with no goal skipped) and a reboot mid-mission (resume at the right goal).
+// resume with no goal skipped), a reboot mid-mission (resume at the right goal), an e-stop that
+// holds until the operator's reset, the blade only on tool-on swaths, a spent retry budget
+// that parks the robot.
 #include "executor/app/executor.hpp"
 
 #include <gtest/gtest.h>
@@ -9,6 +11,7 @@
 #include "executor/app/executor_test_rig.hpp"
 #include "executor/mission/bt/alloc_counter.hpp"
 #include "executor/mission/checkpoint/checkpoint.hpp"
+#include "firmware_bridge/protocol.hpp"
 
 namespace swath::exec {
 namespace {
@@ -150,19 +153,114 @@ TEST(Executor, ACheckpointOfAnotherRouteIsRefused) {
   EXPECT_GE(kept.goals_reached, 10u);
 }
 
-TEST(Executor, EstopStopsTheWheelsAndTheMissionContinuesAfterRelease) {
+// ISO 13850: releasing the e-stop does not by itself restart the machine. The base latches the
+// stop, the executor latches it too and never re-arms on its own: the robot stays still, blade
+// off, until the operator's reset, then resumes at the goal it stopped at and finishes.
+TEST(Executor, AfterAnEstopReleaseTheRobotStaysStoppedUntilTheOperatorResets) {
   Rig rig(small_route());
-  ASSERT_TRUE(rig.run([&] { return rig.status().state == MissionState::covering; }, 300));
+  ASSERT_TRUE(rig.run([&] { return rig.status().goals_reached >= 8 && rig.status().state == MissionState::covering; }, 300));
   rig.base->set_estop(true);
   ASSERT_TRUE(rig.run([&] { return rig.status().state == MissionState::safety_stop; }, 2));
   rig.run([] { return false; }, 2);
   EXPECT_EQ(rig.status().cmd_v_mps, 0.0);
   EXPECT_FALSE(rig.status().tool_on);
   EXPECT_LT(std::abs(rig.vehicle->speed_mps()), 0.01);
+  const ResetOutcome pressed = rig.executor->operator_reset(rig.t);
+  EXPECT_TRUE(pressed.refused);
+  EXPECT_NE(std::string(pressed.message).find("e-stop is still pressed"), std::string::npos) << pressed.message;
+  const std::uint32_t next_goal = rig.status().next_goal_index;
+  const Point2 stopped_at = rig.vehicle->pose().position();
+
   rig.base->set_estop(false);
-  rig.run([&] { return rig.status().state == MissionState::covering; }, 5);
+  bool moved = false, tool = false, left_stop = false;
+  rig.run([] { return false; }, 30, [&] {
+    moved = moved || rig.status().cmd_v_mps != 0.0 || rig.status().cmd_w_radps != 0.0 ||
+            std::abs(rig.base->left_speed_mps()) + std::abs(rig.base->right_speed_mps()) > 1e-3;
+    tool = tool || rig.status().tool_on || rig.base->tool_on();
+    left_stop = left_stop || rig.status().state != MissionState::safety_stop;
+  });
+  EXPECT_FALSE(moved) << "the robot drove after the release without a reset";
+  EXPECT_FALSE(tool) << "the blade ran after the release without a reset";
+  EXPECT_FALSE(left_stop);
+  EXPECT_LT(distance(rig.vehicle->pose().position(), stopped_at), 0.01);
+  EXPECT_NE(rig.status().latched_faults & kFaultEstop, 0u);
+  EXPECT_NE(rig.status().base_fault_bits & fw::proto::kFaultEstop, 0u);
+
+  const ResetOutcome reset = rig.executor->operator_reset(rig.t);
+  EXPECT_FALSE(reset.refused) << reset.message;
+  EXPECT_TRUE(reset.base_rearm_sent);
+  EXPECT_NE(reset.cleared_faults & kFaultEstop, 0u);
+  ASSERT_TRUE(rig.run([&] { return rig.status().state != MissionState::safety_stop; }, 5)) << "no resume after the reset";
+  EXPECT_EQ(rig.status().latched_faults, 0u);
+  EXPECT_EQ(rig.status().next_goal_index, next_goal);  // where it stopped, nothing skipped
   ASSERT_TRUE(rig.run([&] { return terminal(rig.status().state); }, 600));
   EXPECT_EQ(rig.status().state, MissionState::finished);
+  EXPECT_EQ(rig.status().goals_reached, rig.status().goals_total);
+  EXPECT_EQ(rig.status().goals_dropped, 0u);
+}
+
+// The blade turns only while covering a tool-on segment: never in a safety stop, on the way
+// to the route start, recovering, docking or charging, at the executor and at the base alike.
+TEST(Executor, TheBladeRunsOnlyWhileCoveringAToolOnSegment) {
+  Rig rig(small_route());
+  int tool_cycles = 0, stop_cycles = 0;
+  bool stopped_once = false;
+  std::vector<std::string> wrong;
+  ASSERT_TRUE(rig.run([&] { return terminal(rig.status().state); }, 600, [&] {
+    const ExecutorStatus& s = rig.status();
+    if (s.tool_on) ++tool_cycles;
+    if (s.tool_on && s.state != MissionState::covering) wrong.push_back(std::string("tool on in ") + to_string(s.state));
+    // A command goes out at the next step and the base acts on it in its next tick: from the
+    // third cycle of a stop the base's blade output must be off too.
+    stop_cycles = s.state == MissionState::safety_stop ? stop_cycles + 1 : 0;
+    if (stop_cycles >= 3 && rig.base->tool_on()) wrong.push_back("base tool on in safety_stop");
+    // A stop in the middle of a tool-on swath: the blade must stop with the wheels.
+    if (!stopped_once && s.tool_on && s.goals_reached >= 10) {
+      stopped_once = true;
+      rig.scenario.faults.push_back({sim::FaultKind::gnss_outage, rig.t, rig.t + 3.0});
+    }
+  }));
+  EXPECT_TRUE(stopped_once);
+  EXPECT_GT(tool_cycles, 0);
+  EXPECT_TRUE(wrong.empty()) << wrong.size() << " cycles, first: " << (wrong.empty() ? "" : wrong.front());
+}
+
+// A way out of the dock that stays blocked: undocking fails, the robot returns to the (still
+// touched) dock at full charge and would undock again for ever. The retry budgets bound every
+// such loop: the robot parks, still, blade off, the reason kept, until the operator's reset.
+TEST(Executor, ABlockedWayOutParksTheRobotUntilTheOperatorResets) {
+  Route route = small_route();
+  const Pose2 docked = docked_pose(route.dock, DockGeometry{});
+  // A post just beyond the staging pose, on the dock axis.
+  const double x0 = docked.x_m + 0.95, y0 = docked.y_m;
+  route.obstacles.push_back({{x0, y0 - 0.15}, {x0 + 0.3, y0 - 0.15}, {x0 + 0.3, y0 + 0.15}, {x0, y0 + 0.15}});
+  Rig rig(route);
+  ASSERT_TRUE(rig.run([&] { return rig.status().state == MissionState::parked; }, 600))
+      << "never parked, in " << to_string(rig.status().state) << " after " << rig.t << " s";
+  const std::string reason = rig.status().park_reason;
+  EXPECT_FALSE(reason.empty());
+  bool moved = false, tool = false, left = false;
+  rig.run([] { return false; }, 60, [&] {
+    moved = moved || rig.status().cmd_v_mps != 0.0 || rig.status().cmd_w_radps != 0.0;
+    tool = tool || rig.status().tool_on;
+    left = left || rig.status().state != MissionState::parked;
+  });
+  EXPECT_FALSE(moved);
+  EXPECT_FALSE(tool);
+  EXPECT_FALSE(left);
+  EXPECT_EQ(rig.status().park_reason, reason);
+  bool logged = false;
+  for (const auto& [topic, json] : rig.log.records) {
+    if (topic == "/mission/state" && json.find("\"parked\"") != std::string::npos &&
+        json.find(reason) != std::string::npos) logged = true;
+  }
+  EXPECT_TRUE(logged) << "no /mission/state record with the park reason";
+  const ResetOutcome r = rig.executor->operator_reset(rig.t);
+  EXPECT_FALSE(r.refused) << r.message;
+  EXPECT_EQ(std::string(r.cleared_park_reason), reason);
+  rig.run([] { return true; }, 0.05);
+  EXPECT_NE(rig.status().state, MissionState::parked);
+  EXPECT_STREQ(rig.status().park_reason, "");
 }
 
 // swath-exec run started off the dock, its first cycles before the first GNSS fix: the pose is

@@ -42,14 +42,19 @@ std::unique_ptr<bt::Node> Executor::Impl::make_leaf(std::string_view name, const
         // own waypoints (a plan from the lane straight to a far goal clips its edges).
         if (lane_wp.empty() || goals.next_goal_index() < lane_wp.size()) return Status::success;
         leaving_lane = true;
+        lane_retry_at_s = -1e300;
         lane_goals.restore(nav::GoalCheckpoint{});
         lane_nav.reset(t_s, pose_);
       }
+      if (t_s < lane_retry_at_s) return Status::running;  // waiting before planning again
       const nav::NavOutput out = lane_nav.step(t_s, pose_, v_now);
       cmd_v = out.v_mps;
       cmd_w = out.w_radps;
-      if (out.status == nav::NavStatus::route_complete) return Status::success;
-      if (out.status != nav::NavStatus::running) lane_nav.reset(t_s, pose_);  // as on the way to staging
+      if (out.status == nav::NavStatus::route_complete) {
+        lane_budget.refill();
+        return Status::success;
+      }
+      if (out.status != nav::NavStatus::running) return retry_navigation(t_s, lane_nav, lane_budget, lane_retry_at_s);
       return Status::running;
     });
   }
@@ -57,13 +62,12 @@ std::unique_ptr<bt::Node> Executor::Impl::make_leaf(std::string_view name, const
   if (name == "GetToRouteStart") {
     return std::make_unique<FunctionAction>(
         n,
-        [this, start_reached = std::uint32_t{0}, fails = 0, fail_at = Point2{}](double t_s, bool starting) mutable {
+        [this, start_reached = std::uint32_t{0}](double t_s, bool starting) mutable {
           if (goals.done()) return Status::success;
           if (starting) {
             goals.set_horizon(1);  // a single-goal horizon: straight to where coverage resumes
             nav.reset(t_s, pose_);
             start_reached = goals.goals_reached() + goals.goals_dropped();
-            fails = 0;
           }
           leaf_state_ = MissionState::to_route_start;
           const nav::NavOutput out = nav.step(t_s, pose_, v_now);
@@ -75,13 +79,15 @@ std::unique_ptr<bt::Node> Executor::Impl::make_leaf(std::string_view name, const
           }
           if (out.status == nav::NavStatus::running) return Status::running;
           // A long transit (back from charging, pv15: 60 m through posts) meets blocked moments:
-          // plan again from here, as on the way to the dock, unless it keeps failing in one place.
-          if (fails == 0 || distance(pose_.position(), fail_at) > 1.0) fails = 0;
-          fail_at = pose_.position();
-          if (++fails <= cfg.recovery.retries) {
+          // plan again from here unless it keeps failing in one place. Failing a metre on from
+          // the last failure is progress towards the start; halts refill nothing.
+          if (distance(pose_.position(), route_start_fail_at) > 1.0) route_start_budget.refill();
+          route_start_fail_at = pose_.position();
+          if (route_start_budget.spend()) {
             nav.reset(t_s, pose_);
             return Status::running;
           }
+          park(route_start_budget.what());
           goals.set_horizon(cfg.goals.horizon);
           return Status::failure;
         },
@@ -164,41 +170,75 @@ bt::Status Executor::Impl::docking_sequence(double t_s, bool starting, bool char
     if (dock_phase == 0) {
       staging_goals.restore(nav::GoalCheckpoint{});
       staging_nav.reset(t_s, pose_);
+      staging_retry_at_s = -1e300;
     }
   }
   if (dock_phase == 0) {
     leaf_state_ = MissionState::returning_to_dock;
+    if (t_s < staging_retry_at_s) return Status::running;  // waiting before planning again
     const nav::NavOutput out = staging_nav.step(t_s, pose_, v_now);
     cmd_v = out.v_mps;
     cmd_w = out.w_radps;
     if (out.status == nav::NavStatus::route_complete) {
+      staging_budget.refill();
       dock_phase = 1;
       docking.start(t_s, dock_prior_in_odom());
+      dock_attempts_seen = 0;
     } else if (out.status != nav::NavStatus::running) {
-      // Blocked on the way: try again from here (the navigator replans), bounded by progress.
-      staging_nav.reset(t_s, pose_);
+      // Blocked on the way: wait, then try again from here (the navigator replans).
+      return retry_navigation(t_s, staging_nav, staging_budget, staging_retry_at_s);
+    } else {
+      return Status::running;
     }
-    return Status::running;
   }
   if (dock_phase == 1) {
-    leaf_state_ = MissionState::docking;
-    docking_active = true;
-    VelocityCommand c;
-    const StepResult r = docking.update(t_s, odom_, charging(), marker_new ? &marker : nullptr, c);
-    marker_new = false;
-    cmd_v = c.v_mps;
-    cmd_w = c.w_radps;
-    if (r == StepResult::failed) return Status::failure;
-    if (r == StepResult::running) return Status::running;
-    ++dockings;
-    dock_phase = 2;
-    // On the plate the pose is known: a good moment to pin the localizer.
-    loc.reset(t_s, docked_pose(route.dock, cfg.docking.geometry), 0.03, 0.03);
+    const Status s = docking_approach(t_s);
+    if (s != Status::success) return s;
   }
   leaf_state_ = MissionState::charging;
   docking_active = true;
   if (!charge_to_resume) return Status::success;
   return base.battery().soc >= cfg.battery.resume_soc ? Status::success : Status::running;
+}
+
+bt::Status Executor::Impl::docking_approach(double t_s) {
+  leaf_state_ = MissionState::docking;
+  docking_active = true;
+  VelocityCommand c;
+  const StepResult r = docking.update(t_s, odom_, charging(), marker_new ? &marker : nullptr, c);
+  marker_new = false;
+  cmd_v = c.v_mps;
+  cmd_w = c.w_radps;
+  // Every attempt (the first and each of the controller's retries, across halts) spends one.
+  for (; dock_attempts_seen < docking.attempts(); ++dock_attempts_seen) {
+    if (!docking_budget.spend()) {
+      park(docking_budget.what());
+      return Status::failure;
+    }
+  }
+  if (r == StepResult::failed) {
+    park(docking_budget.what());  // the controller's own retries are spent
+    return Status::failure;
+  }
+  if (r == StepResult::running) return Status::running;
+  ++dockings;
+  dock_phase = 2;
+  docking_budget.refill();
+  // On the plate the pose is known: a good moment to pin the localizer.
+  loc.reset(t_s, docked_pose(route.dock, cfg.docking.geometry), 0.03, 0.03);
+  return Status::success;
+}
+
+bt::Status Executor::Impl::retry_navigation(double t_s, nav::Navigator& n, nav::RetryBudget& budget,
+                                            double& retry_at_s) {
+  cmd_v = cmd_w = 0.0;
+  if (!budget.spend()) {
+    park(budget.what());
+    return Status::failure;
+  }
+  n.reset(t_s, pose_);
+  retry_at_s = t_s + cfg.recovery.wait_s;
+  return Status::running;
 }
 
 }  // namespace swath::exec

@@ -45,14 +45,19 @@ void Executor::Impl::log_cycle(double t_s) {
     put("/cmd_vel", std::snprintf(json, sizeof json, R"({"v":%.4f,"w":%.4f,"tool":%s})", status.cmd_v_mps,
                                   status.cmd_w_radps, status.tool_on ? "true" : "false"));
   }
-  if (state_ != logged_state || safety.faults() != last_faults) {
+  if (state_ != logged_state || safety.faults() != last_faults || park_reason != logged_park_reason) {
     logged_state = state_;
     last_faults = safety.faults();
-    char faults[160];
+    logged_park_reason = park_reason;
+    char faults[160], latched[160];
     describe_faults(safety.faults(), faults, sizeof faults);
-    put("/mission/state", std::snprintf(json, sizeof json,
-                                        R"({"state":"%s","faults":"%s","soc":%.3f,"recoveries":%u,"dockings":%u})",
-                                        to_string(state_), faults, status.battery_soc, recoveries, dockings));
+    describe_faults(latched_faults(), latched, sizeof latched);
+    put("/mission/state",
+        std::snprintf(json, sizeof json,
+                      R"({"state":"%s","faults":"%s","latched":"%s","base_faults":%u,"park_reason":"%s",)"
+                      R"("soc":%.3f,"recoveries":%u,"dockings":%u})",
+                      to_string(state_), faults, latched, static_cast<unsigned>(base.status().fault_bits),
+                      park_reason, status.battery_soc, recoveries, dockings));
   }
   if (status.goals_reached != logged_reached || status.goals_deferred != logged_deferred ||
       status.goals_dropped != logged_dropped) {

@@ -9,6 +9,15 @@ void Executor::Impl::tick_mission(double t_s) {
   leaf_state_ = state_;
   docking_active = false;
   const Status s = mission_tree.tick(t_s);
+  note_route_progress();
+  for (const bt::Recovery* r : recovery_nodes) {
+    if (r->exhausted()) park("recovery retries spent: the route stayed blocked");
+  }
+  // A budget spent in this tick (a leaf parked): hold still rather than carry on failing.
+  if (parked) {
+    hold_parked();
+    return;
+  }
   if (nav_tree.root()->status() == Status::failure) nav_failed = true;
   if (s == Status::running) {
     set_state(leaf_state_);
@@ -16,6 +25,12 @@ void Executor::Impl::tick_mission(double t_s) {
   }
   if (s == Status::success && !goals.done() && !nav_failed) {
     // Back from charging: the next tick starts the mission tree again, resuming coverage.
+    // Without a goal reached since the last time, that would loop: the budget bounds it.
+    if (!cycle_budget.spend()) {
+      park(cycle_budget.what());
+      hold_parked();
+      return;
+    }
     set_state(MissionState::charging);
     return;
   }
@@ -24,6 +39,15 @@ void Executor::Impl::tick_mission(double t_s) {
   set_state(ok ? MissionState::finished : MissionState::failed);
   if (ok && checkpoint_enabled) ckpt_writer.clear();
   maybe_checkpoint(t_s, true);
+}
+
+void Executor::Impl::note_route_progress() {
+  const std::uint32_t n = goals.goals_reached() + goals.goals_dropped();
+  if (n == route_progress) return;
+  route_progress = n;
+  for (bt::Recovery* r : recovery_nodes) r->refill();
+  route_start_budget.refill();
+  cycle_budget.refill();
 }
 
 void Executor::Impl::maybe_checkpoint(double t_s, bool force) {

@@ -1,10 +1,28 @@
 // Safety supervision: the safety monitor's inputs from the localizer, the sensors' ages, the
-// stop zone's hits and the base's faults, and the stop it orders.
+// stop zone's hits and the base's faults; the latches only the operator's reset clears (base
+// faults, the park) and that reset itself.
 #include <cmath>
+#include <cstdio>
 
 #include "executor/app/executor_impl.hpp"
 
 namespace swath::exec {
+
+void Executor::Impl::latch_base_faults(double t_s) {
+  const fw::BaseStatus& b = base.status();
+  const bool fault = cfg.safety.estop_enabled && (b.estop_input || b.faulted);
+  if (fault && !base_latched) {
+    base_latched = true;
+    base_link_kept = true;
+  }
+  if (!base.status_fresh(t_s)) {
+    base_link_kept = false;
+  } else if (base_latched && !fault && base_link_kept) {
+    // The base cleared its own latch while we listened: its reset input, or the re-arm that
+    // operator_reset sent. The executor never re-arms the base by itself.
+    base_latched = false;
+  }
+}
 
 void Executor::Impl::run_safety(double t_s) {
   const loc::LocalizerHealth h = loc.health();
@@ -33,15 +51,28 @@ void Executor::Impl::run_safety(double t_s) {
   in.remembered_points = std::span<const Point2>(remembered.data(), n_remembered);
   const bool dock_estimated = docking.phase() != DockPhase::idle && docking.phase() != DockPhase::failed;
   in.robot_in_dock = dock_estimated ? docking.robot_in_dock(odom_) : pose_relative(route.dock, pose_);
-  // A latched base fault (e-stop, motor) disables the drive: the mission must not carry on.
-  in.estop = base.status().estop_input || base.status().faulted;
+  // A base fault disables the drive: the mission must not carry on, and it stays stopped after
+  // the e-stop's release until the operator resets.
+  latch_base_faults(t_s);
+  in.estop = base_latched;
   safety.update(in);
-  // The operator released the e-stop: re-arm the base (at most once a second).
-  if (cfg.safety.rearm_after_estop && base.status().faulted && !base.status().estop_input &&
-      base.status_fresh(t_s) && t_s - last_rearm_s >= 1.0) {
-    base.rearm();
-    last_rearm_s = t_s;
-  }
+}
+
+std::uint16_t Executor::Impl::latched_faults() const {
+  return static_cast<std::uint16_t>((base_latched ? kFaultEstop : 0) | (safety.faults() & kFaultGeofence));
+}
+
+void Executor::Impl::park(const char* reason) {
+  if (parked) return;
+  parked = true;
+  park_reason = reason;
+}
+
+void Executor::Impl::hold_parked() {
+  mission_tree.halt();
+  cmd_v = cmd_w = 0.0;
+  tool = false;
+  set_state(MissionState::parked);
 }
 
 void Executor::Impl::supervise(double t_s) {
@@ -49,10 +80,72 @@ void Executor::Impl::supervise(double t_s) {
     if (!stopped) mission_tree.halt();  // running actions stop; the tree restarts when clear
     stopped = true;
     set_state(MissionState::safety_stop);
+  } else if (parked && !done) {
+    stopped = false;
+    hold_parked();
   } else {
     stopped = false;
     tick_mission(t_s);
   }
+}
+
+void Executor::Impl::refill_all_budgets() {
+  for (bt::Recovery* r : recovery_nodes) r->refill();
+  for (nav::RetryBudget* b : {&route_start_budget, &staging_budget, &lane_budget, &docking_budget, &cycle_budget}) {
+    b->refill();
+  }
+}
+
+ResetOutcome Executor::Impl::operator_reset(double t_s) {
+  const ResetOutcome r = reset_latches(t_s);
+  const int n = std::snprintf(json, sizeof json, R"({"refused":%s,"message":"%s"})", r.refused ? "true" : "false",
+                              r.message);
+  if (log != nullptr && n > 0 && static_cast<std::size_t>(n) < sizeof json &&
+      !log_queue.push("/mission/reset", t_s, std::string_view(json, static_cast<std::size_t>(n)))) {
+    ++status.log_records_dropped;
+  }
+  status.park_reason = park_reason;
+  status.latched_faults = latched_faults();
+  return r;
+}
+
+ResetOutcome Executor::Impl::reset_latches(double t_s) {
+  ResetOutcome r;
+  const fw::BaseStatus& b = base.status();
+  if (b.estop_input) {
+    r.refused = true;
+    std::snprintf(r.message, sizeof r.message, "refused: the e-stop is still pressed; release it, then reset");
+    return r;
+  }
+  if (!base.status_fresh(t_s)) {
+    r.refused = true;
+    std::snprintf(r.message, sizeof r.message,
+                  "refused: no status from the base (check its power and the CAN link), nothing cleared");
+    return r;
+  }
+  if (b.faulted) {
+    base.rearm();
+    r.base_rearm_sent = true;
+  }
+  r.cleared_faults = latched_faults();
+  base_latched = false;
+  base_link_kept = true;
+  safety.reset_geofence();
+  if (parked) r.cleared_park_reason = park_reason;
+  parked = false;
+  park_reason = "";
+  refill_all_budgets();
+  char faults[128];
+  describe_faults(r.cleared_faults, faults, sizeof faults);
+  if (r.cleared_faults == 0 && !r.base_rearm_sent && *r.cleared_park_reason == '\0') {
+    std::snprintf(r.message, sizeof r.message, "reset: nothing was latched");
+  } else {
+    std::snprintf(r.message, sizeof r.message, "reset: cleared %s%s%s%s%s; the mission resumes at goal %u",
+                  r.cleared_faults ? faults : "no latched fault", r.base_rearm_sent ? ", base re-arm sent" : "",
+                  *r.cleared_park_reason ? ", parked (" : "", r.cleared_park_reason,
+                  *r.cleared_park_reason ? ")" : "", goals.next_goal_index());
+  }
+  return r;
 }
 
 }  // namespace swath::exec

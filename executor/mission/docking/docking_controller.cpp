@@ -180,6 +180,9 @@ StepResult DockingController::update(double t_s, const Pose2& odom, bool chargin
       }
       return StepResult::running;
     case DockPhase::approaching: {
+      // The approach steers on the marker: lost for as long as a search may take, the estimate
+      // rests on odometry alone and the next sighting is not coming; go round again (an attempt).
+      if (t_s - last_detection_s_ > p_.detect_timeout_s) return retry(t_s);
       const double remaining = r.x_m - p_.geometry.docked_offset_m;
       if (remaining < p_.final_zone_m &&
           (std::abs(r.y_m) > p_.final_lateral_m || std::abs(r.yaw_rad) > p_.final_yaw_rad)) {

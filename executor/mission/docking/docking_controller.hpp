@@ -1,7 +1,8 @@
 // Marker-guided reverse docking (paper Fig. 5; nav2_docking's behaviour, FACTS.md): from the
 // staging pose, find the dock's marker with the rear camera, line up on the dock axis, reverse
 // onto the contact plate, and succeed when the base reports charging; on a miss go back to
-// staging and retry (3 retries). Undocking drives out along the dock axis to staging.
+// staging and retry (3 retries); a marker lost for detect_timeout_s during the approach is such a
+// miss too. Undocking drives out along the dock axis to staging.
 //
 // The dock pose is estimated in the odometry frame (smooth, no GNSS jumps) and filtered. Its
 // position comes from the marker's bearing and range (low-pass), its heading from the PnP pose

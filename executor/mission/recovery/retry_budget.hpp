@@ -1,0 +1,41 @@
+// A retry budget that no halt refills: the executor's retry loops (the route's recoveries, the
+// way to the route start, the staging pose, the undock lane, docking attempts, the undock ->
+// return-to-dock cycle) each spend one per retry, and only real progress (a goal reached, a
+// stage completed) or the operator's reset refills it. A safety stop halts the behaviour tree
+// and restarts every leaf; a counter kept in a leaf would start again at zero each time, so a
+// robot that keeps tripping would retry for ever.
+#pragma once
+
+namespace swath::nav {
+
+class RetryBudget {
+ public:
+  // `limit` retries; `what` names the loop for the park reason (a static string).
+  RetryBudget(int limit, const char* what) : limit_(limit < 0 ? 0 : limit), what_(what) {}
+  // One more retry. False when the budget is exhausted: the caller parks the robot.
+  bool spend() {
+    if (used_ >= limit_) {
+      exhausted_ = true;
+      return false;
+    }
+    ++used_;
+    return true;
+  }
+  // Real progress: the loop starts afresh.
+  void refill() {
+    used_ = 0;
+    exhausted_ = false;
+  }
+  bool exhausted() const { return exhausted_; }
+  int used() const { return used_; }
+  int limit() const { return limit_; }
+  const char* what() const { return what_; }
+
+ private:
+  int limit_;
+  const char* what_;
+  int used_ = 0;
+  bool exhausted_ = false;
+};
+
+}  // namespace swath::nav
