@@ -16,7 +16,7 @@ namespace {
 
 struct Key {
   const char* path;  // "section.key" as in robot.toml
-  std::variant<double*, int*, bool*, std::string*> target;
+  std::variant<double*, int*, bool*, std::string*, std::vector<std::filesystem::path>*> target;
 };
 
 // One line per robot.toml key: the table is the documentation's source of truth.
@@ -140,10 +140,26 @@ std::vector<Key> keys(RobotConfig& c) {
       {"executor.log_pose_period_s", &c.log_pose_period_s},
       {"executor.mission_tree_file", &c.mission_tree_file},
       {"executor.navigation_tree_file", &c.navigation_tree_file},
+      {"security.trusted_keys", &c.security.trusted_key_files},
   };
 }
 
 std::string where(const std::string& name, const std::string& key) { return name + ": key '" + key + "': "; }
+
+// An array of non-empty file names; the error, if any, says what is wrong.
+std::string read_file_list(const toml::node& v, std::vector<std::filesystem::path>& files) {
+  const auto* array = v.as_array();
+  if (array == nullptr) return "expected an array of file names";
+  files.clear();
+  for (std::size_t i = 0; i < array->size(); ++i) {
+    const auto* name = (*array)[i].as_string();
+    if (name == nullptr || name->get().empty()) {
+      return "entry " + std::to_string(i + 1) + " is not a file name (a non-empty string)";
+    }
+    files.emplace_back(name->get());
+  }
+  return "";
+}
 
 }  // namespace
 
@@ -181,9 +197,11 @@ Result<RobotConfig> parse_robot_config(std::string_view text, const std::string&
             } else if constexpr (std::is_same_v<T, bool>) {
               if (auto x = v.as_boolean()) *target = x->get();
               else err = "expected true or false";
-            } else {
+            } else if constexpr (std::is_same_v<T, std::string>) {
               if (auto x = v.as_string()) *target = x->get();
               else err = "expected a string";
+            } else {
+              err = read_file_list(v, *target);
             }
           },
           found->target);
@@ -236,7 +254,12 @@ Result<RobotConfig> load_robot_config(const std::filesystem::path& file) {
   if (!in) return make_error(file.string() + ": cannot be read");
   std::stringstream ss;
   ss << in.rdbuf();
-  return parse_robot_config(ss.str(), file.string());
+  auto config = parse_robot_config(ss.str(), file.string());
+  if (!config) return config;
+  for (auto& key_file : config->security.trusted_key_files) {
+    if (key_file.is_relative()) key_file = file.parent_path() / key_file;
+  }
+  return config;
 }
 
 void apply_route_robot(RobotConfig& c, const RobotParams& robot) {

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "executor/costmap/costmap.hpp"
 #include "executor/localization/localizer.hpp"
@@ -31,6 +32,13 @@ struct LidarMount {
   double max_range_m = 30.0;
 };
 
+// [security]: the public key files (`swath keygen`'s PREFIX.pub) a route must be signed with.
+// Not empty: `swath-exec install` and `run` refuse a route that is unsigned or signed by none of
+// them. Empty: any intact route is installed and driven, signed or not.
+struct SecurityConfig {
+  std::vector<std::filesystem::path> trusted_key_files;  // load_robot_config: absolute
+};
+
 struct RobotConfig {
   loc::LocalizerConfig localization;   // antennas, wheels, EKF (Table 1)
   fw::BaseClientConfig base;
@@ -43,6 +51,7 @@ struct RobotConfig {
   SafetyParams safety;
   BatteryPolicy battery;
   LidarMount lidar;
+  SecurityConfig security;
   double checkpoint_min_period_s = 1.0;  // goal progress is written at most this often
   double log_pose_period_s = 0.1;        // "/estimate/pose" and "/cmd_vel" rate
   // Behaviour-tree files (bt_text.hpp format); empty = the built-in Fig. 3 trees.
@@ -51,9 +60,10 @@ struct RobotConfig {
 };
 
 // Reads robot.toml over the defaults. Errors name the file and the key (unknown keys are
-// errors too: a typo must not silently leave a default in place).
+// errors too: a typo must not silently leave a default in place). Relative trusted key files
+// are resolved against the file's folder.
 Result<RobotConfig> load_robot_config(const std::filesystem::path& file);
-// The same from TOML text (`name` is used in error messages).
+// The same from TOML text (`name` is used in error messages; file names stay as written).
 Result<RobotConfig> parse_robot_config(std::string_view toml_text, const std::string& name);
 
 // Aligns what depends on the route's robot parameters: the footprint radius is the costmaps'

@@ -1,6 +1,9 @@
 #include "executor/app/robot_config.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <fstream>
 
 namespace swath::exec {
 namespace {
@@ -89,6 +92,24 @@ TEST(RobotConfig, StopZoneKeys) {
   // The fixed radius is gone: an old file says so instead of keeping a radius silently.
   EXPECT_EQ(error_of("[safety]\nstop_zone_m = 0.6\n"), "robot.toml: key 'safety.stop_zone_m': unknown key");
   EXPECT_EQ(error_of("[safety]\nstop_decel_mps2 = 0\n"), "robot.toml: key 'safety.stop_decel_mps2': must be positive");
+}
+
+TEST(RobotConfig, TrustedKeysAreResolvedAgainstTheFilesFolder) {
+  EXPECT_TRUE(RobotConfig{}.security.trusted_key_files.empty());
+  const auto dir = std::filesystem::temp_directory_path() / ("robot_config_keys_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "robot.toml") << "[security]\ntrusted_keys = [\"keys/office.pub\", \"/etc/swath/spare.pub\"]\n";
+  auto c = load_robot_config(dir / "robot.toml");
+  std::filesystem::remove_all(dir);
+  ASSERT_TRUE(c.ok()) << c.error();
+  ASSERT_EQ(c->security.trusted_key_files.size(), 2U);
+  EXPECT_EQ(c->security.trusted_key_files[0], dir / "keys/office.pub");
+  EXPECT_EQ(c->security.trusted_key_files[1], "/etc/swath/spare.pub");
+  EXPECT_EQ(error_of("[security]\ntrusted_keys = \"keys/office.pub\"\n"),
+            "robot.toml: key 'security.trusted_keys': expected an array of file names");
+  EXPECT_EQ(error_of("[security]\ntrusted_keys = [\"a.pub\", 3]\n"),
+            "robot.toml: key 'security.trusted_keys': entry 2 is not a file name (a non-empty string)");
+  EXPECT_EQ(error_of("[security]\ntrusted_key = []\n"), "robot.toml: key 'security.trusted_key': unknown key");
 }
 
 }  // namespace

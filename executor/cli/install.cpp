@@ -1,5 +1,7 @@
-// `swath-exec install ROUTE --store DIR [--trusted-key KEY]`: verify a route and make it the
-// active one atomically (executor/io/route_store).
+// `swath-exec install ROUTE --store DIR [--config robot.toml] [--trusted-key KEY]...`: verify
+// a route and make it the active one atomically (executor/io/route_store). The route must be
+// signed by one of the trusted keys (robot.toml [security] trusted_keys and every --trusted-key)
+// when there are any; a refused route leaves the store as it was.
 //
 // Crash-test hooks (the power-cut test sets them; harmless otherwise):
 //   SWATH_INSTALL_PAUSE_AT=N       at install step N print "paused at step N" to stderr
@@ -11,8 +13,12 @@
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
+#include "executor/app/robot_config.hpp"
 #include "executor/cli/commands.hpp"
+#include "executor/cli/trusted_keys.hpp"
 #include "executor/io/route_store/route_store.hpp"
 
 namespace swath::exec::cli {
@@ -21,7 +27,8 @@ namespace {
 struct InstallArgs {
   std::string route;
   std::string store;
-  std::string trusted_key;
+  std::string config;
+  std::vector<std::string> trusted_keys;
 };
 
 long env_number(const char* name) {
@@ -30,12 +37,13 @@ long env_number(const char* name) {
 }
 
 void run_install(const InstallArgs& args) {
-  std::optional<Ed25519PublicKey> key;
-  if (!args.trusted_key.empty()) {
-    auto k = load_public_key(args.trusted_key);
-    if (!k) throw std::runtime_error(k.error());
-    key = *k;
+  std::optional<RobotConfig> config;
+  if (!args.config.empty()) {
+    auto c = load_robot_config(args.config);
+    if (!c) throw std::runtime_error(c.error());
+    config = std::move(*c);
   }
+  std::vector<Ed25519PublicKey> keys = load_trusted_keys(config ? &*config : nullptr, args.config, args.trusted_keys);
   auto bytes = read_file_bytes(args.route);
   if (!bytes) throw std::runtime_error(bytes.error());
 
@@ -52,7 +60,7 @@ void run_install(const InstallArgs& args) {
       if (delay_us > 0) ::usleep(static_cast<useconds_t>(delay_us));
     };
   }
-  RouteStore store(args.store, key);
+  RouteStore store(args.store, std::move(keys));
   auto report = store.install(*bytes, hook);
   if (!report) throw std::runtime_error(args.route + ": " + report.error());
   std::printf("installed %s into %s slot %c: plan hash %s, signature %s", args.route.c_str(),
@@ -72,8 +80,12 @@ void add_install(CLI::App& app) {
       "install", "Verify a route (CRC, version, signature) and activate it atomically");
   sub->add_option("ROUTE", args->route, "the .swr route file")->required();
   sub->add_option("--store", args->store, "the route store directory")->required();
-  sub->add_option("--trusted-key", args->trusted_key,
-                  "public key file (swath keygen): refuse unsigned or wrongly signed routes");
+  sub->add_option("--config", args->config,
+                  "robot.toml: its [security] trusted_keys must have signed the route");
+  sub->add_option("--trusted-key", args->trusted_keys,
+                  "public key file (swath keygen), repeatable, added to robot.toml's: refuse "
+                  "unsigned or foreign-signed routes")
+      ->allow_extra_args(false);  // one file per --trusted-key: ROUTE is never taken for a key
   sub->callback([args] { run_install(*args); });
 }
 

@@ -23,6 +23,7 @@
 #include "executor/app/executor.hpp"
 #include "executor/app/robot_config.hpp"
 #include "executor/cli/commands.hpp"
+#include "executor/cli/trusted_keys.hpp"
 #include "executor/dock_marker/detector_module.hpp"
 #include "executor/io/camera_v4l2/camera_v4l2.hpp"
 #include "executor/io/gnss_serial/gnss_serial.hpp"
@@ -100,9 +101,10 @@ void print_status(const ExecutorStatus& s, double t_s, bool final_line) {
 void run(const RunArgs& a) {
   auto config = load_robot_config(a.config);
   if (!config) throw std::runtime_error(config.error());
-  RouteStore store(a.store);
+  // The active route is verified (and, with trusted keys, its signature) before any device opens.
+  RouteStore store(a.store, load_trusted_keys(&*config, a.config, {}));
   auto route = store.load_active_route();
-  if (!route) throw std::runtime_error(a.store + ": " + route.error());
+  if (!route) throw std::runtime_error("refusing to drive: " + route.error());
   const std::filesystem::path state_dir = a.state_dir.empty() ? std::filesystem::path(a.store) / "state"
                                                               : std::filesystem::path(a.state_dir);
   std::filesystem::create_directories(state_dir);
@@ -150,9 +152,9 @@ void run(const RunArgs& a) {
   }
 
   Executor executor(route->route, route->plan_hash, *config, *base, state_dir, sink.get());
-  std::fprintf(stderr, "swath-exec: route %s (plan hash %016" PRIx64 ", %zu waypoints), state in %s\n",
+  std::fprintf(stderr, "swath-exec: route %s (plan hash %016" PRIx64 ", %zu waypoints, signature %s), state in %s\n",
                route->route.site_name.c_str(), route->plan_hash, route->route.waypoints.size(),
-               state_dir.c_str());
+               to_string(route->signature), state_dir.c_str());
 
   struct sigaction sa{};
   sa.sa_handler = on_signal;

@@ -1,4 +1,4 @@
-// Runs the real binaries: `swath keygen`, `swath inspect`, `swath-exec install`.
+// Runs the real binaries: `swath keygen`, `swath inspect`, `swath plan`, `swath-exec install`.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "formats/route/route_codec.hpp"
@@ -136,6 +137,76 @@ TEST_F(RouteCli, KeygenSignInstallVerify) {
   const CommandResult open_store = run("swath-exec install " + plain_path + " --store " + store);
   ASSERT_EQ(open_store.exit_code, 0) << open_store.out;
   EXPECT_NE(open_store.out.find("slot b"), std::string::npos) << open_store.out;
+}
+
+// The store's files, to show that a refused install changed nothing.
+std::map<std::string, std::string> store_files(const fs::path& store) {
+  std::map<std::string, std::string> files;
+  for (const char* name : {"active", "slot_a.swr", "slot_b.swr"}) {
+    std::ifstream in(store / name, std::ios::binary);
+    files[name] = in ? std::string(std::istreambuf_iterator<char>(in), {}) : "(absent)";
+  }
+  return files;
+}
+
+// A 32 KB file claiming 4 million waypoints, every CRC valid: refused by the count check (not by
+// a checksum, not by the waypoint limit) with one line, and the store keeps its route.
+TEST_F(RouteCli, WaypointCountBeyondTheFileIsRefused) {
+  const std::string bomb = write("bomb.swr", testing::waypoint_count_bomb(4'000'000, 32 * 1024));
+  ASSERT_EQ(fs::file_size(bomb), 32U * 1024U);
+  const CommandResult inspected = run("swath inspect " + bomb);
+  EXPECT_EQ(inspected.exit_code, 2) << inspected.out;
+  EXPECT_EQ(lines(inspected.out), 1U) << inspected.out;
+  EXPECT_NE(inspected.out.find("waypoint count 4000000 at byte"), std::string::npos) << inspected.out;
+  EXPECT_NE(inspected.out.find("cannot fit in the"), std::string::npos) << inspected.out;
+
+  const std::string store = (dir_ / "store").string();
+  ASSERT_EQ(run("swath-exec install " + write("good.swr", encode_route(testing::sample_route()).value()) +
+                " --store " + store).exit_code, 0);
+  const auto before = store_files(store);
+  const CommandResult installed = run("swath-exec install " + bomb + " --store " + store);
+  EXPECT_NE(installed.exit_code, 0);
+  EXPECT_EQ(lines(installed.out), 1U) << installed.out;
+  EXPECT_NE(installed.out.find("cannot fit in the"), std::string::npos) << installed.out;
+  EXPECT_EQ(store_files(store), before);
+}
+
+// A site name with a control character: refused on decode (the terminal never sees the raw
+// byte), and the planner refuses to write one.
+TEST_F(RouteCli, ControlCharacterInTheSiteNameIsRefused) {
+  testing::RouteParts parts(encode_route(testing::sample_route()).value());
+  std::vector<std::uint8_t>& site = parts.get(1).payload;
+  const std::string name = "seq05\x1b[2J";
+  site.erase(site.begin(), site.begin() + 1 + site[0]);
+  site.insert(site.begin(), name.begin(), name.end());
+  site.insert(site.begin(), static_cast<std::uint8_t>(name.size()));
+  const std::string forged = write("forged.swr", parts.build());
+
+  const CommandResult inspected = run("swath inspect " + forged);
+  EXPECT_EQ(inspected.exit_code, 2) << inspected.out;
+  EXPECT_EQ(lines(inspected.out), 1U) << inspected.out;
+  EXPECT_NE(inspected.out.find("section 'site': site name at byte"), std::string::npos) << inspected.out;
+  EXPECT_NE(inspected.out.find("control character U+001B at byte 5"), std::string::npos) << inspected.out;
+  EXPECT_EQ(inspected.out.find('\x1b'), std::string::npos) << "the raw escape reached the terminal";
+
+  const std::string store = (dir_ / "store").string();
+  const CommandResult installed = run("swath-exec install " + forged + " --store " + store);
+  EXPECT_NE(installed.exit_code, 0);
+  EXPECT_EQ(lines(installed.out), 1U) << installed.out;
+  EXPECT_NE(installed.out.find("control character U+001B"), std::string::npos) << installed.out;
+  EXPECT_FALSE(fs::exists(store + "/active"));
+  EXPECT_FALSE(fs::exists(store + "/slot_a.swr"));
+
+  const fs::path site_dir = dir_ / "site";
+  fs::create_directories(site_dir);
+  std::ofstream(site_dir / "site.toml") << "name = \"seq05\\u0007\"\n[perimeter]\nnmea = \"p.nmea\"\n"
+                                           "[dock]\ncsv = \"dock.csv\"\n";
+  const CommandResult planned = run("swath plan " + site_dir.string() + " -o " + (dir_ / "out").string());
+  EXPECT_NE(planned.exit_code, 0);
+  EXPECT_EQ(lines(planned.out), 1U) << planned.out;
+  EXPECT_NE(planned.out.find("key 'name': 'seq05\\x07': control character U+0007 at byte 5"), std::string::npos)
+      << planned.out;
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "route.swr"));
 }
 
 }  // namespace

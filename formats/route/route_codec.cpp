@@ -13,6 +13,7 @@
 #include <fstream>
 #include <limits>
 
+#include "formats/geo/text.hpp"
 #include "formats/route/crc32c.hpp"
 
 namespace swath {
@@ -71,6 +72,8 @@ constexpr std::uint64_t kMaxPredictedRun = 63;
 // a straight run at any angle.
 constexpr std::uint64_t kSmallTokenFirst = 17;
 constexpr std::uint64_t kSmallTokenCount = 27;  // index 13 (all zero) is not used
+// An attribute run is at least a length varint, the attribute byte and a swath-id varint.
+constexpr std::size_t kMinAttributeRunBytes = 3;
 
 std::int64_t wrap_yaw_e4(std::int64_t v) {
   std::int64_t m = (v + kMaxYawE4) % kYawTurnE4;
@@ -391,8 +394,13 @@ Pose2 read_pose(Reader& r, const std::string& what) {
 
 void read_site(Reader& r, Route& route) {
   const std::size_t n = r.count(1, "site name byte");
+  const std::size_t name_at = r.pos();
   const auto name = r.take(n);
   route.site_name.assign(name.begin(), name.end());
+  if (const auto problem = text_problem(route.site_name); r.ok() && problem) {
+    r.fail("site name at byte " + std::to_string(name_at) + ": " + *problem);
+    return;
+  }
   const auto lat = static_cast<std::int64_t>(r.fixed(8));
   const auto lon = static_cast<std::int64_t>(r.fixed(8));
   const auto alt = static_cast<std::int32_t>(static_cast<std::uint32_t>(r.fixed(4)));
@@ -452,23 +460,9 @@ void read_robot(Reader& r, Route& route) {
   }
 }
 
-void read_waypoints(Reader& r, Route& route, const DecodeOptions& options) {
-  const std::size_t at = r.pos();
-  const std::uint64_t n = r.varint();
-  if (!r.ok()) return;
-  if (n > kMaxPredictedRun * r.remaining()) {
-    r.fail("waypoint count " + std::to_string(n) + " at byte " + std::to_string(at) +
-           " exceeds what the " + std::to_string(r.remaining()) + " remaining bytes can hold");
-    return;
-  }
-  if (n > options.max_waypoints) {
-    r.fail("waypoint count " + std::to_string(n) + " exceeds the limit of " +
-           std::to_string(options.max_waypoints));
-    return;
-  }
-  std::vector<Waypoint>& wps = route.waypoints;
-  wps.resize(static_cast<std::size_t>(n));
-  const std::size_t runs = r.count(3, "attribute run");
+// The attribute runs, applied to `wps`; they must cover every waypoint exactly.
+void read_attribute_runs(Reader& r, std::size_t runs, std::vector<Waypoint>& wps) {
+  const std::size_t n = wps.size();
   std::size_t filled = 0;
   for (std::size_t k = 0; k < runs && r.ok(); ++k) {
     const std::size_t run_at = r.pos();
@@ -499,65 +493,81 @@ void read_waypoints(Reader& r, Route& route, const DecodeOptions& options) {
       w.swath_id = static_cast<std::uint32_t>(swath_id);
     }
   }
-  if (!r.ok()) return;
-  if (filled != n) {
+  if (r.ok() && filled != n) {
     r.fail("attribute runs cover " + std::to_string(filled) + " of " + std::to_string(n) +
            " waypoints");
-    return;
   }
+}
+
+// The residuals of one waypoint token: how many waypoints it stands for and their residuals.
+struct WaypointToken {
+  std::uint64_t repeat = 1;
+  std::int64_t rx = 0, ry = 0, ryaw = 0;
+};
+
+WaypointToken read_waypoint_token(Reader& r, std::uint64_t waypoints_left) {
+  WaypointToken t;
+  const std::size_t token_at = r.pos();
+  const std::uint64_t token = r.varint();
+  if (!r.ok()) return t;
+  if ((token & 1) == 0) {
+    t.repeat = token >> 1;
+    if (t.repeat == 0 || t.repeat > kMaxPredictedRun || t.repeat > waypoints_left) {
+      r.fail("waypoint run of " + std::to_string(t.repeat) + " at byte " +
+             std::to_string(token_at) + " is invalid (" + std::to_string(waypoints_left) +
+             " waypoints left, at most " + std::to_string(kMaxPredictedRun) + " per run)");
+    }
+    return t;
+  }
+  if (token >= kSmallTokenFirst) {
+    const std::uint64_t index = (token - kSmallTokenFirst) / 2;
+    if (index >= kSmallTokenCount || index == 13) {
+      r.fail("waypoint token " + std::to_string(token) + " at byte " +
+             std::to_string(token_at) + " is invalid");
+      return t;
+    }
+    t.rx = static_cast<std::int64_t>(index / 9) - 1;
+    t.ry = static_cast<std::int64_t>(index / 3 % 3) - 1;
+    t.ryaw = static_cast<std::int64_t>(index % 3) - 1;
+    return t;
+  }
+  const std::uint64_t mask = token >> 1;
+  if (mask == 0 || mask > 7) {
+    r.fail("waypoint token " + std::to_string(token) + " at byte " + std::to_string(token_at) +
+           " is invalid");
+    return t;
+  }
+  const auto residual = [&](std::int64_t limit, const char* what) {
+    const std::size_t res_at = r.pos();
+    const std::int64_t v = r.bounded(limit, std::string("waypoint ") + what + " residual");
+    if (r.ok() && v == 0) r.fail("zero residual written at byte " + std::to_string(res_at));
+    return v;
+  };
+  if (mask & 1) t.rx = residual(4 * kMaxCoordMm, "x");
+  if (mask & 2) t.ry = residual(4 * kMaxCoordMm, "y");
+  if (mask & 4) t.ryaw = residual(kMaxYawE4, "yaw");
+  return t;
+}
+
+// Positions and headings from the tokens: each residual added to the constant-velocity and
+// constant-turn-rate prediction.
+void read_waypoint_tokens(Reader& r, std::vector<Waypoint>& wps) {
+  const std::size_t n = wps.size();
   std::int64_t px = 0, py = 0, dx = 0, dy = 0, pyaw = 0, ppyaw = 0;
   std::size_t i = 0;
   while (i < n && r.ok()) {
     const std::size_t token_at = r.pos();
-    const std::uint64_t token = r.varint();
+    const WaypointToken t = read_waypoint_token(r, n - i);
     if (!r.ok()) return;
-    std::uint64_t repeat = 1;
-    std::int64_t rx = 0, ry = 0, ryaw = 0;
-    if ((token & 1) == 0) {
-      repeat = token >> 1;
-      if (repeat == 0 || repeat > kMaxPredictedRun || repeat > n - i) {
-        r.fail("waypoint run of " + std::to_string(repeat) + " at byte " +
-               std::to_string(token_at) + " is invalid (" + std::to_string(n - i) +
-               " waypoints left, at most " + std::to_string(kMaxPredictedRun) + " per run)");
-        return;
-      }
-    } else if (token >= kSmallTokenFirst) {
-      const std::uint64_t index = (token - kSmallTokenFirst) / 2;
-      if (index >= kSmallTokenCount || index == 13) {
-        r.fail("waypoint token " + std::to_string(token) + " at byte " +
-               std::to_string(token_at) + " is invalid");
-        return;
-      }
-      rx = static_cast<std::int64_t>(index / 9) - 1;
-      ry = static_cast<std::int64_t>(index / 3 % 3) - 1;
-      ryaw = static_cast<std::int64_t>(index % 3) - 1;
-    } else {
-      const std::uint64_t mask = token >> 1;
-      if (mask == 0 || mask > 7) {
-        r.fail("waypoint token " + std::to_string(token) + " at byte " +
-               std::to_string(token_at) + " is invalid");
-        return;
-      }
-      const auto residual = [&](std::int64_t limit, const char* what) {
-        const std::size_t res_at = r.pos();
-        const std::int64_t v = r.bounded(limit, std::string("waypoint ") + what + " residual");
-        if (r.ok() && v == 0) r.fail("zero residual written at byte " + std::to_string(res_at));
-        return v;
-      };
-      if (mask & 1) rx = residual(4 * kMaxCoordMm, "x");
-      if (mask & 2) ry = residual(4 * kMaxCoordMm, "y");
-      if (mask & 4) ryaw = residual(kMaxYawE4, "yaw");
-      if (!r.ok()) return;
-    }
-    for (std::uint64_t j = 0; j < repeat; ++j, ++i) {
-      const std::int64_t x = px + dx + rx;
-      const std::int64_t y = py + dy + ry;
+    for (std::uint64_t j = 0; j < t.repeat; ++j, ++i) {
+      const std::int64_t x = px + dx + t.rx;
+      const std::int64_t y = py + dy + t.ry;
       if (std::llabs(x) > kMaxCoordMm || std::llabs(y) > kMaxCoordMm) {
         r.fail("waypoint " + std::to_string(i) + " lies beyond 1000 km (token at byte " +
                std::to_string(token_at) + ")");
         return;
       }
-      const std::int64_t yaw = wrap_yaw_e4(predicted_yaw_e4(pyaw, ppyaw) + ryaw);
+      const std::int64_t yaw = wrap_yaw_e4(predicted_yaw_e4(pyaw, ppyaw) + t.ryaw);
       wps[i].p = {static_cast<double>(x) / 1000.0, static_cast<double>(y) / 1000.0};
       wps[i].yaw_rad = static_cast<double>(yaw) * 1e-4;
       dx = x - px;
@@ -568,6 +578,33 @@ void read_waypoints(Reader& r, Route& route, const DecodeOptions& options) {
       pyaw = yaw;
     }
   }
+}
+
+// Waypoint count N, run count R, R attribute runs, then tokens. Both counts are checked against
+// the bytes left before anything is allocated: a run takes at least 3 bytes and a token byte
+// stands for at most kMaxPredictedRun waypoints.
+void read_waypoints(Reader& r, Route& route, const DecodeOptions& options) {
+  const std::size_t at = r.pos();
+  const std::uint64_t n = r.varint();
+  const std::size_t runs = r.count(kMinAttributeRunBytes, "attribute run");
+  if (!r.ok()) return;
+  const std::size_t token_bytes = r.remaining() - runs * kMinAttributeRunBytes;
+  if (n > kMaxPredictedRun * token_bytes) {
+    r.fail("waypoint count " + std::to_string(n) + " at byte " + std::to_string(at) +
+           " cannot fit in the " + std::to_string(r.remaining()) + " bytes left: " +
+           std::to_string(runs) + " attribute run(s) and at most " +
+           std::to_string(kMaxPredictedRun) + " waypoints per token byte hold at most " +
+           std::to_string(kMaxPredictedRun * token_bytes));
+    return;
+  }
+  if (n > options.max_waypoints) {
+    r.fail("waypoint count " + std::to_string(n) + " exceeds the limit of " +
+           std::to_string(options.max_waypoints));
+    return;
+  }
+  route.waypoints.resize(static_cast<std::size_t>(n));
+  read_attribute_runs(r, runs, route.waypoints);
+  read_waypoint_tokens(r, route.waypoints);
 }
 
 std::uint32_t read_u32(std::span<const std::uint8_t> b, std::size_t at) {
@@ -586,6 +623,16 @@ std::string hex32(std::uint32_t v) {
 }
 
 bool init_sodium() { return sodium_init() >= 0; }
+
+bool signed_by_any(std::span<const std::uint8_t> body, std::span<const std::uint8_t> signature,
+                   const std::vector<Ed25519PublicKey>& keys) {
+  for (const Ed25519PublicKey& key : keys) {
+    if (crypto_sign_verify_detached(signature.data(), body.data(), body.size(), key.data()) == 0) {
+      return true;
+    }
+  }
+  return false;
+}
 
 class PlanHasher {
  public:
@@ -618,6 +665,9 @@ struct Encoded {
 
 Result<Encoded> encode(const Route& route, const EncodeOptions& options) {
   if (!init_sodium()) return make_error("libsodium failed to initialise");
+  if (const auto problem = text_problem(route.site_name)) {
+    return make_error("site name '" + escaped_text(route.site_name) + "': " + *problem);
+  }
   Quantiser q;
   std::vector<std::pair<std::uint16_t, std::vector<std::uint8_t>>> sections;
   {
@@ -854,12 +904,16 @@ Result<DecodedRoute> decode_route(std::span<const std::uint8_t> b, const DecodeO
     return make_error("bad file CRC: stored " + hex32(file_crc) + ", computed " + hex32(computed));
   }
   if (!init_sodium()) return make_error("libsodium failed to initialise");
-  if (options.trusted_key) {
+  if (!options.trusted_keys.empty()) {
     if (!is_signed) return make_error("route is unsigned but a trusted key is configured");
-    if (crypto_sign_verify_detached(b.data() + body_length, b.data(), body_length,
-                                    options.trusted_key->data()) != 0) {
-      return make_error("signature does not verify with the trusted key (tampered or signed "
-                        "by another key)");
+    if (!signed_by_any(b.first(body_length), b.subspan(body_length, kSignatureBytes),
+                       options.trusted_keys)) {
+      return make_error("signature does not verify with " +
+                        (options.trusted_keys.size() == 1
+                             ? std::string("the trusted key")
+                             : "any of the " + std::to_string(options.trusted_keys.size()) +
+                                   " trusted keys") +
+                        " (tampered or signed by another key)");
     }
     d.signature = SignatureState::valid;
   } else {

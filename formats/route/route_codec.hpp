@@ -30,18 +30,19 @@ struct EncodeOptions {
 };
 
 struct DecodeOptions {
-  // Set: the file must carry a signature that verifies with this key; unsigned or tampered
-  // files are refused. Unset: a signature is reported as not_checked.
-  std::optional<Ed25519PublicKey> trusted_key;
+  // Not empty: the file must carry a signature that verifies with one of these keys;
+  // unsigned, tampered or foreign-signed files are refused. Empty: a signature is reported as
+  // not_checked.
+  std::vector<Ed25519PublicKey> trusted_keys;
   // Waypoints compress to almost nothing on straight runs, so their count is capped here
-  // rather than by the input size alone (which still bounds it: <= 63 per payload byte).
+  // rather than by the input size alone (which still bounds it: <= 63 per token byte).
   std::size_t max_waypoints = 2'000'000;
 };
 
 enum class SignatureState : std::uint8_t {
   unsigned_route,  // no signature present
   not_checked,     // signed, but no trusted key was given
-  valid,           // signed and verified with the trusted key
+  valid,           // signed and verified with one of the trusted keys
 };
 const char* to_string(SignatureState state);
 
@@ -64,7 +65,8 @@ struct DecodedRoute {
 };
 
 // Fails only on values the format cannot hold (non-finite numbers, coordinates beyond
-// +-1000 km, counts beyond 2^32); the message names the field.
+// +-1000 km, counts beyond 2^32, a site name that is not UTF-8 or holds a control character:
+// formats/geo/text.hpp); the message names the field.
 Result<std::vector<std::uint8_t>> encode_route(const Route& route, const EncodeOptions& options = {});
 Result<DecodedRoute> decode_route(std::span<const std::uint8_t> bytes,
                                   const DecodeOptions& options = {});

@@ -22,9 +22,6 @@ Bytes encode_ok(const Route& r, const EncodeOptions& o = {}) {
   return e.ok() ? *e : Bytes{};
 }
 
-std::uint32_t u32_at(const Bytes& b, std::size_t at) {
-  return b[at] | (b[at + 1] << 8) | (b[at + 2] << 16) | (static_cast<std::uint32_t>(b[at + 3]) << 24);
-}
 void set_u32(Bytes& b, std::size_t at, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) b[at + i] = static_cast<std::uint8_t>(v >> (8 * i));
 }
@@ -33,54 +30,7 @@ void set_u16(Bytes& b, std::size_t at, std::uint16_t v) {
   b[at + 1] = static_cast<std::uint8_t>(v >> 8);
 }
 
-// A file taken apart into header and sections, to forge valid-CRC files that are wrong in
-// exactly one way (the decoder must catch more than bad checksums).
-struct Parts {
-  Bytes header;  // 32 bytes
-  struct Section {
-    std::uint16_t id, flags;
-    Bytes payload;
-  };
-  std::vector<Section> sections;
-
-  explicit Parts(const Bytes& file) : header(file.begin(), file.begin() + 32) {
-    const std::uint32_t n = u32_at(file, 20);
-    for (std::uint32_t i = 0; i < n; ++i) {
-      const std::size_t at = 32 + 16 * i;
-      const std::uint32_t off = u32_at(file, at + 4), len = u32_at(file, at + 8);
-      sections.push_back({static_cast<std::uint16_t>(file[at] | (file[at + 1] << 8)),
-                          static_cast<std::uint16_t>(file[at + 2] | (file[at + 3] << 8)),
-                          Bytes(file.begin() + off, file.begin() + off + len)});
-    }
-  }
-  Section& get(std::uint16_t id) {
-    for (auto& s : sections) {
-      if (s.id == id) return s;
-    }
-    throw std::runtime_error("no section");
-  }
-  Bytes build() const {
-    Bytes out = header;
-    set_u32(out, 20, static_cast<std::uint32_t>(sections.size()));
-    std::size_t off = 32 + 16 * sections.size();
-    for (const auto& s : sections) {
-      Bytes e(16);
-      set_u16(e, 0, s.id);
-      set_u16(e, 2, s.flags);
-      set_u32(e, 4, static_cast<std::uint32_t>(off));
-      set_u32(e, 8, static_cast<std::uint32_t>(s.payload.size()));
-      set_u32(e, 12, crc32c(s.payload));
-      out.insert(out.end(), e.begin(), e.end());
-      off += s.payload.size();
-    }
-    for (const auto& s : sections) out.insert(out.end(), s.payload.begin(), s.payload.end());
-    set_u32(out, 24, static_cast<std::uint32_t>(out.size() + 4));
-    Bytes crc(4);
-    set_u32(crc, 0, crc32c(out));
-    out.insert(out.end(), crc.begin(), crc.end());
-    return out;
-  }
-};
+using Parts = testing::RouteParts;
 
 void expect_route_near(const Route& a, const Route& b) {
   EXPECT_EQ(a.site_name, b.site_name);
@@ -237,11 +187,11 @@ TEST(RouteCodec, SignedRouteVerifiesOnlyWithTheRightKey) {
   auto unchecked = decode_route(b);
   ASSERT_TRUE(unchecked.ok()) << unchecked.error();
   EXPECT_EQ(unchecked->signature, SignatureState::not_checked);
-  auto checked = decode_route(b, {kp.public_key});
+  auto checked = decode_route(b, {{kp.public_key}});
   ASSERT_TRUE(checked.ok()) << checked.error();
   EXPECT_EQ(checked->signature, SignatureState::valid);
-  EXPECT_NE(decode_error(b, {other.public_key}).find("does not verify"), std::string::npos);
-  EXPECT_NE(decode_error(encode_ok(r), {kp.public_key}).find("unsigned"), std::string::npos);
+  EXPECT_NE(decode_error(b, {{other.public_key}}).find("does not verify"), std::string::npos);
+  EXPECT_NE(decode_error(encode_ok(r), {{kp.public_key}}).find("unsigned"), std::string::npos);
 
   // Tampered content with every CRC recomputed: only the signature can tell.
   Parts p(Bytes(b.begin(), b.end() - 64));
@@ -249,10 +199,82 @@ TEST(RouteCodec, SignedRouteVerifiesOnlyWithTheRightKey) {
   Bytes forged = p.build();
   forged.insert(forged.end(), b.end() - 64, b.end());
   EXPECT_TRUE(decode_route(forged).ok());
-  EXPECT_NE(decode_error(forged, {kp.public_key}).find("does not verify"), std::string::npos);
+  EXPECT_NE(decode_error(forged, {{kp.public_key}}).find("does not verify"), std::string::npos);
   // Signature bytes cut off.
   const Bytes cut(b.begin(), b.end() - 10);
   EXPECT_NE(decode_error(cut).find("signature missing"), std::string::npos);
+}
+
+TEST(RouteCodec, AnyOfSeveralTrustedKeysVerifies) {
+  const auto office = fixed_keypair(1);
+  const auto backup = fixed_keypair(2);
+  const auto foreign = fixed_keypair(3);
+  DecodeOptions both;
+  both.trusted_keys = {office.public_key, backup.public_key};
+  auto by_backup = decode_route(encode_ok(testing::sample_route(), {backup.secret_key}), both);
+  ASSERT_TRUE(by_backup.ok()) << by_backup.error();
+  EXPECT_EQ(by_backup->signature, SignatureState::valid);
+  const Bytes by_foreign = encode_ok(testing::sample_route(), {foreign.secret_key});
+  EXPECT_NE(decode_error(by_foreign, both).find("signature does not verify with any of the 2 trusted keys"),
+            std::string::npos)
+      << decode_error(by_foreign, both);
+  // A signature stripped and the file CRC recomputed reads as unsigned, and is refused.
+  const Bytes stripped = testing::strip_signature(encode_ok(testing::sample_route(), {office.secret_key}));
+  auto open = decode_route(stripped);
+  ASSERT_TRUE(open.ok()) << open.error();
+  EXPECT_EQ(open->signature, SignatureState::unsigned_route);
+  EXPECT_NE(decode_error(stripped, both).find("route is unsigned"), std::string::npos);
+}
+
+// 32 KB claiming 4 million waypoints (within no limit the options set, CRCs valid): the count
+// is compared with what the bytes left can hold before the waypoints are allocated.
+TEST(RouteCodec, WaypointCountMustFitTheBytesLeft) {
+  const Bytes bomb = testing::waypoint_count_bomb(4'000'000, 32 * 1024);
+  ASSERT_EQ(bomb.size(), 32U * 1024U);
+  DecodeOptions no_limit;
+  no_limit.max_waypoints = 100'000'000;
+  const std::string e = decode_error(bomb, no_limit);
+  EXPECT_EQ(e.rfind("section 'waypoints': waypoint count 4000000 at byte ", 0), 0U) << e;
+  EXPECT_NE(e.find("cannot fit in the "), std::string::npos) << e;
+  // The attribute runs' bytes hold no waypoints: one waypoint in one run and no token byte is
+  // refused by the count, before the runs are read.
+  Parts p(encode_ok(Route{}));
+  p.get(7).payload = {0x01, 0x01, 0x01, 0x00, 0x00};  // 1 waypoint, 1 run of 1, no token byte
+  EXPECT_NE(decode_error(p.build()).find("waypoint count 1 at byte"), std::string::npos)
+      << decode_error(p.build());
+  // As many as the bytes can hold decodes.
+  Route straight;
+  straight.waypoints.resize(63 * 40);
+  for (std::size_t i = 0; i < straight.waypoints.size(); ++i) straight.waypoints[i].p = {0.5 * i, 0.0};
+  auto d = decode_route(encode_ok(straight));
+  ASSERT_TRUE(d.ok()) << d.error();
+  EXPECT_EQ(d->route.waypoints.size(), straight.waypoints.size());
+}
+
+TEST(RouteCodec, SiteNameIsUtf8WithoutControlCharacters) {
+  Route r = testing::sample_route();
+  r.site_name = "field\x1b[2J";
+  auto e = encode_route(r);
+  ASSERT_FALSE(e.ok());
+  EXPECT_EQ(e.error(), "site name 'field\\x1b[2J': control character U+001B at byte 5");
+  r.site_name = "caf\xc3";
+  ASSERT_FALSE(encode_route(r).ok());
+  EXPECT_NE(encode_route(r).error().find("invalid UTF-8 at byte 3"), std::string::npos);
+
+  const auto forged_name = [](std::string_view name) {
+    Parts p(encode_ok(testing::sample_route()));
+    Bytes& site = p.get(1).payload;
+    const std::size_t old_length = site[0];  // the sample's name is shorter than 128 bytes
+    site.erase(site.begin(), site.begin() + 1 + static_cast<std::ptrdiff_t>(old_length));
+    site.insert(site.begin(), name.begin(), name.end());
+    site.insert(site.begin(), static_cast<std::uint8_t>(name.size()));
+    return p.build();
+  };
+  const std::string control = decode_error(forged_name("bad\x07name"));
+  EXPECT_EQ(control.rfind("section 'site': site name at byte ", 0), 0U) << control;
+  EXPECT_NE(control.find(": control character U+0007 at byte 3"), std::string::npos) << control;
+  EXPECT_NE(decode_error(forged_name("x\xff")).find(": invalid UTF-8 at byte 1"), std::string::npos);
+  EXPECT_TRUE(decode_route(forged_name("M\xc3\xbchlbach")).ok());
 }
 
 TEST(RouteCodec, EveryTruncationIsAnError) {
@@ -449,6 +471,48 @@ TEST(RouteCodec, FilesAreWrittenAtomicallyAndReadBack) {
   std::filesystem::remove_all(dir);
 }
 
+// The route fuzzer's seeds for the refusals a robot relies on (formats/route/fuzz_corpus): each
+// is kept byte for byte and must be refused for its own reason. SWATH_REGENERATE_GOLDEN=1
+// rewrites them.
+TEST(RouteCodec, FuzzSeedsAreRefusedForTheirReason) {
+  const std::filesystem::path dir = std::filesystem::path(SWATH_SOURCE_DIR) / "formats/route/fuzz_corpus/route_fuzz";
+  const auto with_site_name = [](std::string_view name) {
+    Parts p(encode_ok(testing::sample_route()));
+    Bytes& site = p.get(1).payload;
+    site.erase(site.begin(), site.begin() + 1 + site[0]);
+    site.insert(site.begin(), name.begin(), name.end());
+    site.insert(site.begin(), static_cast<std::uint8_t>(name.size()));
+    return p.build();
+  };
+  Parts no_token(encode_ok(testing::sample_route()));
+  no_token.get(7).payload = {0x01, 0x01, 0x01, 0x00, 0x00};
+  struct Seed {
+    const char* file;
+    Bytes bytes;
+    std::string reason;
+    DecodeOptions options;
+  };
+  const Seed seeds[] = {
+      {"waypoint_count_4m_in_32k.swr", testing::waypoint_count_bomb(4'000'000, 32 * 1024),
+       "waypoint count 4000000 at byte", {}},
+      {"waypoint_without_token.swr", no_token.build(), "waypoint count 1 at byte", {}},
+      {"site_name_escape.swr", with_site_name("seq05\x1b[2J"), "control character U+001B at byte 5", {}},
+      {"site_name_not_utf8.swr", with_site_name("seq05 \xc3("), "invalid UTF-8 at byte 6", {}},
+      {"signature_stripped.swr", testing::strip_signature(encode_ok(testing::sample_route(), {fixed_keypair(42).secret_key})),
+       "route is unsigned", {{fixed_keypair(42).public_key}}},
+  };
+  for (const Seed& seed : seeds) {
+    if (std::getenv("SWATH_REGENERATE_GOLDEN")) {
+      ASSERT_FALSE(write_route_file(dir / seed.file, seed.bytes).has_value());
+    }
+    auto stored = read_file_bytes(dir / seed.file);
+    ASSERT_TRUE(stored.ok()) << stored.error();
+    EXPECT_EQ(*stored, seed.bytes) << seed.file << " differs from what the test builds now";
+    const std::string e = decode_error(*stored, seed.options);
+    EXPECT_NE(e.find(seed.reason), std::string::npos) << seed.file << ": " << e;
+  }
+}
+
 // Golden files pin the byte layout: a change that alters them is a format change (bump the
 // version). SWATH_REGENERATE_GOLDEN=1 rewrites them after such a deliberate change.
 TEST(RouteCodec, GoldenFiles) {
@@ -466,7 +530,7 @@ TEST(RouteCodec, GoldenFiles) {
     auto stored = read_file_bytes(dir / name);
     ASSERT_TRUE(stored.ok()) << stored.error();
     EXPECT_EQ(*stored, bytes) << name << " differs from what the encoder writes now";
-    auto d = decode_route(*stored, {kp.public_key});
+    auto d = decode_route(*stored, {{kp.public_key}});
     if (std::string(name).find("signed") != std::string::npos) {
       ASSERT_TRUE(d.ok()) << d.error();
       EXPECT_EQ(d->signature, SignatureState::valid);

@@ -1,6 +1,10 @@
 #include "formats/route/route_test_util.hpp"
 
 #include <cmath>
+#include <stdexcept>
+
+#include "formats/route/crc32c.hpp"
+#include "formats/route/route_codec.hpp"
 
 namespace swath::testing {
 
@@ -82,6 +86,89 @@ void rotate_waypoints(Route& route, double angle_rad, Point2 offset) {
     w.p = {c * w.p.x - s * w.p.y + offset.x, s * w.p.x + c * w.p.y + offset.y};
     w.yaw_rad = std::remainder(w.yaw_rad + angle_rad, 2 * M_PI);
   }
+}
+
+namespace {
+
+std::uint32_t u32_at(std::span<const std::uint8_t> b, std::size_t at) {
+  return static_cast<std::uint32_t>(b[at]) | (static_cast<std::uint32_t>(b[at + 1]) << 8) |
+         (static_cast<std::uint32_t>(b[at + 2]) << 16) | (static_cast<std::uint32_t>(b[at + 3]) << 24);
+}
+std::uint16_t u16_at(std::span<const std::uint8_t> b, std::size_t at) {
+  return static_cast<std::uint16_t>(b[at] | (b[at + 1] << 8));
+}
+void put_u32(std::vector<std::uint8_t>& b, std::size_t at, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) b[at + i] = static_cast<std::uint8_t>(v >> (8 * i));
+}
+void append_u16(std::vector<std::uint8_t>& b, std::uint16_t v) {
+  b.push_back(static_cast<std::uint8_t>(v));
+  b.push_back(static_cast<std::uint8_t>(v >> 8));
+}
+void append_u32(std::vector<std::uint8_t>& b, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) b.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
+}
+void append_varint(std::vector<std::uint8_t>& b, std::uint64_t v) {
+  for (; v >= 0x80; v >>= 7) b.push_back(static_cast<std::uint8_t>(v | 0x80));
+  b.push_back(static_cast<std::uint8_t>(v));
+}
+
+}  // namespace
+
+RouteParts::RouteParts(std::span<const std::uint8_t> file) : header(file.begin(), file.begin() + 32) {
+  const std::uint32_t n = u32_at(file, 20);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const std::size_t at = 32 + 16 * i;
+    const std::uint32_t off = u32_at(file, at + 4), len = u32_at(file, at + 8);
+    sections.push_back({u16_at(file, at), u16_at(file, at + 2),
+                        std::vector<std::uint8_t>(file.begin() + off, file.begin() + off + len)});
+  }
+}
+
+RouteParts::Section& RouteParts::get(std::uint16_t id) {
+  for (auto& s : sections) {
+    if (s.id == id) return s;
+  }
+  throw std::runtime_error("no section " + std::to_string(id));
+}
+
+std::vector<std::uint8_t> RouteParts::build() const {
+  std::vector<std::uint8_t> out = header;
+  put_u32(out, 20, static_cast<std::uint32_t>(sections.size()));
+  std::size_t off = 32 + 16 * sections.size();
+  for (const auto& s : sections) {
+    append_u16(out, s.id);
+    append_u16(out, s.flags);
+    append_u32(out, static_cast<std::uint32_t>(off));
+    append_u32(out, static_cast<std::uint32_t>(s.payload.size()));
+    append_u32(out, crc32c(s.payload));
+    off += s.payload.size();
+  }
+  for (const auto& s : sections) out.insert(out.end(), s.payload.begin(), s.payload.end());
+  put_u32(out, 24, static_cast<std::uint32_t>(out.size() + 4));
+  append_u32(out, crc32c(out));
+  return out;
+}
+
+std::vector<std::uint8_t> strip_signature(std::span<const std::uint8_t> file) {
+  const std::uint32_t body_length = u32_at(file, 24);
+  std::vector<std::uint8_t> out(file.begin(), file.begin() + body_length);
+  put_u32(out, 16, u32_at(out, 16) & ~1U);
+  put_u32(out, body_length - 4, crc32c(std::span(out).first(body_length - 4)));
+  return out;
+}
+
+std::vector<std::uint8_t> waypoint_count_bomb(std::uint64_t claimed_waypoints, std::size_t file_bytes) {
+  RouteParts parts(encode_route(sample_route()).value());
+  const std::size_t without_waypoints = parts.build().size() - parts.get(7).payload.size();
+  std::vector<std::uint8_t>& w = parts.get(7).payload;
+  w.clear();
+  append_varint(w, claimed_waypoints);
+  append_varint(w, 1);  // one attribute run over all of them
+  append_varint(w, claimed_waypoints);
+  w.push_back(0);  // swath, tool off
+  append_varint(w, 0);
+  if (without_waypoints + w.size() < file_bytes) w.resize(file_bytes - without_waypoints, 63 << 1);
+  return parts.build();
 }
 
 }  // namespace swath::testing

@@ -1,6 +1,10 @@
 // Routes for tests and benchmarks, built deterministically.
 #pragma once
 
+#include <cstdint>
+#include <span>
+#include <vector>
+
 #include "formats/route/route.hpp"
 
 namespace swath::testing {
@@ -17,5 +21,32 @@ Route boustrophedon_route(double length_m, double step_m, double swath_m, double
 // Rotates every waypoint (position and heading) by `angle_rad` about the origin, then shifts
 // it by `offset`: a planner's swaths run along the field, not along east.
 void rotate_waypoints(Route& route, double angle_rad, Point2 offset);
+
+// A route file taken apart into its header and section payloads, to forge files whose CRCs are
+// valid but which are wrong in exactly one way (a decoder must catch more than bad checksums).
+struct RouteParts {
+  std::vector<std::uint8_t> header;  // 32 bytes
+  struct Section {
+    std::uint16_t id, flags;
+    std::vector<std::uint8_t> payload;
+  };
+  std::vector<Section> sections;
+
+  explicit RouteParts(std::span<const std::uint8_t> file);
+  Section& get(std::uint16_t id);  // throws std::runtime_error if absent
+  // Section table, body length and every CRC recomputed; the header's flags as they are (a
+  // signed header needs its 64 signature bytes appended).
+  std::vector<std::uint8_t> build() const;
+};
+
+// `file` without its signature, the SIGNED flag cleared and the file CRC recomputed: what anyone
+// who can write to a route store, but does not hold the office key, can make of a signed route.
+// The plan hash is unchanged (it covers neither flags nor signature).
+std::vector<std::uint8_t> strip_signature(std::span<const std::uint8_t> file);
+
+// The sample route with its waypoints section replaced by one that claims `claimed_waypoints`
+// in one attribute run, followed by maximal run tokens until the file has `file_bytes` bytes; all
+// CRCs valid, so only the count check can refuse it.
+std::vector<std::uint8_t> waypoint_count_bomb(std::uint64_t claimed_waypoints, std::size_t file_bytes);
 
 }  // namespace swath::testing

@@ -5,6 +5,8 @@
 #include <sstream>
 #include <toml++/toml.h>
 
+#include "formats/geo/text.hpp"
+
 namespace swath {
 namespace {
 
@@ -335,6 +337,9 @@ Result<SiteConfig> parse_site(std::string_view toml_text, const std::filesystem:
   if (auto v = c.string(root, "", "name")) s.name = *v;
   else if (c.ok()) c.fail("name", "missing");
   if (c.ok() && s.name.empty()) c.fail("name", "empty");
+  if (const auto problem = c.ok() ? text_problem(s.name) : std::nullopt) {
+    c.fail("name", "'" + escaped_text(s.name) + "': " + *problem);
+  }
   if (auto v = c.string(root, "", "description")) s.description = *v;
   if (const auto* t = c.table(root, "robot", false); t && c.ok()) read_robot(c, *t, s);
   if (const auto* t = c.table(root, "perimeter", true); t && c.ok()) read_perimeter(c, *t, s);

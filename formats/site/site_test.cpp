@@ -135,6 +135,14 @@ TEST_F(SiteTest, WrongTypes) {
                "perimeter.nmea", "expected a string");
 }
 
+// The name travels into the route and onto the robot's console: UTF-8 without control characters.
+TEST_F(SiteTest, NameIsPrintableText) {
+  expect_error("name = \"bad\\u001b[2J\"\n" + kMinimal.substr(11), "name",
+               "'bad\\x1b[2J': control character U+001B at byte 3");
+  expect_error("name = \"two\\nlines\"\n" + kMinimal.substr(11), "name", "control character U+000A at byte 3");
+  EXPECT_TRUE(parse("name = \"Wiese am M\u00fchlbach\"\n" + kMinimal.substr(11)).ok());
+}
+
 TEST_F(SiteTest, MissingThings) {
   expect_error("[perimeter]\nnmea = \"perimeter.nmea\"\n[dock]\ncsv = \"dock.csv\"\n", "name",
                "missing");

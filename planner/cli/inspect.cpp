@@ -150,7 +150,7 @@ void run_inspect(const InspectArgs& args) {
   if (!args.trusted_key.empty()) {
     auto key = load_public_key(args.trusted_key);
     if (!key) fail(key.error());
-    options.trusted_key = *key;
+    options.trusted_keys.push_back(*key);
   }
   auto d = read_route_file(args.route, options);
   if (!d) fail(d.error());

@@ -65,7 +65,7 @@ TEST(PlanCli, WritesEveryOutputDeterministicallyAndSigns) {
   auto pub = swath::load_public_key(tmp / "k.pub");
   ASSERT_TRUE(pub.ok()) << pub.error();
   swath::DecodeOptions opts;
-  opts.trusted_key = *pub;
+  opts.trusted_keys = {*pub};
   auto signed_route = swath::read_route_file(tmp / "s" / "route.swr", opts);
   ASSERT_TRUE(signed_route.ok()) << signed_route.error();
   EXPECT_EQ(signed_route->signature, swath::SignatureState::valid);

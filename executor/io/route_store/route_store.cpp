@@ -13,8 +13,8 @@ std::string pointer_text(char slot, PlanHash hash) {
 
 }  // namespace
 
-RouteStore::RouteStore(std::filesystem::path dir, std::optional<Ed25519PublicKey> trusted_key)
-    : dir_(std::move(dir)), trusted_key_(trusted_key) {}
+RouteStore::RouteStore(std::filesystem::path dir, std::vector<Ed25519PublicKey> trusted_keys)
+    : dir_(std::move(dir)), trusted_keys_(std::move(trusted_keys)) {}
 
 std::filesystem::path RouteStore::slot_path(char slot) const {
   return dir_ / (std::string("slot_") + slot + ".swr");
@@ -50,7 +50,7 @@ Result<InstallReport> RouteStore::install(std::span<const std::uint8_t> route_by
     if (on_step) on_step(n);
   };
   DecodeOptions options;
-  options.trusted_key = trusted_key_;
+  options.trusted_keys = trusted_keys_;
   auto decoded = decode_route(route_bytes, options);
   if (!decoded) return make_error("route refused: " + decoded.error());
   step(1);
@@ -95,7 +95,7 @@ Result<RouteStore::Loaded> RouteStore::load() const {
   auto bytes = read_file_bytes(slot);
   if (!bytes) return make_error(bytes.error());
   DecodeOptions options;
-  options.trusted_key = trusted_key_;
+  options.trusted_keys = trusted_keys_;
   auto route = decode_route(*bytes, options);
   if (!route) return make_error(slot.string() + ": " + route.error());
   if (route->plan_hash != pointer->plan_hash) {

@@ -4,7 +4,7 @@
 //   DIR/slot_a.swr, DIR/slot_b.swr   route files
 //   DIR/active                       "slot=a plan_hash=<16 hex>\n"
 //
-// install() verifies the route first (CRCs, version, signature when a trusted key is set),
+// install() verifies the route first (CRCs, version, signature when trusted keys are set),
 // writes the slot the pointer does not name, reads it back, then replaces the pointer by
 // write-temp, fsync, rename, fsync(dir). The rename is the only moment the active route
 // changes.
@@ -35,9 +35,9 @@ class RouteStore {
   // 8-12 pointer written (steps 1-5, the switch is step 11).
   using StepHook = std::function<void(int step)>;
 
-  // `trusted_key` set: install and load_active refuse unsigned or wrongly signed routes.
-  explicit RouteStore(std::filesystem::path dir,
-                      std::optional<Ed25519PublicKey> trusted_key = std::nullopt);
+  // `trusted_keys` not empty: install and load_active refuse a route that is unsigned or whose
+  // signature verifies with none of them (tampered, or signed by a foreign key).
+  explicit RouteStore(std::filesystem::path dir, std::vector<Ed25519PublicKey> trusted_keys = {});
 
   Result<InstallReport> install(std::span<const std::uint8_t> route_bytes,
                                 const StepHook& on_step = {});
@@ -63,7 +63,7 @@ class RouteStore {
   std::filesystem::path slot_path(char slot) const;
 
   std::filesystem::path dir_;
-  std::optional<Ed25519PublicKey> trusted_key_;
+  std::vector<Ed25519PublicKey> trusted_keys_;
 };
 
 }  // namespace swath::exec

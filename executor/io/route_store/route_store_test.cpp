@@ -78,7 +78,7 @@ TEST_F(RouteStoreTest, RefusesDamagedRoutesAndKeepsTheActiveOne) {
 TEST_F(RouteStoreTest, TrustedKeyRefusesUnsignedAndForeignRoutes) {
   Ed25519Keypair ours = generate_keypair();
   Ed25519Keypair theirs = generate_keypair();
-  RouteStore store(dir_, ours.public_key);
+  RouteStore store(dir_, {ours.public_key});
   auto unsigned_route = store.install(route_bytes("plain"));
   ASSERT_FALSE(unsigned_route.ok());
   EXPECT_NE(unsigned_route.error().find("unsigned"), std::string::npos);
@@ -95,6 +95,27 @@ TEST_F(RouteStoreTest, TrustedKeyRefusesUnsignedAndForeignRoutes) {
       .write(reinterpret_cast<const char*>(plain.data()), static_cast<std::streamsize>(plain.size()));
   EXPECT_FALSE(store.load_active().ok());
   EXPECT_FALSE(RouteStore(dir_).load_active().ok());  // plan hash differs from the pointer's
+}
+
+// Someone with write access to the store but without the office key strips the signature of
+// the active route and recomputes its CRCs: the plan hash still matches the pointer, so only the
+// trusted keys refuse it. With two keys, a route signed by either loads.
+TEST_F(RouteStoreTest, StrippedSignatureInTheSlotIsRefusedAtLoad) {
+  const Ed25519Keypair office = generate_keypair();
+  const Ed25519Keypair backup = generate_keypair();
+  RouteStore store(dir_, {office.public_key, backup.public_key});
+  ASSERT_TRUE(store.install(route_bytes("by backup", {backup.secret_key})).ok());
+  ASSERT_TRUE(store.load_active().ok());
+  const Bytes signed_route = route_bytes("by office", {office.secret_key});
+  auto installed = store.install(signed_route);
+  ASSERT_TRUE(installed.ok()) << installed.error();
+  ASSERT_EQ(installed->slot, 'b');
+  const Bytes stripped = swath::testing::strip_signature(signed_route);
+  ASSERT_FALSE(write_route_file(dir_ / "slot_b.swr", stripped));
+  EXPECT_TRUE(RouteStore(dir_).load_active().ok());  // an open store cannot tell
+  auto refused = store.load_active_route();
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().find("slot_b.swr: route is unsigned"), std::string::npos) << refused.error();
 }
 
 TEST_F(RouteStoreTest, DamagedPointerIsAnError) {
