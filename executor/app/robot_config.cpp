@@ -126,6 +126,7 @@ std::vector<Key> keys(RobotConfig& c) {
       {"safety.stop_time_s", &s.stop_time_s},
       {"safety.stop_decel_mps2", &s.stop_decel_mps2},
       {"safety.stop_min_points", &s.stop_min_points},
+      {"safety.approach_allowance_enabled", &s.approach_allowance_enabled},
       {"safety.estop_enabled", &s.estop_enabled},
       {"safety.rearm_after_estop", &s.rearm_after_estop},
       {"safety.clear_hold_s", &s.clear_hold_s},
