@@ -10,4 +10,5 @@ if(TARGET swath_executor)
     LINKS swath_sim_timing swath_sim_sensors swath_sim_vehicle swath_sim_world swath_sim_scenario
           swath_sim_camera swath_executor swath_robot_config swath_firmware_bridge swath_route
           swath_mcap swath_gnss swath_geo swath_lidar_udp swath_sim_breaches nlohmann_json::nlohmann_json)
+  swath_test(sim_runner_parts_test SOURCES can_delay_transport_test.cpp LINKS swath_sim_runner LABELS unit)
 endif()
