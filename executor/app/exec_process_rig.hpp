@@ -58,10 +58,11 @@ class ExecProcess {
     ::openpty(&master_, &slave, pty_name, nullptr, nullptr);
     port_ = 40000 + ::getpid() % 20000;
     if (!log_name.empty()) log_path = dir + "/" + log_name;
+    socket_path = dir + "/exec.sock";
     std::vector<std::string> args = {binary, "run", "--store", dir + "/store", "--config", dir + "/robot.toml",
                                      "--can-seqpacket-fd", std::to_string(fds[1]), "--gnss", pty_name,
                                      "--lidar-port", std::to_string(port_), "--duration",
-                                     std::to_string(duration_s), "--quiet"};
+                                     std::to_string(duration_s), "--socket", socket_path, "--quiet"};
     if (!log_path.empty()) args.insert(args.end(), {"--log", log_path});
     std::vector<char*> argv;
     for (auto& s : args) argv.push_back(s.data());
@@ -138,7 +139,7 @@ class ExecProcess {
   Route route;
   RobotConfig cfg;
   sim::Scenario sc;
-  std::string dir, error, log_path;
+  std::string dir, error, log_path, socket_path;  // socket_path: the run's control socket
   pid_t pid = -1;
   bool exited = false;
   int exit_status = 0;

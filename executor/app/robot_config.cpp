@@ -126,9 +126,7 @@ std::vector<Key> keys(RobotConfig& c) {
       {"safety.stop_time_s", &s.stop_time_s},
       {"safety.stop_decel_mps2", &s.stop_decel_mps2},
       {"safety.stop_min_points", &s.stop_min_points},
-      {"safety.approach_allowance_enabled", &s.approach_allowance_enabled},
       {"safety.estop_enabled", &s.estop_enabled},
-      {"safety.rearm_after_estop", &s.rearm_after_estop},
       {"safety.clear_hold_s", &s.clear_hold_s},
       {"battery.low_soc", &c.battery.low_soc},
       {"battery.resume_soc", &c.battery.resume_soc},
@@ -141,11 +139,22 @@ std::vector<Key> keys(RobotConfig& c) {
       {"executor.log_pose_period_s", &c.log_pose_period_s},
       {"executor.mission_tree_file", &c.mission_tree_file},
       {"executor.navigation_tree_file", &c.navigation_tree_file},
+      {"status.socket", &c.status_socket},
       {"security.trusted_keys", &c.security.trusted_key_files},
   };
 }
 
 std::string where(const std::string& name, const std::string& key) { return name + ": key '" + key + "': "; }
+
+// Keys that existed once and now mean something unsafe or nothing: named with why they went.
+const char* removed_key(std::string_view key) {
+  if (key == "safety.rearm_after_estop") {
+    return "removed: the executor no longer re-arms the base by itself once the e-stop is released (ISO 13850: "
+           "a reset must not by itself restart the machine); a latched fault clears only by the operator's "
+           "reset (`swath-exec reset` or the base's reset input). Delete the key";
+  }
+  return nullptr;
+}
 
 // An array of non-empty file names; the error, if any, says what is wrong.
 std::string read_file_list(const toml::node& v, std::vector<std::filesystem::path>& files) {
@@ -184,6 +193,7 @@ Result<RobotConfig> parse_robot_config(std::string_view text, const std::string&
       for (const auto& e : table) {
         if (key == e.path) found = &e;
       }
+      if (const char* why = removed_key(key)) return make_error(where(name, key) + why);
       if (found == nullptr) return make_error(where(name, key) + "unknown key");
       std::string err;
       std::visit(

@@ -54,6 +54,8 @@ struct RobotConfig {
   SecurityConfig security;
   double checkpoint_min_period_s = 1.0;  // goal progress is written at most this often
   double log_pose_period_s = 0.1;        // "/estimate/pose" and "/cmd_vel" rate
+  // [status] socket: the run loop's control socket (`swath-exec reset` talks to it).
+  std::string status_socket = "/run/swath/exec.sock";
   // Behaviour-tree files (bt_text.hpp format); empty = the built-in Fig. 3 trees.
   std::string mission_tree_file;
   std::string navigation_tree_file;

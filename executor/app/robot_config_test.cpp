@@ -112,5 +112,21 @@ TEST(RobotConfig, TrustedKeysAreResolvedAgainstTheFilesFolder) {
   EXPECT_EQ(error_of("[security]\ntrusted_key = []\n"), "robot.toml: key 'security.trusted_key': unknown key");
 }
 
+// An old robot.toml asking for the automatic re-arm gets one line saying the key is gone and
+// why, not a bare "unknown key" (nor, as before, a robot that restarts on the e-stop's release).
+TEST(RobotConfig, TheAutomaticRearmKeyIsGoneWithItsReason) {
+  const std::string e = error_of("[safety]\nrearm_after_estop = true\n");
+  EXPECT_EQ(e.rfind("robot.toml: key 'safety.rearm_after_estop': removed: ", 0), 0u) << e;
+  EXPECT_NE(e.find("swath-exec reset"), std::string::npos) << e;
+  EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+}
+
+TEST(RobotConfig, StatusSocket) {
+  EXPECT_EQ(RobotConfig{}.status_socket, "/run/swath/exec.sock");
+  auto c = parse_robot_config("[status]\nsocket = \"/tmp/x.sock\"\n", "robot.toml");
+  ASSERT_TRUE(c.ok()) << c.error();
+  EXPECT_EQ(c->status_socket, "/tmp/x.sock");
+}
+
 }  // namespace
 }  // namespace swath::exec

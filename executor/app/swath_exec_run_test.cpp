@@ -1,9 +1,13 @@
 // `swath-exec run` as a real process on a simulated robot: it drives, and on SIGTERM it stops
-// the wheels itself (explicit zero commands) before the base's watchdog would.
+// the wheels itself (explicit zero commands) before the base's watchdog would; `swath-exec
+// reset` reaches it over its control socket.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 
+#include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <set>
 
@@ -88,6 +92,68 @@ TEST(SwathExecRun, LogsTheMissionAsMcap) {
   EXPECT_EQ(by_topic["/goals"].front()["total"].get<std::size_t>(), p.route.waypoints.size());
   ASSERT_EQ(by_topic["/mission/checkpoint"].size(), 1u);
   EXPECT_NE(by_topic["/mission/checkpoint"][0]["note"].get<std::string>().find("no checkpoint"), std::string::npos);
+}
+
+// `swath-exec reset` as its own process, while the simulated robot keeps running; returns the
+// exit code and what it printed (stdout and stderr).
+std::pair<int, std::string> exec_reset(testing::ExecProcess& p, const std::string& socket) {
+  const std::string out = p.dir + "/reset.out";
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::freopen(out.c_str(), "w", stdout);
+    ::dup2(::fileno(stdout), 2);
+    const std::string bin = SWATH_BIN_DIR "/swath-exec";
+    ::execl(bin.c_str(), bin.c_str(), "reset", "--socket", socket.c_str(), static_cast<char*>(nullptr));
+    std::_Exit(127);
+  }
+  int status = 0;
+  bool done = false;
+  p.run(10.0, [&] { return done = ::waitpid(pid, &status, WNOHANG) == pid; });
+  if (!done) {
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, &status, 0);
+  }
+  std::ifstream in(out);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return {done && WIFEXITED(status) ? WEXITSTATUS(status) : -1, text};
+}
+
+bool wheels_turning(const testing::ExecProcess& p) {
+  return std::abs(p.base->left_speed_mps()) + std::abs(p.base->right_speed_mps()) > 0.02;
+}
+
+// The operator's reset reaches a running executor over its control socket: refused while the
+// e-stop is pressed, and after the release the robot stays still until the reset, then drives.
+TEST(SwathExecRun, ResetReachesTheRunningExecutorAndOnlyItRestartsAfterAnEstop) {
+  testing::ExecProcess p(SWATH_BIN_DIR "/swath-exec", 120.0);
+  ASSERT_TRUE(p.error.empty()) << p.error;
+  const auto [rc_nobody, nobody] = exec_reset(p, p.dir + "/nobody.sock");
+  EXPECT_NE(rc_nobody, 0) << nobody;
+  EXPECT_NE(nobody.find("no executor answers"), std::string::npos) << nobody;
+  EXPECT_NE(nobody.find("check that"), std::string::npos) << nobody;
+
+  p.run(30.0, [&] { return wheels_turning(p); });
+  ASSERT_FALSE(p.exited) << "swath-exec exited early, status " << p.exit_status;
+  ASSERT_TRUE(wheels_turning(p)) << "the robot never moved";
+  p.base->set_estop(true);
+  p.run(2.0);
+  const auto [rc_pressed, pressed] = exec_reset(p, p.socket_path);
+  EXPECT_NE(rc_pressed, 0) << pressed;
+  EXPECT_NE(pressed.find("e-stop is still pressed"), std::string::npos) << pressed;
+
+  p.base->set_estop(false);
+  bool moved = false;
+  p.run(5.0, [&] { return moved = wheels_turning(p); });
+  EXPECT_FALSE(moved) << "the robot drove after the release without a reset";
+  const auto [rc_reset, reset] = exec_reset(p, p.socket_path);
+  EXPECT_EQ(rc_reset, 0) << reset;
+  EXPECT_EQ(reset.rfind("reset: cleared estop", 0), 0u) << reset;
+  EXPECT_NE(reset.find("base re-arm sent"), std::string::npos) << reset;
+  p.run(15.0, [&] { return wheels_turning(p); });
+  EXPECT_TRUE(wheels_turning(p)) << "no motion after the operator's reset";
+  ::kill(p.pid, SIGTERM);
+  p.run(2.0);
+  p.wait();
 }
 
 }  // namespace

@@ -6,7 +6,8 @@ foreach(lib swath_site swath_route swath_route_store swath_gnss swath_mcap swath
     list(APPEND exec_links ${lib})
   endif()
 endforeach()
-swath_executable(swath-exec LAYER executor SOURCES main.cpp install.cpp run.cpp trusted_keys.cpp LINKS ${exec_links})
+swath_executable(swath-exec LAYER executor SOURCES main.cpp install.cpp run.cpp trusted_keys.cpp reset.cpp
+                 control_socket.cpp LINKS ${exec_links})
 # The signature policy of `swath-exec install` and `run` (keys from `swath keygen`).
 if(SWATH_BUILD_OFFICE AND NOT SWATH_UNIT_ONLY)
   swath_test(swath_exec_trust_test SOURCES swath_exec_trust_test.cpp

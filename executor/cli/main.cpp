@@ -8,6 +8,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   swath::exec::cli::add_install(app);
   swath::exec::cli::add_run(app);
+  swath::exec::cli::add_reset(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -23,6 +23,7 @@
 #include "executor/app/executor.hpp"
 #include "executor/app/robot_config.hpp"
 #include "executor/cli/commands.hpp"
+#include "executor/cli/control_socket.hpp"
 #include "executor/cli/trusted_keys.hpp"
 #include "executor/dock_marker/detector_module.hpp"
 #include "executor/io/camera_v4l2/camera_v4l2.hpp"
@@ -44,7 +45,7 @@ void on_signal(int) { g_stop = 1; }
 
 struct RunArgs {
   std::string store, config, state_dir, can_iface = "can0", can_socket, gnss_device, camera_device, log_file,
-      dock_detector;
+      dock_detector, socket;
   int can_fd = -1;
   int gnss_baud = 115200;
   int lidar_port = 0;  // 0 = no LiDAR
@@ -96,6 +97,25 @@ void print_status(const ExecutorStatus& s, double t_s, bool final_line) {
                s.pose_sigma_m, s.cmd_v_mps, s.cmd_w_radps, s.tool_on ? " tool" : "");
   if (final_line) std::fputc('\n', stderr);
   std::fflush(stderr);
+}
+
+// The control socket (`swath-exec reset`), or none with a warning: the robot is as safe without
+// it (the base's reset input still resets), only the console reset is missing.
+std::optional<ControlServer> open_control(const RunArgs& a, const RobotConfig& config) {
+  const std::string path = a.socket.empty() ? config.status_socket : a.socket;
+  auto server = ControlServer::open(path);
+  if (!server) {
+    std::fprintf(stderr, "swath-exec: warning: %s; `swath-exec reset` cannot reach this run\n",
+                 server.error().c_str());
+    return std::nullopt;
+  }
+  return std::move(*server);
+}
+
+// One request of `swath-exec reset`, answered between steps.
+std::string answer_control(Executor& executor, std::string_view request, double t_s) {
+  if (request == "reset") return executor.operator_reset(t_s).message;
+  return "refused: unknown request '" + std::string(request.substr(0, 40)) + "' (expected: reset)";
 }
 
 void run(const RunArgs& a) {
@@ -166,7 +186,9 @@ void run(const RunArgs& a) {
   const double period = 0.05;
   double next_step = t0, next_status = t0;
   std::vector<std::uint8_t> gnss_buf(4096);
-  pollfd fds[3];
+  std::optional<ControlServer> control = open_control(a, *config);
+  std::vector<int> control_fds;
+  pollfd fds[3 + 8];
   for (;;) {
     if (g_stop) break;
     const double t = now_s();
@@ -187,9 +209,18 @@ void run(const RunArgs& a) {
     if (gnss) { gi = n; fds[n++] = {gnss->fd(), POLLIN, 0}; }
     if (lidar) { li = n; fds[n++] = {lidar->fd(), POLLIN, 0}; }
     if (camera) { ci = n; fds[n++] = {camera->fd(), POLLIN, 0}; }
+    control_fds.clear();
+    if (control) control->poll_fds(control_fds);
+    const int control_i = n;
+    for (std::size_t i = 0; i < control_fds.size() && n < static_cast<int>(std::size(fds)); ++i) {
+      fds[n++] = {control_fds[i], POLLIN, 0};
+    }
     const int wait_ms = std::max(0, static_cast<int>(std::ceil((next_step - now_s()) * 1000.0)));
     if (::poll(fds, static_cast<nfds_t>(n), wait_ms) <= 0) continue;
     const double ts = now_s() - t0;
+    if (control && n > control_i) {
+      control->serve(ts, [&](std::string_view req) { return answer_control(executor, req, ts); });
+    }
     if (gi >= 0 && (fds[gi].revents & POLLIN)) {
       const auto bytes = gnss->read_some(gnss_buf, 0);
       if (!bytes.empty()) executor.on_gnss_bytes(ts, bytes);
@@ -233,6 +264,7 @@ void add_run(CLI::App& app) {
   sub->add_option("--clock-origin-us", args->clock_origin_us,
                   "CLOCK_MONOTONIC time (us) that is t = 0 of the mission clock and log (default: start-up); the "
                   "two-process simulator passes its own, so both logs share one time base");
+  sub->add_option("--socket", args->socket, "control socket for `swath-exec reset` (default: robot.toml [status] socket)");
   sub->add_flag("--quiet", args->quiet, "no console status line");
   sub->callback([args] { run(*args); });
 }

@@ -54,10 +54,6 @@ struct SafetyParams {
   // time from the person stepping in to the robot at rest: a LiDAR frame, an executor cycle, a
   // CAN command period, and the braking time |v| / stop_decel_mps2. C is stop_ring_m: the
   // Mid-360's rings see a leg at every height of the band, so no reach-over allowance.
-  // Off by default: the planner and controller do not yet keep K·T from what the map does not
-  // explain, so an unmapped box beside the path holds the robot for good (an unknown-box mission
-  // stood 1308 s of 1500 s) and a crossing pedestrian costs coverage (η_c 0.944).
-  bool approach_allowance_enabled = false;
   double approach_speed_mps = 1.6;    // K: ISO 13855's walking speed, 1600 mm/s
   double scan_period_s = 0.10;        // Livox Mid-360 point-cloud frame, 10 Hz (datasheet)
   double cycle_period_s = 0.05;       // the executor's 20 Hz loop
@@ -72,7 +68,6 @@ struct SafetyParams {
   // that sigma is, and a body widened by it would cover the plate the robot reverses onto.
   double dock_margin_m = 0.10;
   bool estop_enabled = true;          // the base's e-stop (a hardware stop also acts on its own)
-  bool rearm_after_estop = true;      // re-arm the base once the e-stop is released
   double clear_hold_s = 1.0;
 };
 
