@@ -174,7 +174,10 @@ TEST_F(PrepareCli, ObstacleEntirelyOutsideTheBoundary) {
 }
 
 TEST_F(PrepareCli, GeoJsonObstaclesInsideTheField) {
-  const fs::path site = site_from("seq02", std::string(kSeq02Toml) + "[obstacles]\ngeojson = \"obstacles.geojson\"\n");
+  // Edges soft: what is measured is the obstacle's buffer alone (a hard edge's band is hard_edges_test's).
+  std::string toml = std::string(kSeq02Toml) + "[obstacles]\ngeojson = \"obstacles.geojson\"\n";
+  toml.replace(toml.find("[perimeter]\n"), 12, "[perimeter]\nedges = \"soft\"\n");
+  const fs::path site = site_from("seq02", toml);
   // A 2 m x 2 m square at the mean of seq02's corners (the field is convex).
   std::istringstream in(slurp(site / "perimeter_waypoints.csv"));
   double lat = 0, lon = 0;
@@ -239,6 +242,7 @@ std::string ring_toml(const std::string& robot) {
 [perimeter]
 geojson = "test_ring.json"
 crs = "local"
+edges = "soft"
 [origin]
 lat = 45.0
 lon = 9.0
@@ -252,7 +256,7 @@ heading_deg = 90.0
 TEST_F(PrepareCli, Fields2CoverRingWithHoleInLocalMetres) {
   const fs::path site = dir_ / "site";
   fs::copy(fs::path(SWATH_SHARED_DIR) / "external/fields2cover/test_ring.json", site / "test_ring.json");
-  // Eq. 1 grows the obstacles (here the hole) by delta and does not erode B, so the admissible
+  // Eq. 1 grows the obstacles (here the hole) by delta and, with the edges soft, does not erode B, so the admissible
   // region is the frame minus the hole grown by delta: 100 - ((8 + 2d)^2 - (4 - pi) d^2).
   for (double d : {0.65, 0.3}) {
     spit(site / "site.toml", ring_toml("[robot]\nfootprint_radius_m = " + std::to_string(d) +

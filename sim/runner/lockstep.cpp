@@ -109,6 +109,7 @@ std::string to_json(const SimStats& s) {
       {"min_pedestrian_clearance_m", std::isfinite(s.min_pedestrian_clearance_m) ? nlohmann::json(s.min_pedestrian_clearance_m) : nlohmann::json()},
       {"pedestrian_contacts_moving", s.pedestrian_contacts_moving},
       {"geofence_breaches", s.geofence_breaches},
+      {"geofence_breaches_by_kind", {{"soft", s.geofence_breaches_soft}, {"hard", s.geofence_breaches_hard}}},
       {"min_boundary_margin_m", s.min_boundary_margin_m},
       {"pose_rmse_m", s.pose_rmse_m},
       {"heading_rmse_deg", s.heading_rmse_deg},

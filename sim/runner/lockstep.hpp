@@ -48,7 +48,11 @@ struct SimStats {
   // what the robot must never do is drive while touching one.
   double min_pedestrian_clearance_m = 0.0;
   std::uint32_t pedestrian_contacts_moving = 0;
-  std::uint32_t geofence_breaches = 0;    // times the true pose went beyond the geofence margin outside boundary and dock lane
+  // Geofence breaches on the true trajectory (sim/runner/breach_count.hpp): the total and by the
+  // kind of edge crossed (soft: the reference point beyond the geofence margin outside boundary
+  // and dock lane; hard: the true footprint across the edge).
+  std::uint32_t geofence_breaches = 0;
+  std::uint32_t geofence_breaches_soft = 0, geofence_breaches_hard = 0;
   double min_boundary_margin_m = 0.0;
   double pose_rmse_m = 0.0, heading_rmse_deg = 0.0, max_pose_error_m = 0.0;
   // The executor's online odometry calibration at the end, and the error fractions it left.

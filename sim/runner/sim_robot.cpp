@@ -72,7 +72,7 @@ SimRobot::SimRobot(const Route& route, const ConfigView& cv, const Scenario& sc,
       frame_(route.origin),
       footprint_m_(route.robot.footprint_radius_m),
       lane_(exec::dock_corridor(route, route.robot.footprint_radius_m)),
-      geofence_margin_m_(cv.geofence_margin_m),
+      breaches_(route, lane_, cv.geofence_margin_m),
       soc_done_(sc.faults.size(), false) {
   st_.min_obstacle_clearance_m = INFINITY;
   st_.min_boundary_margin_m = INFINITY;
@@ -123,9 +123,7 @@ void SimRobot::sense(double t) {
   const double margin =
       std::max(world_.boundary_margin_m(truth.position()), -lane_.signed_distance_m(truth.position()));
   st_.min_boundary_margin_m = std::min(st_.min_boundary_margin_m, margin);
-  const bool outside = margin < -geofence_margin_m_;
-  if (outside && !outside_) ++st_.geofence_breaches;
-  outside_ = outside;
+  breaches_.observe(truth.position(), world_.boundary_margin_m(truth.position()));
   st_.min_soc = std::min(st_.min_soc, base_.soc());
   if (log_ == nullptr) return;
 
@@ -160,7 +158,9 @@ void SimRobot::finish(SimStats& st) const {
                                                                             : 5.0 - footprint_m_;
   st.min_pedestrian_clearance_m = st_.min_pedestrian_clearance_m;
   st.pedestrian_contacts_moving = st_.pedestrian_contacts_moving;
-  st.geofence_breaches = st_.geofence_breaches;
+  st.geofence_breaches = breaches_.total();
+  st.geofence_breaches_soft = breaches_.soft();
+  st.geofence_breaches_hard = breaches_.hard();
   st.min_boundary_margin_m = st_.min_boundary_margin_m;
   st.min_soc = st_.min_soc;
   st.duration_s = first_motion_s_ >= 0.0 ? last_motion_s_ - first_motion_s_ : 0.0;

@@ -23,6 +23,7 @@
 #include "formats/mcap/mcap.hpp"
 #include "formats/route/route.hpp"
 #include "executor/mission/safety/safety_monitor.hpp"
+#include "sim/runner/breach_count.hpp"
 #include "sim/runner/can_log_transport.hpp"
 #include "sim/runner/config_view.hpp"
 #include "sim/runner/lockstep.hpp"
@@ -82,9 +83,9 @@ class SimRobot {
   // The route's dock lane is ground the robot may use outside the boundary (a dock at the edge
   // of the site, pv15): leaving the boundary inside it is no breach.
   exec::Corridor lane_;
-  // A breach is the true pose beyond the margin the executor's geofence tolerates outside
-  // boundary and lane, i.e. where the geofence failed; min_boundary_margin_m stays strict.
-  double geofence_margin_m_;
+  // Breaches where the executor's geofence failed, by edge kind (the margin it tolerates
+  // outside a soft edge, the footprint across a hard one); min_boundary_margin_m stays strict.
+  BreachCounter breaches_;
   std::vector<bool> soc_done_;
   std::string gnss_bytes_;
   bool lidar_valid_ = false;
@@ -100,7 +101,6 @@ class SimRobot {
     void on_uniheading(const gnss::UniHeading& h) override;
   } seen_;
   double first_motion_s_ = -1.0, last_motion_s_ = 0.0;
-  bool outside_ = false;
   SimStats st_;  // the safety fields, kept up to date by sense()
 };
 
