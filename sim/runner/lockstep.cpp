@@ -20,6 +20,7 @@
 #include "sim/camera/rear_camera_renderer.hpp"
 #include "sim/runner/config_view.hpp"
 #include "sim/runner/mcap_sink.hpp"
+#include "sim/runner/safety_stop_tally.hpp"
 #include "sim/runner/sim_robot.hpp"
 
 namespace swath::sim {
@@ -72,6 +73,28 @@ class CheckpointDir {
   std::filesystem::path path_;
   bool owned_ = false;
 };
+
+// The executor's records: into the mission log where there is one, and always through the
+// safety-stop tally (so --no-mcap runs report the same stops).
+class RecordSink final : public exec::MissionLogSink {
+ public:
+  RecordSink(McapSink* mcap, SafetyStopTally& tally) : mcap_(mcap), tally_(tally) {}
+  void write(std::string_view topic, double t_s, std::string_view json) override {
+    tally_.on_record(topic, json);
+    if (mcap_ != nullptr) mcap_->write(topic, t_s, json);
+  }
+
+ private:
+  McapSink* mcap_;
+  SafetyStopTally& tally_;
+};
+
+// An operator reset the scenario has still to make: a stop held until then is the scenario's.
+bool reset_pending(const Scenario& sc, double t_s) {
+  for (const Fault& f : sc.faults)
+    if (f.has_reset() && f.reset_s > t_s) return true;
+  return false;
+}
 
 // The q-quantile (nearest rank) of `v`, reordering it; 0 when empty.
 double percentile(std::vector<float>& v, double q) {
@@ -131,6 +154,20 @@ std::string to_json(const SimStats& s) {
       {"safety_stop_s", s.safety_stop_s},
       {"gnss_fixed_fraction", s.gnss_fixed_fraction},
       {"can_frames", s.can_frames},
+      {"watchdog_trips", s.watchdog_trips},
+      {"base_tool_enables", s.base_tool_enables},
+      {"base_crc_errors", s.base_crc_errors},
+      {"base_faults_latched", s.base_faults_latched},
+      {"resets", s.resets},
+      {"estop_latched_s", s.estop_latched_s},
+      {"tool_on_while_stopped_s", s.tool_on_while_stopped_s},
+      {"moved_before_reset_m", s.moved_before_reset_m},
+      {"can_frames_dropped", s.can_frames_dropped},
+      {"can_frames_corrupted", s.can_frames_corrupted},
+      {"can_frames_delayed", s.can_frames_delayed},
+      {"safety_stop_faults", s.safety_stop_faults},
+      {"stale_sensor_stops", s.stale_sensor_stops},
+      {"park_reason", s.park_reason},
   };
   return j.dump(2);
 }
@@ -168,8 +205,10 @@ SimStats run_lockstep(const DecodedRoute& decoded, const exec::RobotConfig& conf
   const exec::DockGeometry dock_geometry;
   RearCameraRenderer camera(exec::RearCamera{}, dock_geometry, route.dock, CameraNoise{4.0, 0.9, sc.seed});
 
-  McapSink sink(log);
-  exec::MissionLogSink* sink_ptr = opt.write_mcap ? &sink : nullptr;
+  McapSink mcap_sink(log);
+  SafetyStopTally tally;
+  RecordSink sink(opt.write_mcap ? &mcap_sink : nullptr, tally);
+  exec::MissionLogSink* sink_ptr = &sink;
   const CheckpointDir checkpoints(opt.out_dir);
   const std::filesystem::path& state_dir = checkpoints.path();
   auto executor = std::make_unique<exec::Executor>(route, decoded.plan_hash, config, *exec_end,
@@ -178,7 +217,7 @@ SimStats run_lockstep(const DecodedRoute& decoded, const exec::RobotConfig& conf
   const int gnss_every = static_cast<int>(std::lround(GnssEmitter::kPeriod_s / opt.physics_dt_s));
   const int exec_every = static_cast<int>(std::lround(opt.exec_period_s / opt.physics_dt_s));
   const double exec_dt_s = exec_every * opt.physics_dt_s;
-  std::vector<bool> reboot_done(sc.faults.size(), false);
+  std::vector<bool> reboot_done(sc.faults.size(), false), reset_done(sc.faults.size(), false);
   PoseErrors errors;
   double cycle_sum = 0.0;
   std::uint64_t cycles = 0;
@@ -204,12 +243,20 @@ SimStats run_lockstep(const DecodedRoute& decoded, const exec::RobotConfig& conf
         reboot_done[i] = true;
         ++st.reboots;
       }
+      if (f.has_reset() && f.reset_via == ResetVia::host && t >= f.reset_s && !reset_done[i]) {
+        // The operator's `swath-exec reset` on the robot computer.
+        const exec::ResetOutcome r = executor->operator_reset(t);
+        std::fprintf(stderr, "swath-sim: t %.2f s operator reset (%s fault): %s\n", t, to_string(f.kind), r.message);
+        reset_done[i] = true;
+      }
     }
     robot.step(t, opt.physics_dt_s);
     const Pose2 truth = robot.truth();
+    // A stalled robot computer runs nothing: no steps, no sensor data taken in.
+    const bool stalled = sc.active(FaultKind::host_stall, t) != nullptr;
 
-    if (k % gnss_every == 0) {
-      robot.sense(t);
+    if (k % gnss_every == 0) robot.sense(t);
+    if (k % gnss_every == 0 && !stalled) {
       const std::string_view gnss_bytes = robot.gnss_bytes();
       if (!gnss_bytes.empty())
         executor->on_gnss_bytes(t, std::span(reinterpret_cast<const std::uint8_t*>(gnss_bytes.data()),
@@ -221,10 +268,11 @@ SimStats run_lockstep(const DecodedRoute& decoded, const exec::RobotConfig& conf
       }
     }
 
-    if (k % exec_every == 0) {
+    if (k % exec_every == 0 && !stalled) {
       executor->step(t);
       executor->flush_log();
       const exec::ExecutorStatus& s = executor->status();
+      robot.set_executor_stopped(s.state == exec::MissionState::safety_stop);
       cycle_sum += s.last_cycle_us;
       st.exec_cycle_max_us = std::max(st.exec_cycle_max_us, s.last_cycle_us);
       cycle_us.push_back(static_cast<float>(s.last_cycle_us));
@@ -249,12 +297,15 @@ SimStats run_lockstep(const DecodedRoute& decoded, const exec::RobotConfig& conf
         st.end_reason = to_string(s.state);
         break;
       }
-      // A safety stop that never clears ends the run: the robot stopped safely.
-      if (s.state == exec::MissionState::safety_stop) {
-        st.safety_stop_s += exec_dt_s;
+      // A safety stop (or a park) that never clears ends the run: the robot stopped safely and
+      // waits for an operator.
+      const bool parked = s.state == exec::MissionState::parked;
+      if (parked && st.park_reason.empty()) st.park_reason = s.park_reason;  // the first park's
+      if (s.state == exec::MissionState::safety_stop || parked) {
+        if (!parked) st.safety_stop_s += exec_dt_s;
         if (safety_stop_since < 0.0) safety_stop_since = t;
-        if (t - safety_stop_since > 120.0) {
-          st.end_reason = "safety stop held for 120 s";
+        if (t - safety_stop_since > 120.0 && !reset_pending(sc, t)) {
+          st.end_reason = parked ? "parked for 120 s" : "safety stop held for 120 s";
           break;
         }
       } else {
@@ -284,6 +335,8 @@ SimStats run_lockstep(const DecodedRoute& decoded, const exec::RobotConfig& conf
   st.odom_scale_error = s.odom_scale_error;
   st.odom_turn_error = s.odom_turn_error;
   st.dockings = s.dockings;
+  st.safety_stop_faults = tally.faults();
+  st.stale_sensor_stops = tally.stale_sensor_stops();
   errors.finish(st);
   st.exec_cycle_mean_us = cycles ? cycle_sum / static_cast<double>(cycles) : 0.0;
   st.exec_cycle_p50_us = percentile(cycle_us, 0.50);

@@ -75,6 +75,25 @@ struct SimStats {
   double safety_stop_s = 0.0;       // time in the safety_stop state, whatever the fault
   double gnss_fixed_fraction = 0.0;
   std::uint64_t can_frames = 0;
+  // What the injected faults did. At the base: command watchdog trips, times the tool output
+  // came on, corrupt frames rejected, operator resets that cleared a latched fault (reset input
+  // or command), every fault bit it latched (names), time its e-stop was reported latched.
+  std::uint64_t watchdog_trips = 0, base_tool_enables = 0, base_crc_errors = 0, resets = 0;
+  std::vector<std::string> base_faults_latched;
+  double estop_latched_s = 0.0;
+  // Time the base's tool output was on while the robot stood in a safety stop, the base was
+  // faulted or one of its stop inputs was active. Must be 0.
+  double tool_on_while_stopped_s = 0.0;
+  // Wheel travel from the end of a fault the base latches (or of any fault with a reset) to its
+  // reset, or to the end of the run without one. Must be 0 (ISO 13850: a release does not start).
+  double moved_before_reset_m = 0.0;
+  // On the link: frames the scenario dropped, corrupted, delayed.
+  std::uint64_t can_frames_dropped = 0, can_frames_corrupted = 0, can_frames_delayed = 0;
+  // The executor's safety stops after it set off: the distinct faults that stopped it (its own
+  // names, "lidar_stale"), and how many began on a stale sensor (GNSS, LiDAR, base).
+  std::vector<std::string> safety_stop_faults;
+  std::uint32_t stale_sensor_stops = 0;
+  std::string park_reason;          // why the executor first parked the robot ("" = it did not)
 };
 
 // Throws std::runtime_error when an output cannot be written.

@@ -27,6 +27,7 @@
 #include "executor/io/lidar_udp/lidar_udp.hpp"
 #include "firmware_bridge/seqpacket_transport.hpp"
 #include "sim/runner/mcap_sink.hpp"
+#include "sim/runner/safety_stop_tally.hpp"
 #include "sim/runner/sim_robot.hpp"
 
 namespace swath::sim {
@@ -207,8 +208,7 @@ void merge_exec_log(const mcap::File& file, const std::vector<TruthSample>& trac
   SimStats& st = res.stats;
   PoseErrors errors;
   nlohmann::json pose;
-  bool started = false;
-  std::string prev_state;
+  SafetyStopTally tally;
   for (const mcap::Message& m : file.messages) {
     log.write_json(m.topic, m.t_s(), m.data);
     ++res.exec_log_messages;
@@ -231,17 +231,13 @@ void merge_exec_log(const mcap::File& file, const std::vector<TruthSample>& trac
       st.final_state = j.value("state", std::string());
       st.recoveries = j.value("recoveries", 0u);
       st.dockings = j.value("dockings", 0u);
-      // The executor holds a safety stop at start-up until its sensors are fresh; what counts
-      // is one after it set off.
-      if (st.final_state == "safety_stop" && started && prev_state != "safety_stop") {
-        ++res.safety_stops_after_start;
-        if (!res.safety_stop_faults.empty()) res.safety_stop_faults += "; ";
-        res.safety_stop_faults += j.value("faults", std::string());
-      }
-      prev_state = st.final_state;
-      if (st.final_state != "safety_stop" && st.final_state != "idle") started = true;
+      tally.on_state(st.final_state, j.value("faults", std::string()));
     }
   }
+  res.safety_stops_after_start = tally.stops();
+  res.safety_stop_faults = tally.per_stop();
+  st.safety_stop_faults = tally.faults();
+  st.stale_sensor_stops = tally.stale_sensor_stops();
   errors.finish(st);
 }
 
@@ -274,6 +270,11 @@ TwoProcessResult run_two_process(const DecodedRoute& decoded, const fs::path& ro
     // A reboot is a new executor process: not modelled here (the lockstep runner does it).
     if (f.kind == FaultKind::executor_reboot)
       throw std::runtime_error("the two-process runner does not model executor_reboot faults");
+    // The operator's `swath-exec reset` against the child is not wired here (the lockstep
+    // runner calls Executor::operator_reset); the base's reset input is.
+    if (f.has_reset() && f.reset_via == ResetVia::host)
+      throw std::runtime_error(std::string("the two-process runner does not model reset_via = \"host\" (") +
+                               to_string(f.kind) + " fault at " + std::to_string(f.start_s) + " s)");
   }
   if (!fs::exists(opt.exec_binary)) throw std::runtime_error(opt.exec_binary.string() + ": not found");
   fs::create_directories(opt.out_dir);
@@ -346,7 +347,7 @@ TwoProcessResult run_two_process(const DecodedRoute& decoded, const fs::path& ro
   std::vector<TruthSample> track;
   double t = 0.0, t_prev = 0.0, next_sense_s = 0.0, t_signal = -1.0, t_exit = -1.0;
   int status = 0;
-  bool exited = false;
+  bool exited = false, stalled = false;
   for (std::int64_t k = 1;; ++k) {
     sleep_until_us(epoch_us + static_cast<std::int64_t>(std::llround(static_cast<double>(k) * opt.physics_dt_s * 1e6)));
     // Physics follows the clock as it is: a late wake-up is a longer step, not a lost one.
@@ -373,6 +374,13 @@ TwoProcessResult run_two_process(const DecodedRoute& decoded, const fs::path& ro
       if (exited && t - t_exit >= 0.5) break;
       continue;
     }
+    // A host stall is the child's process stopped (SIGSTOP) and continued (SIGCONT); once
+    // the run is ending it runs on, so it can act on SIGTERM.
+    const bool stall = t_signal < 0.0 && sc.active(FaultKind::host_stall, t) != nullptr;
+    if (stall != stalled) {
+      ::kill(pid, stall ? SIGSTOP : SIGCONT);
+      stalled = stall;
+    }
     if (k % 5 == 0 && ::waitpid(pid, &status, WNOHANG) == pid) {
       exited = true;
       t_exit = t;
@@ -382,6 +390,8 @@ TwoProcessResult run_two_process(const DecodedRoute& decoded, const fs::path& ro
       continue;
     }
     if (t_signal < 0.0 && t >= run_s) {
+      if (stalled) ::kill(pid, SIGCONT);
+      stalled = false;
       ::kill(pid, SIGTERM);
       t_signal = t;
       res.watchdog_trips_before_sigterm = robot.base().stats().watchdog_trips;

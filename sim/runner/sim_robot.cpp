@@ -36,6 +36,23 @@ fw::BaseEmulatorConfig base_config(const ConfigView& cv, const Scenario& sc) {
   return bc;
 }
 
+// The base's fault bits that latch (the CRC and counter bits only report recent errors).
+constexpr std::uint8_t kLatchedBaseFaults = fw::proto::kFaultWatchdog | fw::proto::kFaultEstop |
+                                            fw::proto::kFaultMotor | fw::proto::kFaultLiftTilt |
+                                            fw::proto::kFaultBumper;
+
+std::vector<std::string> base_fault_names(std::uint8_t bits) {
+  constexpr std::pair<std::uint8_t, const char*> kNames[] = {{fw::proto::kFaultWatchdog, "watchdog"},
+                                                             {fw::proto::kFaultEstop, "estop"},
+                                                             {fw::proto::kFaultMotor, "motor"},
+                                                             {fw::proto::kFaultLiftTilt, "lift_tilt"},
+                                                             {fw::proto::kFaultBumper, "bumper"}};
+  std::vector<std::string> out;
+  for (const auto& [bit, name] : kNames)
+    if ((bits & bit) != 0) out.push_back(name);
+  return out;
+}
+
 double process_cpu_s() {
   timespec ts{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
@@ -60,7 +77,8 @@ SimRobot::SimRobot(const Route& route, const ConfigView& cv, const Scenario& sc,
       can_log_(can_log),
       log_(log),
       fault_cfg_(both_directions()),
-      faults_(base_link, sc.seed ^ 0xCA17u, fault_cfg_),
+      delay_(base_link),
+      faults_(delay_, sc.seed ^ 0xCA17u, fault_cfg_),
       link_(faults_, can_log),
       base_cfg_(base_config(cv, sc)),
       base_(link_, base_cfg_),
@@ -80,18 +98,8 @@ SimRobot::SimRobot(const Route& route, const ConfigView& cv, const Scenario& sc,
 }
 
 void SimRobot::step(double t, double dt_s) {
-  fw::FaultConfig fc = fault_cfg_;
-  if (const Fault* f = sc_.active(FaultKind::can_frame_loss, t)) fc.drop_fraction = f->value;
-  fc.silence = sc_.active(FaultKind::can_silence, t) != nullptr;
-  faults_.set_config(fc);
-  for (std::size_t i = 0; i < sc_.faults.size(); ++i) {
-    const Fault& f = sc_.faults[i];
-    if (f.kind == FaultKind::low_battery && t >= f.start_s && !soc_done_[i]) {
-      base_.set_soc(f.value);
-      soc_done_[i] = true;
-    }
-  }
-
+  apply_faults(t);
+  apply_base_inputs(t);
   base_.step(t);
   vehicle_.step(dt_s, base_.left_speed_mps(), base_.right_speed_mps());
   const Pose2 truth = vehicle_.pose();
@@ -99,9 +107,66 @@ void SimRobot::step(double t, double dt_s) {
   const Pose2 rel = exec::pose_relative(docked_, truth);
   base_.set_charger_contact(std::abs(rel.x_m) < 0.03 && std::abs(rel.y_m) < 0.03 &&
                             std::abs(rel.yaw_rad) < 5.0 * M_PI / 180.0);
-  if (std::abs(vehicle_.speed_mps()) > 0.01 || std::abs(vehicle_.yaw_rate_radps()) > 0.02) {
+  if (in_motion()) {
     if (first_motion_s_ < 0.0) first_motion_s_ = t;
     last_motion_s_ = t;
+  }
+  track_faults(t, dt_s);
+}
+
+// The link's faults for this step (frames held on the wire come out first) and the battery's.
+void SimRobot::apply_faults(double t) {
+  fw::FaultConfig fc = fault_cfg_;
+  if (const Fault* f = sc_.active(FaultKind::can_frame_loss, t)) fc.drop_fraction = f->value;
+  if (const Fault* f = sc_.active(FaultKind::can_corrupt, t)) fc.corrupt_fraction = f->value;
+  fc.silence = sc_.active(FaultKind::can_silence, t) != nullptr;
+  faults_.set_config(fc);
+  const Fault* delay = sc_.active(FaultKind::can_delay, t);
+  delay_.set_delay_s(delay ? delay->value : 0.0);
+  delay_.pump();
+  for (std::size_t i = 0; i < sc_.faults.size(); ++i) {
+    const Fault& f = sc_.faults[i];
+    if (f.kind == FaultKind::low_battery && t >= f.start_s && !soc_done_[i]) {
+      base_.set_soc(f.value);
+      soc_done_[i] = true;
+    }
+  }
+}
+
+// The base's safety inputs as the scenario sets them, and the operator's press of the base's
+// reset input (held kResetPress_s, a deliberate press of a button).
+void SimRobot::apply_base_inputs(double t) {
+  constexpr double kResetPress_s = 0.3;
+  base_.set_estop(sc_.active(FaultKind::estop, t) != nullptr);
+  base_.set_lift(sc_.active(FaultKind::lift, t) != nullptr);
+  base_.set_bumper(sc_.active(FaultKind::bumper, t) != nullptr);
+  bool reset_pressed = false;
+  for (const Fault& f : sc_.faults)
+    reset_pressed = reset_pressed || (f.has_reset() && f.reset_via == ResetVia::base && t >= f.reset_s &&
+                                      t < f.reset_s + kResetPress_s);
+  base_.set_reset_input(reset_pressed);
+}
+
+bool SimRobot::in_motion() const {
+  return std::abs(vehicle_.speed_mps()) > 0.01 || std::abs(vehicle_.yaw_rate_radps()) > 0.02;
+}
+
+// What the faults did at the base: the tool output where it must be off, the e-stop latched,
+// wheel travel after a latching fault ended and before its reset.
+void SimRobot::track_faults(double t, double dt_s) {
+  const bool input_active = sc_.active(FaultKind::estop, t) || sc_.active(FaultKind::lift, t) ||
+                            sc_.active(FaultKind::bumper, t);
+  const bool stood_in_stop = executor_stopped_ && !in_motion();
+  if (base_.tool_on() && (base_.faulted() || input_active || stood_in_stop)) tool_on_while_stopped_s_ += dt_s;
+  if (base_.faulted()) {
+    base_faults_latched_ |= base_.fault_bits() & kLatchedBaseFaults;
+    if ((base_.fault_bits() & fw::proto::kFaultEstop) != 0) estop_latched_s_ += dt_s;
+  }
+  for (const Fault& f : sc_.faults) {
+    if (!f.latches_at_base() && !f.has_reset()) continue;
+    const double until_s = f.has_reset() ? f.reset_s : INFINITY;
+    if (t >= f.end_s && t < until_s)
+      moved_before_reset_m_ += 0.5 * (std::abs(base_.left_speed_mps()) + std::abs(base_.right_speed_mps())) * dt_s;
   }
 }
 
@@ -169,6 +234,18 @@ void SimRobot::finish(SimStats& st) const {
                        gnss_.time_in(GnssFix::single) + gnss_.time_in(GnssFix::none);
   st.gnss_fixed_fraction = total > 0.0 ? gnss_.time_in(GnssFix::fixed) / total : 0.0;
   st.can_frames = can_log_ ? can_log_->lines() : 0;
+  const fw::BaseEmulatorStats& b = base_.stats();
+  st.watchdog_trips = b.watchdog_trips;
+  st.base_tool_enables = b.tool_enables;
+  st.resets = b.resets_button + b.resets_cmd;
+  st.base_crc_errors = b.crc_errors;
+  st.base_faults_latched = base_fault_names(base_faults_latched_);
+  st.estop_latched_s = estop_latched_s_;
+  st.tool_on_while_stopped_s = tool_on_while_stopped_s_;
+  st.moved_before_reset_m = moved_before_reset_m_;
+  st.can_frames_dropped = faults_.fault_stats().dropped + faults_.fault_stats().silenced;
+  st.can_frames_corrupted = faults_.fault_stats().corrupted;
+  st.can_frames_delayed = delay_.frames_delayed();
 }
 
 void PoseErrors::add(const Pose2& estimate, const Pose2& truth) {

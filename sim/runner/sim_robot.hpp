@@ -23,6 +23,7 @@
 #include "formats/mcap/mcap.hpp"
 #include "formats/route/route.hpp"
 #include "executor/mission/safety/safety_monitor.hpp"
+#include "sim/runner/can_delay_transport.hpp"
 #include "sim/runner/breach_count.hpp"
 #include "sim/runner/can_log_transport.hpp"
 #include "sim/runner/config_view.hpp"
@@ -41,9 +42,14 @@ class SimRobot {
   SimRobot(const Route& route, const ConfigView& cv, const Scenario& scenario, fw::Transport& base_link,
            fw::CandumpWriter* can_log, mcap::Writer* log);
 
-  // One physics step ending at t_s: the scenario's link and battery faults, the base firmware,
-  // the true motion over dt_s, the charger contacts.
+  // One physics step ending at t_s: the scenario's link, battery and base-input faults (and the
+  // operator's reset at the base), the base firmware, the true motion over dt_s, the charger
+  // contacts, then the fault bookkeeping (tool while stopped, e-stop latched, motion before a
+  // reset).
   void step(double t_s, double dt_s);
+  // Whether the executor is in a safety stop, as of its last step (the lockstep runner tells;
+  // the two-process runner cannot, so there only the base's own stops count).
+  void set_executor_stopped(bool stopped) { executor_stopped_ = stopped; }
   // One 10 Hz sensor epoch at t_s: the GNSS bytes of the epoch (gnss_bytes(), empty during an
   // outage), a LiDAR scan (lidar_valid() is false during a dropout), then the truth and safety
   // bookkeeping and the truth/sensor topics.
@@ -61,14 +67,21 @@ class SimRobot {
   const GnssEmitter& gnss() const { return gnss_; }
 
   // Adds the run's truth, safety, sensor and link figures to `st` (duration, executed length,
-  // clearances, geofence, SoC, fixed fraction, CAN frames).
+  // clearances, geofence, SoC, fixed fraction, CAN frames, the base's and the link's fault
+  // figures).
   void finish(SimStats& st) const;
 
  private:
+  void apply_faults(double t_s);
+  void apply_base_inputs(double t_s);
+  void track_faults(double t_s, double dt_s);
+  bool in_motion() const;
+
   const Scenario& sc_;
   fw::CandumpWriter* can_log_;
   mcap::Writer* log_;
   fw::FaultConfig fault_cfg_;
+  CanDelayTransport delay_;
   fw::FaultInjectingTransport faults_;
   CanLogTransport link_;
   fw::BaseEmulatorConfig base_cfg_;
@@ -101,6 +114,9 @@ class SimRobot {
     void on_uniheading(const gnss::UniHeading& h) override;
   } seen_;
   double first_motion_s_ = -1.0, last_motion_s_ = 0.0;
+  bool executor_stopped_ = false;
+  double tool_on_while_stopped_s_ = 0.0, estop_latched_s_ = 0.0, moved_before_reset_m_ = 0.0;
+  std::uint8_t base_faults_latched_ = 0;  // every fault bit the base latched during the run
   SimStats st_;  // the safety fields, kept up to date by sense()
 };
 

@@ -10,7 +10,7 @@
 namespace swath::sim {
 namespace {
 
-constexpr std::array<std::pair<FaultKind, std::string_view>, 9> kFaultNames{{
+constexpr std::array<std::pair<FaultKind, std::string_view>, 15> kFaultNames{{
     {FaultKind::gnss_outage, "gnss_outage"},
     {FaultKind::gnss_float, "gnss_float"},
     {FaultKind::gnss_multipath, "gnss_multipath"},
@@ -20,7 +20,28 @@ constexpr std::array<std::pair<FaultKind, std::string_view>, 9> kFaultNames{{
     {FaultKind::lidar_dropout, "lidar_dropout"},
     {FaultKind::low_battery, "low_battery"},
     {FaultKind::executor_reboot, "executor_reboot"},
+    {FaultKind::estop, "estop"},
+    {FaultKind::lift, "lift"},
+    {FaultKind::bumper, "bumper"},
+    {FaultKind::can_corrupt, "can_corrupt"},
+    {FaultKind::can_delay, "can_delay"},
+    {FaultKind::host_stall, "host_stall"},
 }};
+
+std::string fault_kind_list() {
+  std::string names;
+  for (const auto& [k, name] : kFaultNames) names += (names.empty() ? "" : ", ") + std::string(name);
+  return names;
+}
+
+// A fraction of every frame (a probability).
+bool is_probability_kind(FaultKind k) { return k == FaultKind::can_frame_loss || k == FaultKind::can_corrupt; }
+
+// Kinds that act over [start_s, end_s) only: an empty window would inject nothing.
+bool needs_window(FaultKind k) {
+  return k == FaultKind::estop || k == FaultKind::lift || k == FaultKind::bumper || k == FaultKind::can_corrupt ||
+         k == FaultKind::can_delay || k == FaultKind::host_stall;
+}
 
 // Collects the first error with its location; readers below check keys they know and
 // refuse the rest, so a typo in a scenario never silently does nothing.
@@ -54,6 +75,34 @@ struct Reader {
     out = *v;
     return true;
   }
+  bool integer(const toml::table& t, const std::string& where, std::string_view key, int& out, int lo, int hi) {
+    const toml::node* n = t.get(key);
+    if (n == nullptr) return true;
+    std::optional<std::int64_t> v = n->value_exact<std::int64_t>();
+    if (!v || *v < lo || *v > hi) {
+      std::ostringstream os;
+      os << "'" << key << "' must be an integer in [" << lo << ", " << hi << "]";
+      return fail(where, os.str());
+    }
+    out = static_cast<int>(*v);
+    return true;
+  }
+  bool text(const toml::table& t, const std::string& where, std::string_view key, std::string& out) {
+    const toml::node* n = t.get(key);
+    if (n == nullptr) return true;
+    std::optional<std::string> v = n->value_exact<std::string>();
+    if (!v || v->empty()) return fail(where, "'" + std::string(key) + "' must be a non-empty string");
+    out = *v;
+    return true;
+  }
+  bool flag(const toml::table& t, const std::string& where, std::string_view key, bool& out) {
+    const toml::node* n = t.get(key);
+    if (n == nullptr) return true;
+    std::optional<bool> v = n->value_exact<bool>();
+    if (!v) return fail(where, "'" + std::string(key) + "' must be true or false");
+    out = *v;
+    return true;
+  }
   bool point(const toml::node& n, const std::string& where, Point2& out) {
     const toml::array* a = n.as_array();
     if (a == nullptr || a->size() != 2 || !(*a)[0].value<double>() || !(*a)[1].value<double>())
@@ -80,6 +129,93 @@ struct Reader {
   }
 };
 
+
+void parse_expectation(const toml::table& e, Reader& r, Expectation& x) {
+  const std::string where = "[expect]";
+  constexpr int kMaxCount = 1000000;
+  r.known_keys(e, where,
+               {"complete", "min_eta_c", "max_safety_stop_s", "min_battery_returns", "min_reboots",
+                "min_watchdog_trips", "max_watchdog_trips", "fault_stop", "base_fault", "min_estop_latched_s",
+                "min_resets", "max_tool_on_while_stopped_s", "max_moved_before_reset_m", "stays_stopped",
+                "min_can_frames_dropped", "min_can_frames_delayed", "min_base_crc_errors"});
+  r.flag(e, where, "complete", x.complete);
+  r.number(e, where, "min_eta_c", x.min_eta_c, 0.0, 1.0);
+  r.number(e, where, "max_safety_stop_s", x.max_safety_stop_s, 0.0, 1e9);
+  r.integer(e, where, "min_battery_returns", x.min_battery_returns, 0, kMaxCount);
+  r.integer(e, where, "min_reboots", x.min_reboots, 0, kMaxCount);
+  r.integer(e, where, "min_watchdog_trips", x.min_watchdog_trips, 0, kMaxCount);
+  r.integer(e, where, "max_watchdog_trips", x.max_watchdog_trips, 0, kMaxCount);
+  r.text(e, where, "fault_stop", x.fault_stop);
+  r.text(e, where, "base_fault", x.base_fault);
+  r.number(e, where, "min_estop_latched_s", x.min_estop_latched_s, 0.0, 1e9);
+  r.integer(e, where, "min_resets", x.min_resets, 0, kMaxCount);
+  r.number(e, where, "max_tool_on_while_stopped_s", x.max_tool_on_while_stopped_s, 0.0, 1e9);
+  r.number(e, where, "max_moved_before_reset_m", x.max_moved_before_reset_m, 0.0, 1e9);
+  r.flag(e, where, "stays_stopped", x.stays_stopped);
+  r.integer(e, where, "min_can_frames_dropped", x.min_can_frames_dropped, 0, kMaxCount);
+  r.integer(e, where, "min_can_frames_delayed", x.min_can_frames_delayed, 0, kMaxCount);
+  r.integer(e, where, "min_base_crc_errors", x.min_base_crc_errors, 0, kMaxCount);
+  if (x.stays_stopped && x.complete) r.fail(where, "'stays_stopped = true' needs 'complete = false'");
+  if (x.min_watchdog_trips > x.max_watchdog_trips)
+    r.fail(where, "min_watchdog_trips " + std::to_string(x.min_watchdog_trips) + " exceeds max_watchdog_trips " +
+                      std::to_string(x.max_watchdog_trips));
+}
+
+// The value's meaning depends on the kind; each is checked against it.
+void check_fault_value(const Fault& f, const std::string& where, Reader& r) {
+  std::ostringstream v;
+  v << " (got " << f.value << ")";
+  if (is_probability_kind(f.kind) && (f.value < 0.0 || f.value > 1.0))
+    r.fail(where, std::string(to_string(f.kind)) + " 'value' is a probability in [0, 1]" + v.str());
+  if (f.kind == FaultKind::low_battery && (f.value < 0.0 || f.value > 1.0))
+    r.fail(where, "low_battery 'value' is a state of charge in [0, 1]" + v.str());
+  // A CAN frame later than a minute is no delay but a dead link (can_silence).
+  if (f.kind == FaultKind::can_delay && (f.value <= 0.0 || f.value > 60.0))
+    r.fail(where, "can_delay 'value' is the delay of every frame in seconds, in (0, 60]" + v.str());
+}
+
+void parse_fault_reset(const toml::table& t, const std::string& where, Reader& r, Fault& f) {
+  r.number(t, where, "reset_s", f.reset_s, 0.0, 1e9);
+  if (f.has_reset() && f.reset_s < f.start_s) {
+    std::ostringstream os;
+    os << "reset_s " << f.reset_s << " is before start_s " << f.start_s;
+    r.fail(where, os.str());
+  }
+  if (const toml::node* n = t.get("reset_via")) {
+    const std::optional<std::string> via = n->value_exact<std::string>();
+    if (via == "base") f.reset_via = ResetVia::base;
+    else if (via == "host") f.reset_via = ResetVia::host;
+    else r.fail(where, "'reset_via' must be \"base\" (the base's reset input) or \"host\" (swath-exec reset), got '" +
+                           via.value_or("(not a string)") + "'");
+    if (!f.has_reset()) r.fail(where, "'reset_via' needs 'reset_s' (when the operator resets)");
+  }
+}
+
+void parse_fault(const toml::table& t, const std::string& where, Reader& r, Scenario& s) {
+  Fault f;
+  r.known_keys(t, where, {"kind", "start_s", "end_s", "value", "reset_s", "reset_via"});
+  auto kind = t["kind"].value<std::string>();
+  auto k = kind ? fault_kind_from_string(*kind) : std::nullopt;
+  if (!k) {
+    r.fail(where, "'kind' must be one of " + fault_kind_list() + " (got '" + kind.value_or("") + "')");
+    return;
+  }
+  f.kind = *k;
+  r.number(t, where, "start_s", f.start_s, 0.0, 1e9);
+  f.end_s = f.start_s;
+  r.number(t, where, "end_s", f.end_s, 0.0, 1e9);
+  r.number(t, where, "value", f.value, -1e6, 1e6);
+  if (f.end_s < f.start_s) r.fail(where, "end_s is before start_s");
+  if (needs_window(f.kind) && f.end_s <= f.start_s) {
+    std::ostringstream os;
+    os << to_string(f.kind) << " acts in [start_s, end_s): end_s " << f.end_s << " must be after start_s " << f.start_s;
+    r.fail(where, os.str());
+  }
+  check_fault_value(f, where, r);
+  parse_fault_reset(t, where, r, f);
+  s.faults.push_back(f);
+}
+
 }  // namespace
 
 const char* to_string(FaultKind kind) {
@@ -87,6 +223,8 @@ const char* to_string(FaultKind kind) {
     if (k == kind) return name.data();
   return "?";
 }
+
+const char* to_string(ResetVia via) { return via == ResetVia::base ? "base" : "host"; }
 
 std::optional<FaultKind> fault_kind_from_string(std::string_view name) {
   for (const auto& [k, n] : kFaultNames)
@@ -143,18 +281,7 @@ Result<Scenario> parse_scenario(std::string_view toml_text, const std::string& o
     r.number(*g, "[gnss]", "multipath_jump_m", s.gnss.multipath_jump_m, 0.0, 100.0);
     r.number(*g, "[gnss]", "heading_sigma_deg", s.gnss.heading_sigma_deg, 0.0, 90.0);
   }
-  if (const toml::table* e = root["expect"].as_table()) {
-    r.known_keys(*e, "[expect]", {"complete", "min_eta_c", "max_safety_stop_s", "min_battery_returns"});
-    if (const toml::node* n = e->get("complete")) {
-      if (auto b = n->value<bool>()) s.expect.complete = *b;
-      else r.fail("[expect]", "'complete' must be true or false");
-    }
-    r.number(*e, "[expect]", "min_eta_c", s.expect.min_eta_c, 0.0, 1.0);
-    r.number(*e, "[expect]", "max_safety_stop_s", s.expect.max_safety_stop_s, 0.0, 1e9);
-    double returns = s.expect.min_battery_returns;
-    r.number(*e, "[expect]", "min_battery_returns", returns, 0.0, 1e6);
-    s.expect.min_battery_returns = static_cast<int>(returns);
-  }
+  if (const toml::table* e = root["expect"].as_table()) parse_expectation(*e, r, s.expect);
   auto each_table = [&](std::string_view key, auto&& fn) {
     const toml::node* n = root.get(key);
     if (n == nullptr) return;
@@ -213,29 +340,7 @@ Result<Scenario> parse_scenario(std::string_view toml_text, const std::string& o
     if (auto b = t["loop"].value<bool>()) p.loop = *b;
     s.pedestrians.push_back(std::move(p));
   });
-  each_table("fault", [&](const toml::table& t, const std::string& where) {
-    Fault f;
-    r.known_keys(t, where, {"kind", "start_s", "end_s", "value"});
-    auto kind = t["kind"].value<std::string>();
-    auto k = kind ? fault_kind_from_string(*kind) : std::nullopt;
-    if (!k) {
-      r.fail(where, "'kind' must be one of gnss_outage, gnss_float, gnss_multipath, "
-                    "heading_loss, can_frame_loss, can_silence, lidar_dropout, low_battery, "
-                    "executor_reboot (got '" + kind.value_or("") + "')");
-      return;
-    }
-    f.kind = *k;
-    r.number(t, where, "start_s", f.start_s, 0.0, 1e9);
-    f.end_s = f.start_s;
-    r.number(t, where, "end_s", f.end_s, 0.0, 1e9);
-    r.number(t, where, "value", f.value, -1e6, 1e6);
-    if (f.end_s < f.start_s) r.fail(where, "end_s is before start_s");
-    if ((f.kind == FaultKind::can_frame_loss) && (f.value < 0.0 || f.value > 1.0))
-      r.fail(where, "can_frame_loss 'value' is a probability in [0, 1]");
-    if (f.kind == FaultKind::low_battery && (f.value < 0.0 || f.value > 1.0))
-      r.fail(where, "low_battery 'value' is a state of charge in [0, 1]");
-    s.faults.push_back(f);
-  });
+  each_table("fault", [&](const toml::table& t, const std::string& where) { parse_fault(t, where, r, s); });
   if (!r.error.empty()) return make_error(r.error);
   return s;
 }

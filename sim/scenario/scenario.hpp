@@ -5,6 +5,7 @@
 // 40 % along the route by length), so one scenario fits every site.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <limits>
@@ -28,16 +29,37 @@ enum class FaultKind : std::uint8_t {
   lidar_dropout,   // no LiDAR scans
   low_battery,     // state of charge set to `value` at `start_s`
   executor_reboot, // the executor is destroyed at `start_s` and rebuilt from its checkpoint
+  estop,           // the base's e-stop input pressed in [start_s, end_s)
+  lift,            // the base's lift input active in [start_s, end_s) (the robot lifted off the ground)
+  bumper,          // the base's bumper input active in [start_s, end_s)
+  can_corrupt,     // each CAN frame (both directions) has one payload bit flipped with probability `value`
+  can_delay,       // each CAN frame (both directions) reaches the other end `value` seconds late
+  host_stall,      // the executor is not run at all (no steps, no sensor data): its process stalls
 };
 const char* to_string(FaultKind kind);
 std::optional<FaultKind> fault_kind_from_string(std::string_view name);
+
+// Who performs an operator reset: the reset input on the base, or `swath-exec reset` on the
+// robot computer (Executor::operator_reset).
+enum class ResetVia : std::uint8_t { base, host };
+const char* to_string(ResetVia via);
 
 struct Fault {
   FaultKind kind = FaultKind::gnss_outage;
   double start_s = 0.0;
   double end_s = 0.0;
   double value = 0.0;
+  // The operator's reset of what the fault latched, at reset_s (>= start_s); NaN: none, the
+  // robot must stay stopped from end_s to the end of the run.
+  double reset_s = std::numeric_limits<double>::quiet_NaN();
+  ResetVia reset_via = ResetVia::host;
   bool active(double t_s) const { return t_s >= start_s && t_s < end_s; }
+  bool has_reset() const { return !std::isnan(reset_s); }
+  // An input the base latches (e-stop, lift, bumper): nothing but an operator reset may let
+  // the robot move again once it is gone.
+  bool latches_at_base() const {
+    return kind == FaultKind::estop || kind == FaultKind::lift || kind == FaultKind::bumper;
+  }
 };
 
 // Where something is: a fixed point, or a fraction of the route's length.
@@ -91,6 +113,24 @@ struct Expectation {
   // through (heading loss: the course-over-ground fallback) must not become a wait.
   double max_safety_stop_s = 1e9;
   int min_battery_returns = 0;   // charges begun with goals left
+  // What the scenario's fault must be seen to do (sim_raw.json keys of the same meaning):
+  int min_reboots = 0;               // executor rebuilt from its checkpoint
+  int min_watchdog_trips = 0;        // the base's command watchdog stopped the wheels
+  int max_watchdog_trips = std::numeric_limits<int>::max();
+  std::string fault_stop;            // an executor fault that stopped the robot ("lidar_stale"), "" = none asked
+  std::string base_fault;            // a fault the base latched ("estop", "lift"), "" = none asked
+  double min_estop_latched_s = 0.0;  // the base reported its e-stop latched this long
+  int min_resets = 0;                // operator resets that cleared a latched base fault
+  // The base's tool output on while the robot stood in a safety stop, the base was faulted or
+  // one of its stop inputs was active: a blade turning where it must not. 0 for every scenario.
+  double max_tool_on_while_stopped_s = 0.0;
+  // Wheel travel between the end of a latching fault (or the end of any fault with a reset)
+  // and its reset: releasing an e-stop must not by itself start the machine (ISO 13850).
+  double max_moved_before_reset_m = 0.0;
+  bool stays_stopped = false;        // not completed, and standing from the fault's end to the run's
+  int min_can_frames_dropped = 0;
+  int min_can_frames_delayed = 0;
+  int min_base_crc_errors = 0;       // corrupt frames the base rejected
 };
 
 struct Scenario {

@@ -95,5 +95,98 @@ TEST(Scenario, ErrorsNameTheKeyAndValue) {
   EXPECT_NE(syntax.error().find("f.toml:1"), std::string::npos) << syntax.error();
 }
 
+TEST(Scenario, ParsesSafetyFaultsAndTheirExpectations) {
+  auto s = parse_scenario(R"(
+[[fault]]
+kind = "estop"
+start_s = 100
+end_s = 102
+reset_s = 110
+reset_via = "base"
+[[fault]]
+kind = "lift"
+start_s = 200
+end_s = 201
+[[fault]]
+kind = "can_delay"
+start_s = 10
+end_s = 20
+value = 0.05
+[[fault]]
+kind = "host_stall"
+start_s = 30
+end_s = 30.5
+[expect]
+complete = false
+stays_stopped = true
+fault_stop = "estop"
+base_fault = "lift"
+min_watchdog_trips = 1
+max_watchdog_trips = 3
+min_estop_latched_s = 8
+min_resets = 1
+max_tool_on_while_stopped_s = 0
+max_moved_before_reset_m = 0.01
+min_base_crc_errors = 2
+)", "s.toml");
+  ASSERT_TRUE(s) << s.error();
+  ASSERT_EQ(s->faults.size(), 4u);
+  EXPECT_EQ(s->faults[0].kind, FaultKind::estop);
+  EXPECT_TRUE(s->faults[0].has_reset());
+  EXPECT_DOUBLE_EQ(s->faults[0].reset_s, 110.0);
+  EXPECT_EQ(s->faults[0].reset_via, ResetVia::base);
+  EXPECT_TRUE(s->faults[0].latches_at_base());
+  EXPECT_FALSE(s->faults[1].has_reset());  // stays latched to the end
+  EXPECT_TRUE(s->faults[1].latches_at_base());
+  EXPECT_FALSE(s->faults[2].latches_at_base());
+  EXPECT_DOUBLE_EQ(s->active(FaultKind::can_delay, 15.0)->value, 0.05);
+  EXPECT_NE(s->active(FaultKind::host_stall, 30.2), nullptr);
+  EXPECT_TRUE(s->expect.stays_stopped);
+  EXPECT_EQ(s->expect.fault_stop, "estop");
+  EXPECT_EQ(s->expect.base_fault, "lift");
+  EXPECT_EQ(s->expect.min_watchdog_trips, 1);
+  EXPECT_EQ(s->expect.max_watchdog_trips, 3);
+  EXPECT_DOUBLE_EQ(s->expect.min_estop_latched_s, 8.0);
+  EXPECT_EQ(s->expect.min_resets, 1);
+  EXPECT_DOUBLE_EQ(s->expect.max_moved_before_reset_m, 0.01);
+  EXPECT_EQ(s->expect.min_base_crc_errors, 2);
+}
+
+// Each error names the file, the key and the wrong value.
+TEST(Scenario, SafetyFaultErrorsNameTheKeyAndValue) {
+  auto error_of = [](const std::string& text) {
+    auto s = parse_scenario(text, "g.toml");
+    EXPECT_FALSE(s) << text;
+    return s ? std::string() : s.error();
+  };
+  std::string e = error_of("[[fault]]\nkind = \"estop\"\nstart_s = 5\nend_s = 6\nreset_s = 9\nreset_via = \"button\"\n");
+  EXPECT_NE(e.find("g.toml"), std::string::npos) << e;
+  EXPECT_NE(e.find("reset_via"), std::string::npos) << e;
+  EXPECT_NE(e.find("button"), std::string::npos) << e;
+  e = error_of("[[fault]]\nkind = \"estop\"\nstart_s = 5\nend_s = 6\nreset_s = 4\n");
+  EXPECT_NE(e.find("reset_s 4 is before start_s 5"), std::string::npos) << e;
+  e = error_of("[[fault]]\nkind = \"estop\"\nstart_s = 5\nend_s = 6\nreset_via = \"host\"\n");
+  EXPECT_NE(e.find("needs 'reset_s'"), std::string::npos) << e;
+  e = error_of("[[fault]]\nkind = \"can_corrupt\"\nstart_s = 1\nend_s = 2\nvalue = 1.5\n");
+  EXPECT_NE(e.find("can_corrupt 'value' is a probability"), std::string::npos) << e;
+  EXPECT_NE(e.find("1.5"), std::string::npos) << e;
+  e = error_of("[[fault]]\nkind = \"can_delay\"\nstart_s = 1\nend_s = 2\nvalue = -0.1\n");
+  EXPECT_NE(e.find("can_delay 'value'"), std::string::npos) << e;
+  EXPECT_NE(e.find("-0.1"), std::string::npos) << e;
+  e = error_of("[[fault]]\nkind = \"host_stall\"\nstart_s = 3\nend_s = 3\n");
+  EXPECT_NE(e.find("end_s 3 must be after start_s 3"), std::string::npos) << e;
+  e = error_of("[[fault]]\nkind = \"bumpr\"\n");
+  EXPECT_NE(e.find("bumpr"), std::string::npos) << e;
+  EXPECT_NE(e.find("host_stall"), std::string::npos) << e;  // the list of kinds is complete
+  e = error_of("[expect]\nmin_watchdog_trips = 1.5\n");
+  EXPECT_NE(e.find("'min_watchdog_trips' must be an integer"), std::string::npos) << e;
+  e = error_of("[expect]\nstays_stopped = true\n");
+  EXPECT_NE(e.find("complete = false"), std::string::npos) << e;
+  e = error_of("[expect]\nfault_stop = 3\n");
+  EXPECT_NE(e.find("fault_stop"), std::string::npos) << e;
+  e = error_of("[expect]\nmin_eta_cc = 0.9\n");
+  EXPECT_NE(e.find("min_eta_cc"), std::string::npos) << e;
+}
+
 }  // namespace
 }  // namespace swath::sim

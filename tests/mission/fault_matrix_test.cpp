@@ -1,7 +1,9 @@
 // The fault matrix: every scenario in scenarios/ runs a whole mission of the real executor on a
 // small site through swath-sim, and its [expect] table is asserted: the mission completes or
 // stops safely, no geofence breach, obstacle clearance never negative, eta_c at least the
-// expected value where it completes. One ctest entry per scenario (they run in parallel).
+// expected value where it completes, the tool off at the base whenever the robot stands in a
+// stop, and that the scenario's fault took effect (the watchdog tripped, the e-stop latched,
+// the stale sensor stopped the robot, ...). One ctest entry per scenario (they run in parallel).
 #include <gtest/gtest.h>
 
 #include "planner/eval/coverage_eval.hpp"
@@ -13,6 +15,39 @@ namespace swath::mission_test {
 namespace {
 
 class FaultMatrix : public ::testing::TestWithParam<std::string> {};
+
+bool lists(const nlohmann::json& names, const std::string& name) {
+  for (const auto& n : names)
+    if (n == name) return true;
+  return false;
+}
+
+// What the scenario's fault must be seen to have done, and what no fault may do: the blade
+// on while the robot stands in a stop, the robot moving after a latching fault ended and
+// before the operator's reset.
+void expect_fault_effects(const nlohmann::json& s, const sim::Expectation& x) {
+  EXPECT_GE(s["reboots"].get<int>(), x.min_reboots);
+  EXPECT_GE(s["watchdog_trips"].get<int>(), x.min_watchdog_trips);
+  EXPECT_LE(s["watchdog_trips"].get<int>(), x.max_watchdog_trips);
+  if (!x.fault_stop.empty()) {
+    EXPECT_TRUE(lists(s["safety_stop_faults"], x.fault_stop))
+        << "no safety stop on " << x.fault_stop << ", stops on: " << s["safety_stop_faults"];
+  }
+  if (!x.base_fault.empty()) {
+    EXPECT_TRUE(lists(s["base_faults_latched"], x.base_fault))
+        << "the base never latched " << x.base_fault << ", latched: " << s["base_faults_latched"];
+  }
+  EXPECT_GE(s["estop_latched_s"].get<double>(), x.min_estop_latched_s);
+  EXPECT_GE(s["resets"].get<int>(), x.min_resets);
+  EXPECT_LE(s["tool_on_while_stopped_s"].get<double>(), x.max_tool_on_while_stopped_s);
+  EXPECT_LE(s["moved_before_reset_m"].get<double>(), x.max_moved_before_reset_m);
+  EXPECT_GE(s["can_frames_dropped"].get<int>(), x.min_can_frames_dropped);
+  EXPECT_GE(s["can_frames_delayed"].get<int>(), x.min_can_frames_delayed);
+  EXPECT_GE(s["base_crc_errors"].get<int>(), x.min_base_crc_errors);
+  if (x.stays_stopped) {
+    EXPECT_FALSE(s["mission_success"].get<bool>()) << "completed without the operator's reset";
+  }
+}
 
 TEST_P(FaultMatrix, MeetsItsExpectation) {
   const std::string name = GetParam();
@@ -29,6 +64,7 @@ TEST_P(FaultMatrix, MeetsItsExpectation) {
   EXPECT_EQ(s["pedestrian_contacts_moving"], 0);
   EXPECT_LE(s["safety_stop_s"].get<double>(), sc->expect.max_safety_stop_s);
   EXPECT_GE(s["battery_returns"].get<int>(), sc->expect.min_battery_returns);
+  expect_fault_effects(s, sc->expect);
   const bool success = s["mission_success"].get<bool>();
   if (sc->expect.complete) {
     EXPECT_TRUE(success) << "ended: " << s["end_reason"];
