@@ -103,7 +103,7 @@ ControlCommand RegulatedPurePursuit::corner_turn_command(double t_s, double head
   return finish(t_s, corner_turn_.v_mps, w_radps, cmd);
 }
 
-double RegulatedPurePursuit::lookahead_m(const Cycle& cycle) const {
+double RegulatedPurePursuit::regulated_lookahead_m(const Cycle& cycle) const {
   const double velocity_scaled_m = std::clamp(std::abs(last_v_) * params_.lookahead_time_s,
                                               params_.min_lookahead_m, params_.max_lookahead_m);
   return curve_limited_lookahead(cycle.path.points, cycle.at, velocity_scaled_m, cycle.corner.vertex,
@@ -198,9 +198,9 @@ ControlCommand RegulatedPurePursuit::compute(double t_s, const Pose2& pose, doub
                     clearance_along_path(path.points, at, pose.position(), costmap)};
   // The first try uses the regulated look-ahead; a blocked arc is retried once with the
   // shortest one (it cuts the corner least).
-  const double lookahead = lookahead_m(cycle);
-  Steering s = steer(cycle, lookahead);
-  if (!s.clear && lookahead > params_.min_lookahead_m) s = steer(cycle, params_.min_lookahead_m);
+  const double lookahead_m = regulated_lookahead_m(cycle);
+  Steering s = steer(cycle, lookahead_m);
+  if (!s.clear && lookahead_m > params_.min_lookahead_m) s = steer(cycle, params_.min_lookahead_m);
   if (s.cmd.status == ControlStatus::rotating) {
     ControlCommand r = rotate(t_s, s.carrot_angle_rad, ControlStatus::rotating);
     r.lookahead_m = s.cmd.lookahead_m;

@@ -101,7 +101,7 @@ class RegulatedPurePursuit {
   CornerAhead corner_ahead(const PathToFollow& path, const PathProjection& at) const;
   void latch_corner_turn(const PathToFollow& path, const CornerAhead& corner);
   ControlCommand corner_turn_command(double t_s, double heading_error_rad, double remaining_m);
-  double lookahead_m(const Cycle& cycle) const;
+  double regulated_lookahead_m(const Cycle& cycle) const;
   Steering steer(const Cycle& cycle, double lookahead_m);
   double linear_speed(const Cycle& cycle, double curvature_1pm) const;
   double arc_check_distance_m(const Cycle& cycle, double v_mps, double carrot_distance_m) const;

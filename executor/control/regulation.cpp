@@ -22,12 +22,13 @@ double proximity_regulated_speed(double v_mps, double obstacle_distance_m, doubl
 }
 
 double regulated_linear_speed(const RppParams& params, double curvature_1pm, double obstacle_distance_m) {
-  const double vd = params.desired_linear_vel_mps;
-  const double v_curv = curvature_regulated_speed(vd, curvature_1pm, params.regulated_linear_scaling_min_radius_m);
-  const double v_cost =
-      proximity_regulated_speed(vd, obstacle_distance_m, params.cost_scaling_dist_m, params.cost_scaling_gain);
-  const double v = std::min(v_curv, v_cost);
-  return v < vd ? std::max(v, params.regulated_linear_scaling_min_speed_mps) : v;
+  const double desired_mps = params.desired_linear_vel_mps;
+  const double curvature_mps =
+      curvature_regulated_speed(desired_mps, curvature_1pm, params.regulated_linear_scaling_min_radius_m);
+  const double proximity_mps = proximity_regulated_speed(desired_mps, obstacle_distance_m,
+                                                         params.cost_scaling_dist_m, params.cost_scaling_gain);
+  const double v_mps = std::min(curvature_mps, proximity_mps);
+  return v_mps < desired_mps ? std::max(v_mps, params.regulated_linear_scaling_min_speed_mps) : v_mps;
 }
 
 double approach_scaled_speed(const RppParams& params, double v_mps, double remaining_m) {
@@ -68,9 +69,10 @@ CornerTurn corner_turn(const RppParams& params, double turn_rad) {
 
 double corner_braking_speed(const RppParams& params, const CornerTurn& turn, double distance_m,
                             double dt_s) {
-  const double a = params.max_linear_decel_mps2;
-  const double vt = turn.v_mps;
-  return stopping_speed(std::max(0.0, distance_m - turn.start_m) + vt * vt / (2.0 * a), a, dt_s);
+  const double decel_mps2 = params.max_linear_decel_mps2;
+  const double turn_mps = turn.v_mps;
+  return stopping_speed(std::max(0.0, distance_m - turn.start_m) + turn_mps * turn_mps / (2.0 * decel_mps2),
+                        decel_mps2, dt_s);
 }
 
 Twist follow_arc(double v_mps, double curvature_1pm, double max_angular_vel_radps) {

@@ -135,6 +135,7 @@ bool SafetyMonitor::on_dock_body(Point2 q, const Pose2& r) const {
 }
 
 double SafetyMonitor::approach_allowance_m(double v_mps, double w_radps) const {
+  if (!p_.approach_allowance_enabled) return 0.0;
   if (std::fabs(v_mps) < kStandstill_mps && std::fabs(w_radps) < kStandstill_radps) return 0.0;
   return p_.approach_speed_mps * (latency_s() + std::fabs(v_mps) / p_.stop_decel_mps2);
 }

@@ -277,10 +277,17 @@ std::vector<Point2> box_in_dock_frame(const Pose2& r, double x_m, double y_m) {
 
 const DockBody kDockBody{-0.30, -0.45, 0.30};  // the marker wall: 0.15 m deep, 0.6 m wide
 
+// The monitor with ISO 13855's approach allowance on (robot.toml approach_allowance_enabled).
+SafetyParams with_allowance() {
+  SafetyParams p;
+  p.approach_allowance_enabled = true;
+  return p;
+}
+
 // Reversing onto the plate (the robot 0.25 m past docked, heading +x in D, v < 0), the zone
 // stays on: the dock's own wall does not trip it, a box or a person behind the robot does.
 TEST(StopZone, StaysOnWhileDockingAndLeavesOutOnlyTheDocksBody) {
-  SafetyMonitor m({}, kField);
+  SafetyMonitor m(with_allowance(), kField);
   m.set_dock_body(kDockBody);
   const Pose2 r{0.60, 0.0, 0.0};
   SafetyInputs in = healthy(0);
@@ -298,13 +305,13 @@ TEST(StopZone, StaysOnWhileDockingAndLeavesOutOnlyTheDocksBody) {
   in.obstacle_points = both;
   EXPECT_EQ(m.update(in), kFaultStopZone);
   // A person beside the dock, off its body.
-  SafetyMonitor m2({}, kField);
+  SafetyMonitor m2(with_allowance(), kField);
   m2.set_dock_body(kDockBody);
   in.obstacle_points = box_in_dock_frame(r, -0.20, 0.55);
   EXPECT_EQ(m2.update(in), kFaultStopZone);
   // Charging on the plate, standing: the wall 5 cm behind the body is outside the ring anyway,
   // and a hand on the robot stops it (no undocking into it).
-  SafetyMonitor m3({}, kField);
+  SafetyMonitor m3(with_allowance(), kField);
   m3.set_dock_body(kDockBody);
   in.robot_in_dock = {0.35, 0.0, 0.0};
   in.v_mps = 0.0;
@@ -318,7 +325,7 @@ TEST(StopZone, StaysOnWhileDockingAndLeavesOutOnlyTheDocksBody) {
 // Reversing sweeps the zone behind the robot: a box 0.3 m behind the body stops the reverse
 // approach; driving forwards away from it does not.
 TEST(StopZone, ReverseSweepsBehind) {
-  const SafetyMonitor m({}, kField);
+  const SafetyMonitor m(with_allowance(), kField);
   const auto behind = person_at(-0.95);
   const double reverse = m.approach_allowance_m(-0.10, 0.0);
   EXPECT_GT(m.stop_zone_hits(behind, -0.10, 0.0, reverse), 4);
@@ -328,7 +335,7 @@ TEST(StopZone, ReverseSweepsBehind) {
 // ISO 13855: S = K·T + C with K = 1.6 m/s and T the latency (scan 0.1 s, cycle 0.05 s, CAN
 // 0.02 s) plus the braking time v / a.
 TEST(StopZone, SizedForAPersonWalkingTowardsTheRobot) {
-  const SafetyMonitor m({}, kField);
+  const SafetyMonitor m(with_allowance(), kField);
   EXPECT_NEAR(m.latency_s(), 0.17, 1e-12);
   EXPECT_NEAR(m.approach_allowance_m(0.4, 0.0), 1.6 * (0.17 + 0.4 / 0.8), 1e-12);
   EXPECT_NEAR(m.approach_allowance_m(0.0, 1.0), 1.6 * 0.17, 1e-12);  // turning in place
@@ -338,11 +345,11 @@ TEST(StopZone, SizedForAPersonWalkingTowardsTheRobot) {
   in.obstacle_points = kPersonAhead;
   const auto far_person = person_at(1.30);
   in.obstacle_points = far_person;
-  SafetyMonitor a({}, kField);
+  SafetyMonitor a(with_allowance(), kField);
   EXPECT_EQ(m.stop_zone_hits(far_person, 0.4, 0.0), 0);
   EXPECT_EQ(a.update(in), kFaultStopZone);
   // The same person beside the robot, 1.3 m to the left: it can walk into the side.
-  SafetyMonitor b({}, kField);
+  SafetyMonitor b(with_allowance(), kField);
   const auto beside = person_at(-0.05, 1.30);
   in.obstacle_points = beside;
   EXPECT_EQ(b.update(in), kFaultStopZone);
@@ -357,15 +364,15 @@ TEST(StopZone, MappedObstaclesGetOnlyTheRobotsMotion) {
   SafetyInputs in = healthy(0);
   const auto hits = wall_beside(0.65);
   in.obstacle_points = hits;
-  SafetyMonitor mapped({}, kField);
+  SafetyMonitor mapped(with_allowance(), kField);
   mapped.set_mapped_obstacles({wall});
   EXPECT_TRUE(mapped.on_mapped_obstacle({5.0, 5.65}));
   EXPECT_FALSE(mapped.on_mapped_obstacle({5.0, 5.40}));
   EXPECT_EQ(mapped.update(in), kFaultNone);
-  SafetyMonitor unmapped({}, kField);
+  SafetyMonitor unmapped(with_allowance(), kField);
   EXPECT_EQ(unmapped.update(in), kFaultStopZone);
   // A person stepping off the mapped wall towards the robot is no longer explained by it.
-  SafetyMonitor m2({}, kField);
+  SafetyMonitor m2(with_allowance(), kField);
   m2.set_mapped_obstacles({wall});
   const auto person = person_at(0.0, 1.20);
   std::vector<Point2> both = hits;
@@ -377,7 +384,7 @@ TEST(StopZone, MappedObstaclesGetOnlyTheRobotsMotion) {
 // A low box the LiDAR no longer sees (below its field of view near the robot) but the local
 // costmap remembers stops the robot as a scan hit would.
 TEST(StopZone, RememberedObstaclesCount) {
-  SafetyMonitor m({}, kField);
+  SafetyMonitor m(with_allowance(), kField);
   SafetyInputs in = healthy(0);
   const auto box = person_at(0.85);
   in.remembered_points = box;
@@ -385,6 +392,15 @@ TEST(StopZone, RememberedObstaclesCount) {
   SafetyParams off;
   off.stop_zone_enabled = false;
   EXPECT_EQ(SafetyMonitor(off, kField).update(in), kFaultNone);
+}
+
+TEST(StopZone, ApproachAllowanceIsOffUnlessEnabled) {
+  const SafetyMonitor off({}, kField);
+  EXPECT_EQ(off.approach_allowance_m(0.4, 0.0), 0.0);
+  SafetyInputs in = healthy(0);
+  const auto far_person = person_at(1.30);
+  in.obstacle_points = far_person;
+  EXPECT_EQ(SafetyMonitor({}, kField).update(in), kFaultNone);
 }
 
 TEST(StopZone, StoppingDistanceAndTheSpeedThatMeetsIt) {
