@@ -17,8 +17,8 @@ enum class SegmentKind : std::uint8_t { swath = 0, link = 1, headland = 2, trans
 const char* to_string(SegmentKind kind);
 
 // What lies beyond a boundary edge. soft: a grass edge, the paper's rule: the reference point may
-// reach the edge and the tool overhang it. hard: a wall, fence, ditch or road: the whole
-// footprint plus the safety margin stays inside.
+// reach the edge and the tool overhang it. hard: a wall, fence, ditch or road: the reference
+// point keeps the safety margin delta (>= the footprint radius) from it, as from an obstacle.
 enum class EdgeKind : std::uint8_t { soft = 0, hard = 1 };
 
 inline const char* to_string(EdgeKind kind) { return kind == EdgeKind::hard ? "hard" : "soft"; }

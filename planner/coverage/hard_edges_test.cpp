@@ -1,5 +1,5 @@
 // A synthetic site with hard boundary edges, prepared from its site.toml and planned: every
-// route point keeps footprint + safety margin from every hard edge, soft edges keep the paper's
+// route point keeps the safety margin delta from every hard edge (as from an obstacle), soft edges keep the paper's
 // rule (the route may come closer than that), and a site whose edges are all soft plans as
 // before.
 #include <gtest/gtest.h>
@@ -60,11 +60,12 @@ double nearest_to_edges(const PreparedSite& s, const std::vector<Waypoint>& wps,
   return d;
 }
 
-TEST_F(HardEdges, ADrawnBoundaryIsHardAndTheRouteKeepsFootprintPlusMarginOffIt) {
+TEST_F(HardEdges, ADrawnBoundaryIsHardAndTheRouteKeepsTheSafetyMarginOffIt) {
   const PreparedSite s = prepare("");
   ASSERT_EQ(s.boundary_edges, std::vector<EdgeKind>(4, EdgeKind::hard));
   const double clearance_m = hard_edge_clearance_m(s.site.robot);
-  EXPECT_DOUBLE_EQ(clearance_m, 0.60 + 0.65);
+  // delta is measured from the centre and already covers the footprint: not rho + delta.
+  EXPECT_DOUBLE_EQ(clearance_m, 0.65);
   const auto route = plan(s);
   ASSERT_FALSE(route.waypoints.empty());
   EXPECT_GE(nearest_to_edges(s, route.waypoints, EdgeKind::hard), clearance_m - 1e-6);
@@ -72,7 +73,7 @@ TEST_F(HardEdges, ADrawnBoundaryIsHardAndTheRouteKeepsFootprintPlusMarginOffIt) 
 
 TEST_F(HardEdges, SoftEdgesKeepThePapersRule) {
   // The south edge is a grass edge, the rest a fence: near the south edge the route comes
-  // closer than footprint + margin (the tool overhangs), never near the others.
+  // closer than the safety margin (the tool overhangs), never near the others.
   const PreparedSite s =
       prepare("[[perimeter.edge]]\nkind = \"soft\"\nfrom = [-1, 0]\nto = [31, 0]\ntolerance_m = 0.5\n");
   ASSERT_EQ(s.boundary_edges[0], EdgeKind::soft);  // (0, 0) -> (30, 0)
@@ -80,7 +81,8 @@ TEST_F(HardEdges, SoftEdgesKeepThePapersRule) {
   const auto route = plan(s);
   const double clearance_m = hard_edge_clearance_m(s.site.robot);
   EXPECT_GE(nearest_to_edges(s, route.waypoints, EdgeKind::hard), clearance_m - 1e-6);
-  EXPECT_LT(nearest_to_edges(s, route.waypoints, EdgeKind::soft), clearance_m - 0.3);
+  // The outer headland pass runs half a working width (0.525 m) from a soft edge.
+  EXPECT_LT(nearest_to_edges(s, route.waypoints, EdgeKind::soft), clearance_m - 0.1);
 }
 
 TEST_F(HardEdges, AllSoftSitePlansAsWithoutEdgeKinds) {

@@ -291,7 +291,7 @@ region::HardEdges hard_edges(const PreparedSite& s) {
 
 }  // namespace
 
-double hard_edge_clearance_m(const RobotParams& robot) { return robot.footprint_radius_m + robot.safety_margin_m; }
+double hard_edge_clearance_m(const RobotParams& robot) { return robot.safety_margin_m; }
 
 std::vector<EdgeKind> resolve_edge_kinds(const SiteConfig& site, const Ring& boundary, const LocalFrame& frame) {
   const std::size_t n = boundary.size();

@@ -86,8 +86,9 @@ struct PreparedSite {
   PrepareReport report;
 };
 
-// How far the reference point keeps from a hard boundary edge: the whole footprint plus the
-// safety margin stay inside (footprint_radius_m + safety_margin_m).
+// How far the reference point keeps from a hard boundary edge: the safety margin delta, the
+// same as from a mapped obstacle. delta is measured from the robot's centre and is at least the
+// footprint radius (site validation), so the whole footprint plus delta - rho stays inside.
 double hard_edge_clearance_m(const RobotParams& robot);
 
 // The kind of each edge of `boundary` (local ENU, the frame of `frame`): the rules in file order
