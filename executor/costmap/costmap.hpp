@@ -126,7 +126,10 @@ struct GlobalCostmapParams {
 };
 
 // Static map: outside the route boundary (and the corridor) lethal, known obstacles lethal and
-// inflated.
+// inflated. The route's hard boundary edges (a wall, fence, ditch, road) are lethal lines
+// inflated like known obstacles, so the planner keeps the robot's centre as far from them as
+// from a mapped obstacle; not near the dock lane (`corridor`) or the dock's approach (plate to
+// staging), where the route itself reaches or crosses the boundary.
 class GlobalCostmap {
  public:
   GlobalCostmap(const Route& route, const GlobalCostmapParams& params = {});

@@ -140,6 +140,44 @@ TEST(GlobalCostmap, DockCorridorOutsideTheBoundaryIsFree) {
   EXPECT_EQ(soft.costmap().cost_at({0.5, 5.7}), kCostFree);
 }
 
+// A hard boundary edge is a wall to the planner as a mapped obstacle is: the robot's centre at
+// the safety margin delta - 0.1 m from it is blocked, beside a soft edge it is not; the dock's
+// approach against a hard edge stays open.
+TEST(GlobalCostmap, HardEdgesAreInflatedLikeMappedObstaclesSoftOnesAreNot) {
+  Route r = square_route();
+  // South and north hard (a fence, a wall), east and west soft; the dock stands against the wall.
+  r.boundary_edges = {EdgeKind::hard, EdgeKind::soft, EdgeKind::hard, EdgeKind::soft};
+  r.dock = Pose2{5.0, 9.6, -M_PI / 2};
+  r.staging = Pose2{5.0, 8.4, M_PI / 2};
+  GlobalCostmap g(r);
+  const Costmap2D& m = g.costmap();
+  const double delta_m = 0.65;
+  // Cell centres lie on -2 + (i + 1/2) 0.05: the edge's lethal row is at y = 0.025, so the cell
+  // centred at y = 0.025 + d is d from it.
+  EXPECT_TRUE(impassable(m.cost_at({5.0, 0.025 + delta_m - 0.1}))) << int(m.cost_at({5.0, 0.575}));
+  EXPECT_FALSE(impassable(m.cost_at({0.025 + delta_m - 0.1, 5.0})));  // soft west edge
+  EXPECT_EQ(m.cost_at({0.025 + delta_m - 0.1, 5.0}), kCostFree);
+  // At delta the cost is the one a mapped obstacle gives there (below c_max = 10).
+  EXPECT_EQ(m.cost_at({5.0, 0.025 + delta_m}), inflation_cost(delta_m, GlobalCostmapParams{}.inflation));
+  EXPECT_TRUE(impassable(m.cost_at({2.0, 9.6})));  // along the north wall
+  EXPECT_EQ(m.cost_at({5.0, 9.6}), kCostFree);      // the dock's plate against it
+  // A dock outside, reached through a gate in the south fence: no cost from the fence in its
+  // lane, the fence still counts beside it.
+  Route gate = r;
+  gate.dock = Pose2{7.0, -3.0, -M_PI / 2};
+  gate.staging = Pose2{7.0, -2.3, -M_PI / 2};
+  GlobalCostmapParams lane;
+  lane.corridor = {{7.0, -3.0}, {7.0, 2.0}};
+  lane.corridor_half_width_m = 0.6;
+  const GlobalCostmap through(gate, lane);
+  EXPECT_EQ(through.costmap().cost_at({7.0, 0.3}), kCostFree);
+  EXPECT_EQ(through.costmap().cost_at({7.3, -0.5}), kCostFree);
+  EXPECT_TRUE(impassable(through.costmap().cost_at({3.0, 0.3})));
+  // Without edge kinds every edge is soft, the boundary a geofence only.
+  r.boundary_edges.clear();
+  EXPECT_EQ(GlobalCostmap(r).costmap().cost_at({5.0, 0.025 + delta_m - 0.1}), kCostFree);
+}
+
 TEST(GlobalCostmap, ClearRestoresTheStaticMap) {
   GlobalCostmap g(square_route());
   const std::vector<std::uint8_t> before(g.costmap().data().begin(), g.costmap().data().end());
