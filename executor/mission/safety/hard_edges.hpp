@@ -3,6 +3,7 @@
 // per route; overlap_m neither allocates nor throws (it runs in every control cycle).
 #pragma once
 
+#include <span>
 #include <vector>
 
 #include "formats/geo/geometry.hpp"
@@ -24,6 +25,12 @@ class HardEdgeFence {
   // boundary across a hard edge counts the whole footprint plus its distance). -infinity
   // without hard edges or within the dock's approach.
   double overlap_m(Point2 p) const;
+  // Points every `spacing_m` along the hard edges within `reach_m` of `centre`, world frame,
+  // written to `out` (the count returned; stops when `out` is full), leaving out those within
+  // `reach_m` of the dock's approach. point_capacity(spacing_m) points always fit.
+  std::size_t points_near(Point2 centre, double reach_m, double spacing_m, std::span<Point2> out) const;
+  // How many points points_near can write at `spacing_m`: every hard edge sampled whole.
+  std::size_t point_capacity(double spacing_m) const;
 
  private:
   Ring boundary_;

@@ -1,9 +1,14 @@
-// The geofence at hard and soft boundary edges: at a hard edge (wall, fence) it stops when the
-// footprint comes within geofence_hard_margin_m of the edge; at a soft edge the reference point
+// Hard and soft boundary edges in the safety monitor: at a hard edge (wall, fence) the stop zone
+// stops a robot heading into it as it does for a mapped obstacle, and the footprint overlapping
+// it by more than geofence_hard_margin_m latches the geofence; at a soft edge the reference point
 // may go geofence_margin_m beyond it (the paper's rule, as before).
 #include "executor/mission/safety/hard_edges.hpp"
 
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <span>
+#include <vector>
 
 #include "executor/mission/safety/safety_monitor.hpp"
 
@@ -37,12 +42,14 @@ bool geofence_stops(const Route& route, double x, double y, bool with_kinds = tr
   return (m.update(at(x, y)) & kFaultGeofence) != 0;
 }
 
-TEST(HardEdges, FootprintNearAHardEdgeStops) {
+TEST(HardEdges, FootprintOverlappingAHardEdgeLatches) {
   const Route r = fenced_field();
   const SafetyParams p;
-  // Footprint 0.60 m, margin 0.12 m: the centre may come to 0.72 m of the fence.
-  EXPECT_FALSE(geofence_stops(r, 5, p.footprint_radius_m + p.geofence_hard_margin_m + 0.01));
-  EXPECT_TRUE(geofence_stops(r, 5, p.footprint_radius_m + p.geofence_hard_margin_m - 0.01));
+  // The planner's safety margin delta = 0.65 m: the footprint passes 5 cm from the fence.
+  EXPECT_FALSE(geofence_stops(r, 5, 0.65));
+  // Footprint 0.60 m, tolerance 0.02 m: a breach once the centre is nearer than 0.58 m.
+  EXPECT_FALSE(geofence_stops(r, 5, p.footprint_radius_m - p.geofence_hard_margin_m + 0.01));
+  EXPECT_TRUE(geofence_stops(r, 5, p.footprint_radius_m - p.geofence_hard_margin_m - 0.01));
   EXPECT_TRUE(geofence_stops(r, 5, 0.2));
   // Without the kinds (a 1.0 route) the same pose is only judged by its reference point.
   EXPECT_FALSE(geofence_stops(r, 5, 0.2, false));
@@ -52,6 +59,68 @@ TEST(HardEdges, FootprintNearAHardEdgeStops) {
   m.update(at(5, 0.5));
   EXPECT_NE(m.update(at(5, 5, 10.0)) & kFaultGeofence, 0);
   EXPECT_EQ(m.geofence_breaches(), 1U);
+}
+
+SafetyInputs moving(double x, double y, double yaw_rad, double v_mps, double t_s) {
+  SafetyInputs in = at(x, y, t_s);
+  in.pose.yaw_rad = yaw_rad;
+  in.v_mps = v_mps;
+  return in;
+}
+
+TEST(HardEdges, DrivingAlongAHardEdgeAtTheSafetyMarginDoesNotStop) {
+  const Route r = fenced_field();
+  SafetyMonitor m({}, r.boundary);
+  m.set_hard_edges(r);
+  // 10 m along the fence at 0.4 m/s, the centre at delta = 0.65 m, 20 Hz.
+  for (int k = 0; k <= 500; ++k) {
+    const double t_s = 0.05 * k;
+    ASSERT_EQ(m.update(moving(2.0 + 0.4 * t_s, 0.65, 0.0, 0.4, t_s)), kFaultNone) << "t " << t_s;
+  }
+  // Turning in place there touches nothing either.
+  SafetyInputs turn = moving(12.0, 0.65, 0.0, 0.0, 30.0);
+  turn.w_radps = 0.5;
+  EXPECT_EQ(m.update(turn), kFaultNone);
+}
+
+TEST(HardEdges, HeadingIntoAHardEdgeStopsBeforeTheFootprintTouchesIt) {
+  const Route r = fenced_field();
+  const SafetyParams p;
+  SafetyMonitor m(p, r.boundary);
+  m.set_hard_edges(r);
+  // Straight at the fence at 0.4 m/s, the footprint 0.5 m from it. Once the monitor stops, the
+  // robot keeps its speed for the detection latency (a scan, a cycle, a CAN period) and then
+  // brakes at stop_decel_mps2.
+  const double dt_s = 0.05;
+  double y_m = p.footprint_radius_m + 0.5, v_mps = 0.4, t_s = 0.0, stop_at_s = -1.0;
+  while (v_mps > 0.0) {
+    const std::uint16_t f = m.update(moving(5.0, y_m, -M_PI / 2, v_mps, t_s));
+    if (stop_at_s < 0.0 && f != kFaultNone) {
+      ASSERT_NE(f & kFaultStopZone, 0) << "the stop zone stops it, not a breach";
+      stop_at_s = t_s;
+    }
+    if (stop_at_s >= 0.0 && t_s - stop_at_s >= m.latency_s()) v_mps = std::max(0.0, v_mps - p.stop_decel_mps2 * dt_s);
+    y_m -= v_mps * dt_s;
+    t_s += dt_s;
+    ASSERT_LT(t_s, 10.0) << "never stopped";
+  }
+  EXPECT_GT(y_m, p.footprint_radius_m) << "the footprint reached the fence";
+  EXPECT_EQ(m.geofence_breaches(), 0U);
+}
+
+TEST(HardEdges, EdgePointsAreSampledNearTheRobotOnly) {
+  const Route r = fenced_field();
+  const HardEdgeFence f(r, 0.6);
+  std::vector<Point2> out(f.point_capacity(0.05));
+  EXPECT_GE(out.size(), 401U);  // the 20 m fence at 5 cm
+  const std::size_t n = f.points_near({5, 0.65}, 1.0, 0.05, out);
+  EXPECT_NEAR(static_cast<double>(n), 2 * std::sqrt(1.0 - 0.65 * 0.65) / 0.05, 2.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    EXPECT_NEAR(out[i].y, 0.0, 1e-12);
+    EXPECT_LE(std::hypot(out[i].x - 5, out[i].y - 0.65), 1.0 + 1e-9);
+  }
+  EXPECT_EQ(f.points_near({5, 5}, 1.0, 0.05, out), 0U);
+  EXPECT_EQ(f.points_near({18, 0.5}, 1.0, 0.05, std::span<Point2>(out.data(), 3)), 3U);  // stops when full
 }
 
 TEST(HardEdges, SoftEdgesKeepTheReferencePointRule) {

@@ -213,6 +213,26 @@ int SafetyMonitor::stop_zone_hits_classified(std::span<const Point2> points, con
   return count_in_zone(points, robot, robot_in_dock, sweep(v_mps, w_radps), true, approach_allowance_m(v_mps, w_radps));
 }
 
+void SafetyMonitor::set_hard_edges(const Route& route) {
+  hard_edges_ = HardEdgeFence(route, p_.footprint_radius_m);
+  edge_points_.assign(hard_edges_.point_capacity(p_.hard_edge_spacing_m), Point2{});
+}
+
+int SafetyMonitor::hard_edge_hits(const SafetyInputs& in) {
+  if (hard_edges_.empty() || !in.pose_valid) return 0;
+  const double reach_m = p_.footprint_radius_m + p_.stop_ring_m + stop_zone_length_m(in.v_mps);
+  const std::size_t n = hard_edges_.points_near(in.pose.position(), reach_m, p_.hard_edge_spacing_m, edge_points_);
+  const double c = std::cos(in.pose.yaw_rad), s = std::sin(in.pose.yaw_rad);
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    // Where the dock lane passes a gate in the fence the lane's own check applies.
+    if (corridor_.signed_distance_m(edge_points_[i]) <= reach_m) continue;
+    const Point2 d = edge_points_[i] - in.pose.position();
+    edge_points_[kept++] = {c * d.x + s * d.y, -s * d.x + c * d.y};
+  }
+  return stop_zone_hits(std::span<const Point2>(edge_points_.data(), kept), in.v_mps, in.w_radps);
+}
+
 double SafetyMonitor::hard_edge_overlap_m(Point2 p) const {
   // The dock lane is ground the robot may use beyond the boundary: where it crosses a hard edge
   // (a gate in the fence) the lane's own check applies.
@@ -225,7 +245,7 @@ std::uint16_t SafetyMonitor::update(const SafetyInputs& in) {
   if (!in.pose_valid) now |= kFaultNoPose;
   if (in.pose_valid && p_.geofence_enabled && boundary_.size() >= 3 &&
       (outside_distance_m(in.pose.position()) > p_.geofence_margin_m ||
-       hard_edge_overlap_m(in.pose.position()) > -p_.geofence_hard_margin_m)) {
+       hard_edge_overlap_m(in.pose.position()) > p_.geofence_hard_margin_m)) {
     if ((latched_ & kFaultGeofence) == 0) ++breaches_;
     latched_ |= kFaultGeofence;
   }
@@ -244,6 +264,7 @@ std::uint16_t SafetyMonitor::update(const SafetyInputs& in) {
     const int hits = stop_zone_hits_classified(in.obstacle_points, in.pose, in.robot_in_dock, in.v_mps, in.w_radps) +
                      stop_zone_hits_classified(in.remembered_points, in.pose, in.robot_in_dock, in.v_mps, in.w_radps);
     if (hits >= std::max(1, p_.stop_min_points)) now |= kFaultStopZone;
+    if (hard_edge_hits(in) >= std::max(1, p_.stop_min_points)) now |= kFaultStopZone;
   }
   if (p_.estop_enabled && in.estop) now |= kFaultEstop;
 

@@ -19,9 +19,16 @@ struct SafetyParams {
   bool geofence_enabled = true;
   double geofence_margin_m = 0.30;   // stop when the pose is this far outside the boundary
   // At a hard boundary edge (the route's edges section: a wall, fence, ditch or road) the
-  // footprint is judged, not the reference point: stop when it comes this close to the edge;
-  // >= the braking distance from 0.4 m/s at 0.8 m/s^2 (0.10 m) plus one 50 ms cycle (0.02 m).
-  double geofence_hard_margin_m = 0.12;
+  // footprint is judged, not the reference point: it overlapping the edge by more than this is a
+  // breach (latched). Approaching one is the stop zone's (hard_edge_spacing_m): the planner
+  // keeps the centre delta = 0.65 m from it, only 5 cm beyond the 0.60 m footprint, so any
+  // margin wider than that would stop the robot on its own path. 2 cm: the Mid-360's range error
+  // and well under a 5 cm costmap cell, so localization noise at delta never latches.
+  double geofence_hard_margin_m = 0.02;
+  // Hard edges enter the stop zone as mapped-obstacle points this far apart along the edge:
+  // the local costmap's cell (nav::LocalCostmapParams::resolution_m, 5 cm), what a LiDAR sees
+  // of a wall after rasterisation.
+  double hard_edge_spacing_m = 0.05;
   bool stale_sensors_enabled = true;
   double gnss_timeout_s = 1.0;
   double lidar_timeout_s = 0.5;
@@ -167,8 +174,14 @@ class SafetyMonitor {
   std::uint32_t geofence_breaches() const { return breaches_; }
   // Clears the latched geofence stop (operator action).
   void reset_geofence() { latched_ &= static_cast<std::uint16_t>(~kFaultGeofence); }
-  // The route's hard boundary edges: the footprint keeps geofence_hard_margin_m from them.
-  void set_hard_edges(const Route& route) { hard_edges_ = HardEdgeFence(route, p_.footprint_radius_m); }
+  // The route's hard boundary edges: they stop the robot through the stop zone as a mapped
+  // obstacle does, and the footprint overlapping one by more than geofence_hard_margin_m latches
+  // the geofence. Reserves the buffer of edge points the stop zone samples each cycle.
+  void set_hard_edges(const Route& route);
+  // Stop-zone hits on the hard edges for the pose and motion of `in` (mapped-obstacle points:
+  // the robot's own zone, no approach allowance), the dock lane and approach left out.
+  // Allocation-free.
+  int hard_edge_hits(const SafetyInputs& in);
   // How far the footprint at p reaches past the nearest hard edge (negative: its clearance);
   // -infinity without hard edges, in the dock lane or on the dock's approach.
   double hard_edge_overlap_m(Point2 p) const;
@@ -209,6 +222,7 @@ class SafetyMonitor {
   Ring boundary_;
   Corridor corridor_;
   HardEdgeFence hard_edges_;
+  std::vector<Point2> edge_points_;  // hard_edge_hits' buffer, sized by set_hard_edges
   std::vector<Ring> mapped_;
   std::vector<std::array<double, 4>> mapped_box_;  // per mapped obstacle: min x, min y, max x, max y
   DockBody dock_body_;
