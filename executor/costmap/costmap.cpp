@@ -264,6 +264,7 @@ LocalCostmap::LocalCostmap(const LocalCostmapParams& params)
   traced_.assign(static_cast<std::size_t>(n) * static_cast<std::size_t>(n), 0);
   top_m_.assign(traced_.size(), 0.0f);
   end_z_m_.assign(traced_.size(), 0.0f);
+  occupied_since_s_.assign(traced_.size(), kNotOccupied);
 }
 
 namespace {
@@ -305,6 +306,7 @@ void LocalCostmap::recentre(Point2 robot) {
   if (sx == 0 && sy == 0) return;
   shift_grid(obstacles_.data().data(), n, sx, sy, kCostUnknown);
   shift_grid(top_m_.data(), n, sx, sy, 0.0f);
+  shift_grid(occupied_since_s_.data(), n, sx, sy, kNotOccupied);
   obstacles_.set_origin(new_origin);
   master_.set_origin(new_origin);
 }
@@ -364,13 +366,21 @@ Point2 LocalCostmap::sensor_in_world(const Pose2& robot) const {
   return {robot.x_m + c * o.x - s * o.y, robot.y_m + s * o.x + c * o.y};
 }
 
+namespace {
+
+// A body-frame point (x forward, y left) in the world, for the robot at `robot` with
+// c = cos yaw, s = sin yaw.
+Point2 body_to_world(const Pose2& robot, double c, double s, double bx, double by) {
+  return {robot.x_m + c * bx - s * by, robot.y_m + s * bx + c * by};
+}
+
+}  // namespace
+
 void LocalCostmap::update(double t_s, const Pose2& robot, std::span<const exec::LidarPoint> points) {
   recentre(robot.position());
   last_pose_ = robot;
   const double c = std::cos(robot.yaw_rad), s = std::sin(robot.yaw_rad);
-  auto to_world = [&](double bx, double by) {
-    return Point2{robot.x_m + c * bx - s * by, robot.y_m + s * bx + c * by};
-  };
+  auto to_world = [&](double bx, double by) { return body_to_world(robot, c, s, bx, by); };
   const double ox = params_.sensor_offset_m.x, oy = params_.sensor_offset_m.y;
   const double sz = params_.sensor_z_m;
   const Cell sensor_cell = obstacles_.world_to_cell(sensor_in_world(robot));
@@ -438,8 +448,39 @@ void LocalCostmap::update(double t_s, const Pose2& robot, std::span<const exec::
     top_m_[i] = obstacles_.data()[i] == kCostLethal ? std::max(top_m_[i], p.z_m) : p.z_m;
     obstacles_.data()[i] = kCostLethal;
   }
+  note_occupancy(t_s);
   inflator_.inflate(obstacles_, master_);
   last_update_s_ = t_s;
+}
+
+void LocalCostmap::note_occupancy(double t_s) {
+  const std::uint8_t* cells = obstacles_.data().data();
+  double* since = occupied_since_s_.data();
+  for (std::size_t i = 0; i < occupied_since_s_.size(); ++i) {
+    if (cells[i] != kCostLethal) {
+      since[i] = kNotOccupied;
+    } else if (since[i] == kNotOccupied) {
+      since[i] = t_s;
+    }
+  }
+}
+
+double LocalCostmap::occupied_near_since_s(Cell c) const {
+  double since = kNotOccupied;
+  for (int dy = -1; dy <= 1; ++dy) {
+    for (int dx = -1; dx <= 1; ++dx) since = std::min(since, occupied_since_s({c.x + dx, c.y + dy}));
+  }
+  return since;
+}
+
+void LocalCostmap::occupied_near_since_s(const Pose2& robot, std::span<const Point2> body_points,
+                                         std::span<double> out) const {
+  const double c = std::cos(robot.yaw_rad), s = std::sin(robot.yaw_rad);
+  const std::size_t n = std::min(body_points.size(), out.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    const Point2 w = body_to_world(robot, c, s, body_points[i].x, body_points[i].y);
+    out[i] = occupied_near_since_s(obstacles_.world_to_cell(w));
+  }
 }
 
 bool LocalCostmap::in_blind_zone(Cell cell, Point2 sensor) const {
@@ -459,7 +500,8 @@ std::size_t LocalCostmap::blind_zone_capacity() const {
   return side * side;
 }
 
-std::size_t LocalCostmap::blind_zone_obstacles(const Pose2& robot, double reach_m, std::span<Point2> out) const {
+std::size_t LocalCostmap::blind_zone_obstacles(const Pose2& robot, double reach_m, std::span<Point2> out,
+                                               std::span<double> since_out) const {
   reach_m = std::min(reach_m, blind_zone_reach_m());
   const Point2 sensor = sensor_in_world(robot);
   const Cell lo = obstacles_.world_to_cell({robot.x_m - reach_m, robot.y_m - reach_m});
@@ -471,6 +513,7 @@ std::size_t LocalCostmap::blind_zone_obstacles(const Pose2& robot, double reach_
       if (obstacles_.cost({x, y}) != kCostLethal || n == out.size()) continue;
       const Point2 d = obstacles_.cell_centre({x, y}) - robot.position();
       if (dot(d, d) > reach_m * reach_m || !in_blind_zone({x, y}, sensor)) continue;
+      if (n < since_out.size()) since_out[n] = occupied_near_since_s({x, y});
       out[n++] = {c * d.x + s * d.y, -s * d.x + c * d.y};
     }
   }
@@ -491,6 +534,7 @@ void LocalCostmap::clear() {
       const int i = obstacles_.index({x, y});
       if (obstacles_.data()[i] == kCostLethal && in_blind_zone({x, y}, sensor)) continue;
       obstacles_.data()[i] = kCostUnknown;
+      occupied_since_s_[i] = kNotOccupied;
     }
   }
   inflator_.inflate(obstacles_, master_);

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -188,7 +189,9 @@ class LocalCostmap {
   // Marked cells within reach_m of the robot's reference point that every beam now passes
   // over (the lowest beam is above their known top there): what the scan cannot show. Their
   // centres in the body frame go into `out`; returns how many (at most out.size()).
-  std::size_t blind_zone_obstacles(const Pose2& robot, double reach_m, std::span<Point2> out) const;
+  // With `since_out` (as long as `out`), since_out[i] is out[i]'s occupied_near_since_s.
+  std::size_t blind_zone_obstacles(const Pose2& robot, double reach_m, std::span<Point2> out,
+                                   std::span<double> since_out = {}) const;
   // How far from the reference point the blind zone reaches: where the lowest beam comes down
   // to min_obstacle_z_m (a lower obstacle is never marked), plus the sensor's offset; the whole
   // window when no beam looks down. blind_zone_obstacles looks no farther.
@@ -197,6 +200,25 @@ class LocalCostmap {
   std::size_t blind_zone_capacity() const;
   // The known top of a marked cell (metres above the ground); meaningless for other cells.
   double obstacle_top_m(Cell c) const { return obstacles_.in_bounds(c) ? top_m_[obstacles_.index(c)] : 0.0; }
+  // Since when the map has held a cell occupied: the time of the update after which it was
+  // first marked, kept while every later update leaves it marked (a scan's clearing and marking
+  // are one instant: a cell a ray clears and a hit marks again in the same update stays held).
+  // +infinity for a cell not marked now: clearing it (a ray through its height band, clear(),
+  // leaving the window) resets it, so a cell marked again is new again. The stop zone tells a
+  // standing obstacle from a possibly walking person by it (exec::SafetyParams::static_after_s).
+  double occupied_since_s(Cell c) const {
+    return obstacles_.in_bounds(c) ? occupied_since_s_[obstacles_.index(c)] : kNotOccupied;
+  }
+  // The earliest occupied_since_s of the cell and its eight neighbours: the Mid-360's 2 cm
+  // range error (sigma) scatters a standing surface's hits over neighbouring 5 cm cells, and a
+  // cell one scan leaves without a hit is cleared by the rays to its neighbour's. A surface
+  // moving 2 cells (0.10 m) away from where it stood is new (a person at 1.6 m/s: 0.06 s).
+  double occupied_near_since_s(Cell c) const;
+  // occupied_near_since_s of the cells of LiDAR points given in the body frame of `robot` (the
+  // pose update() placed the scan with, so each point finds the cell it marked): out[i] for
+  // points[i], for the first min(sizes) points.
+  void occupied_near_since_s(const Pose2& robot, std::span<const Point2> body_points, std::span<double> out) const;
+  static constexpr double kNotOccupied = std::numeric_limits<double>::infinity();
   double last_update_s() const { return last_update_s_; }
   const LocalCostmapParams& params() const { return params_; }
 
@@ -209,6 +231,9 @@ class LocalCostmap {
   // Whether a marked cell is below every beam from `sensor` (world, height sensor_z_m).
   bool in_blind_zone(Cell c, Point2 sensor) const;
   Point2 sensor_in_world(const Pose2& robot) const;
+  // Ends an update: cells marked now keep their occupied_since_s (or take t_s when newly
+  // marked), all others lose it.
+  void note_occupancy(double t_s);
 
   LocalCostmapParams params_;
   Inflator inflator_;
@@ -220,6 +245,7 @@ class LocalCostmap {
   // Per cell: the highest hit of a marked cell; the lowest ray end of this scan (traced_).
   std::vector<float> top_m_;
   std::vector<float> end_z_m_;
+  std::vector<double> occupied_since_s_;  // per cell, see occupied_since_s()
   Pose2 last_pose_;
   double last_update_s_ = -1.0;
 };

@@ -241,6 +241,48 @@ TEST(LocalCostmap, RollingWindowKeepsOverlapOnWholeCells) {
   EXPECT_EQ(lc.obstacles().cost_at({20.0, 1.0}), kCostUnknown);
 }
 
+// The stop zone tells a standing obstacle from a walking person by how long the map has held
+// the point's cell occupied: held through every update that marks it (a ray that clears it and
+// a hit that marks it again in one scan included), reset by clearing, kept when the window rolls.
+TEST(LocalCostmap, OccupiedSinceHoldsWhileMarkedAndResetsOnClearing) {
+  LocalCostmap lc;
+  const Pose2 robot{0.0, 0.0, 0.0};
+  const Point2 hit{3.025, 0.0};  // mid-cell
+  EXPECT_EQ(lc.occupied_since_s(lc.obstacles().world_to_cell(hit)), LocalCostmap::kNotOccupied);
+  for (double t = 0.0; t < 1.05; t += 0.1) lc.update(t, robot, std::vector<exec::LidarPoint>{{3.025f, 0.0f, 0.5f, true}});
+  const Cell cell = lc.obstacles().world_to_cell(hit);
+  EXPECT_EQ(lc.occupied_since_s(cell), 0.0);
+  // A lower beam ending behind the cell runs through it below its top (clearing it), and a
+  // hit marks it again in the same scan: still held.
+  lc.update(1.1, robot, std::vector<exec::LidarPoint>{{3.2f, 0.0f, 0.3f, true}, {3.025f, 0.0f, 0.5f, true}});
+  EXPECT_EQ(lc.occupied_since_s(cell), 0.0);
+  // The body-frame lookup finds the cell its point marked, for a turned robot too.
+  const Pose2 turned{1.0, 2.0, 0.7};
+  const Point2 body{1.5, -0.4};
+  const Point2 world{1.0 + 1.5 * std::cos(0.7) + 0.4 * std::sin(0.7), 2.0 + 1.5 * std::sin(0.7) - 0.4 * std::cos(0.7)};
+  LocalCostmap t2;
+  t2.update(5.0, turned, std::vector<exec::LidarPoint>{{1.5f, -0.4f, 0.5f, true}});
+  double since[1] = {};
+  t2.occupied_near_since_s(turned, std::span<const Point2>(&body, 1), since);
+  EXPECT_EQ(since[0], 5.0);
+  EXPECT_EQ(t2.occupied_since_s(t2.obstacles().world_to_cell(world)), 5.0);
+  // Its neighbours see it as their standing surface (the range error scatters hits over them),
+  // a cell two away does not.
+  EXPECT_EQ(lc.occupied_near_since_s({cell.x - 1, cell.y + 1}), 0.0);
+  EXPECT_EQ(lc.occupied_near_since_s({cell.x - 2, cell.y}), LocalCostmap::kNotOccupied);
+  // Rolling the window keeps it at the same world cell.
+  lc.move_to({1.23, 0.0, 0.0});
+  EXPECT_EQ(lc.occupied_since_s(lc.obstacles().world_to_cell(hit)), 0.0);
+  // Cleared by a beam (the obstacle left), then marked again: new again.
+  lc.update(1.2, {1.23, 0.0, 0.0}, std::vector<exec::LidarPoint>{{1.795f, 0.0f, 0.5f, false}});
+  EXPECT_EQ(lc.occupied_since_s(lc.obstacles().world_to_cell(hit)), LocalCostmap::kNotOccupied);
+  lc.update(1.3, {1.23, 0.0, 0.0}, std::vector<exec::LidarPoint>{{1.795f, 0.0f, 0.5f, true}});
+  EXPECT_EQ(lc.occupied_since_s(lc.obstacles().world_to_cell(hit)), 1.3);
+  // clear() (a recovery) forgets it too.
+  lc.clear();
+  EXPECT_EQ(lc.occupied_since_s(lc.obstacles().world_to_cell(hit)), LocalCostmap::kNotOccupied);
+}
+
 TEST(LocalCostmap, ClearForgetsEverything) {
   LocalCostmap lc;
   lc.update(0.0, {0.0, 0.0, 0.0}, ring_scan(2.0, true));
@@ -306,6 +348,12 @@ TEST(LocalCostmap, KeepsALowObstacleBelowTheFieldOfView) {
     }
   }
   EXPECT_NEAR(lc.obstacle_top_m(lc.obstacles().world_to_cell(box)), 0.2, 0.02);
+  // Held since it was first marked (2.85 m to 2.0 m ahead: the scans at x = 7.2 to 8.0).
+  std::vector<double> since(blind.size());
+  ASSERT_GT(lc.blind_zone_obstacles({9.0, 0.0, 0.0}, 2.5, blind, since), 0u);
+  EXPECT_EQ(since[0], lc.occupied_since_s(lc.obstacles().world_to_cell(box)));
+  EXPECT_GE(since[0], 7.1);
+  EXPECT_LE(since[0], 8.1);
   // The blind zone ends where the −7° beam comes down to the band's 0.1 m floor: 2.85 m.
   EXPECT_NEAR(lc.blind_zone_reach_m(), (0.45 - 0.1) / std::tan(7.0 * M_PI / 180.0), 1e-9);
   EXPECT_GE(lc.blind_zone_capacity(), static_cast<std::size_t>(M_PI * 2.85 * 2.85 / 0.0025));
