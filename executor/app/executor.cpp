@@ -129,8 +129,10 @@ Executor::Impl::Impl(const Route& r, PlanHash h, const RobotConfig& c, fw::Trans
       cycle_budget(kIdleDockCyclesAllowed, "undocked and returned to the dock without reaching a goal") {
   scan.resize(kMaxLidarPoints);
   near_hits.reserve(kMaxLidarPoints);  // untouched pages until a scan fills them
+  near_since_s.reserve(kMaxLidarPoints);
   stop_reach_m = safety.stop_zone_reach_m(cfg.base.max_wheel_speed_mps);
   remembered.resize(local.blind_zone_capacity());
+  remembered_since_s.resize(remembered.size());
   safety.set_mapped_obstacles(route.obstacles);
   safety.set_dock_body(dock_body(cfg.docking.geometry));
   safety.set_hard_edges(route);

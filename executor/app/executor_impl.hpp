@@ -159,6 +159,8 @@ struct Executor::Impl {
   double last_lidar_s = -1e300, last_gnss_s = -1e300;
   std::vector<Point2> near_hits;  // this scan's obstacle hits the stop zone can reach (body frame)
   std::vector<Point2> remembered;  // the local costmap's blind-zone obstacles (body frame)
+  // Since when the local costmap has held each one's cell occupied (the stop zone's static test).
+  std::vector<double> near_since_s, remembered_since_s;
   double stop_reach_m = 0.0;
   MarkerObservation marker;
   bool marker_new = false;

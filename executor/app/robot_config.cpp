@@ -126,6 +126,8 @@ std::vector<Key> keys(RobotConfig& c) {
       {"safety.stop_time_s", &s.stop_time_s},
       {"safety.stop_decel_mps2", &s.stop_decel_mps2},
       {"safety.stop_min_points", &s.stop_min_points},
+      {"safety.approach_allowance_enabled", &s.approach_allowance_enabled},
+      {"safety.static_after_s", &s.static_after_s},
       {"safety.estop_enabled", &s.estop_enabled},
       {"safety.clear_hold_s", &s.clear_hold_s},
       {"battery.low_soc", &c.battery.low_soc},
@@ -235,6 +237,9 @@ Result<RobotConfig> parse_robot_config(std::string_view text, const std::string&
   if (c.safety.stop_ring_m < 0 || c.safety.stop_time_s < 0)
     return bad("safety.stop_ring_m", "stop_ring_m and stop_time_s must not be negative");
   if (c.safety.stop_decel_mps2 <= 0) return bad("safety.stop_decel_mps2", "must be positive");
+  // Shorter than two LiDAR frames, a walking person's cell would count as static between scans.
+  if (!(c.safety.static_after_s >= 2.0 * c.safety.scan_period_s))
+    return bad("safety.static_after_s", "must be at least two LiDAR frames (0.2 s)");
   {
     const auto& cal = c.localization.calibration;
     const std::pair<const char*, double> fractions[] = {

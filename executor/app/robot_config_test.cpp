@@ -94,6 +94,21 @@ TEST(RobotConfig, StopZoneKeys) {
   EXPECT_EQ(error_of("[safety]\nstop_decel_mps2 = 0\n"), "robot.toml: key 'safety.stop_decel_mps2': must be positive");
 }
 
+// ISO 13855's allowance for a walking person is on unless the file turns it off; the static
+// hold must outlast two LiDAR frames.
+TEST(RobotConfig, ApproachAllowanceOnByDefaultWithItsStaticHold) {
+  auto d = parse_robot_config("", "x.toml");
+  ASSERT_TRUE(d.ok()) << d.error();
+  EXPECT_TRUE(d->safety.approach_allowance_enabled);
+  EXPECT_DOUBLE_EQ(d->safety.static_after_s, 1.0);
+  auto o = parse_robot_config("[safety]\napproach_allowance_enabled = false\nstatic_after_s = 2.5\n", "x.toml");
+  ASSERT_TRUE(o.ok()) << o.error();
+  EXPECT_FALSE(o->safety.approach_allowance_enabled);
+  EXPECT_DOUBLE_EQ(o->safety.static_after_s, 2.5);
+  EXPECT_EQ(error_of("[safety]\nstatic_after_s = 0.1\n"),
+            "robot.toml: key 'safety.static_after_s': must be at least two LiDAR frames (0.2 s)");
+}
+
 TEST(RobotConfig, TrustedKeysAreResolvedAgainstTheFilesFolder) {
   EXPECT_TRUE(RobotConfig{}.security.trusted_key_files.empty());
   const auto dir = std::filesystem::temp_directory_path() / ("robot_config_keys_" + std::to_string(::getpid()));

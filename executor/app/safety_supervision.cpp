@@ -45,10 +45,14 @@ void Executor::Impl::run_safety(double t_s) {
   }
   // On in every state, docking, charging and undocking included: the monitor leaves out the
   // dock's own body, placed by the marker estimate while the docking controller has one.
+  // Points the local costmap has held occupied for SafetyParams::static_after_s stand still
+  // and get only the robot's own zone; the others ISO 13855's allowance for a walking person.
   in.obstacle_points = near_hits;
-  const std::size_t n_remembered =
-      local.blind_zone_obstacles(pose_, safety.stop_zone_reach_m(std::fabs(in.v_mps)), remembered);
+  in.obstacle_occupied_since_s = near_since_s;
+  const std::size_t n_remembered = local.blind_zone_obstacles(
+      pose_, safety.stop_zone_reach_m(std::fabs(in.v_mps)), remembered, remembered_since_s);
   in.remembered_points = std::span<const Point2>(remembered.data(), n_remembered);
+  in.remembered_occupied_since_s = std::span<const double>(remembered_since_s.data(), n_remembered);
   const bool dock_estimated = docking.phase() != DockPhase::idle && docking.phase() != DockPhase::failed;
   in.robot_in_dock = dock_estimated ? docking.robot_in_dock(odom_) : pose_relative(route.dock, pose_);
   // A base fault disables the drive: the mission must not carry on, and it stays stopped after

@@ -35,6 +35,9 @@ void Executor::Impl::update_battery(double t_s) {
 void Executor::Impl::update_local_costmap(double t_s) {
   if (scan_new) {
     local.update(t_s, pose_, std::span<const LidarPoint>(scan.data(), scan_n));
+    // Looked up with the pose the scan was placed with, so each hit finds the cell it marked.
+    near_since_s.resize(near_hits.size());  // within the reserved capacity
+    local.occupied_near_since_s(pose_, near_hits, near_since_s);
     scan_new = false;
   } else {
     local.move_to(pose_);

@@ -178,16 +178,17 @@ SafetyMonitor::Sweep SafetyMonitor::sweep(double v_mps, double w_radps) const {
   return z;
 }
 
-// With `classify` each point is sorted: on the dock's body left out, on a mapped obstacle
-// within the robot's own zone, the rest within the zone grown by `allowance_m`; without it
-// every point counts within the grown zone.
+// With `classify` each point is sorted: on the dock's body left out, standing or on a mapped
+// obstacle within the robot's own zone, the rest within the zone grown by `allowance_m`;
+// without it every point counts within the grown zone.
 int SafetyMonitor::count_in_zone(std::span<const Point2> points, const Pose2& robot, const Pose2& robot_in_dock,
-                                 const Sweep& z, bool classify, double allowance_m) const {
+                                 const Sweep& z, bool classify, double allowance_m, const Standing& standing) const {
   const double grown = z.radius_m + allowance_m;
   const double reach = grown + z.length_m;
   const double c = std::cos(robot.yaw_rad), s = std::sin(robot.yaw_rad);
   int hits = 0;
-  for (const Point2& p : points) {
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Point2& p = points[i];
     if (dot(p, p) >= reach * reach) continue;
     // Squared distance to the nearest footprint centre of the sweep.
     double d2 = INFINITY;
@@ -195,9 +196,13 @@ int SafetyMonitor::count_in_zone(std::span<const Point2> points, const Pose2& ro
     if (d2 >= grown * grown) continue;
     if (classify) {
       if (on_dock_body(p, robot_in_dock)) continue;
-      // Only in the approach allowance: it counts unless a mapped obstacle explains it.
-      const Point2 w{robot.x_m + c * p.x - s * p.y, robot.y_m + s * p.x + c * p.y};
-      if (d2 >= z.radius_m * z.radius_m && on_mapped_obstacle(w)) continue;
+      // Only in the approach allowance: it counts unless it stands still or a mapped obstacle
+      // explains it.
+      if (d2 >= z.radius_m * z.radius_m) {
+        if (standing(i)) continue;
+        const Point2 w{robot.x_m + c * p.x - s * p.y, robot.y_m + s * p.x + c * p.y};
+        if (on_mapped_obstacle(w)) continue;
+      }
     }
     ++hits;
   }
@@ -205,12 +210,14 @@ int SafetyMonitor::count_in_zone(std::span<const Point2> points, const Pose2& ro
 }
 
 int SafetyMonitor::stop_zone_hits(std::span<const Point2> points, double v_mps, double w_radps, double grow_m) const {
-  return count_in_zone(points, {}, {}, sweep(v_mps, w_radps), false, std::max(0.0, grow_m));
+  return count_in_zone(points, {}, {}, sweep(v_mps, w_radps), false, std::max(0.0, grow_m), Standing{});
 }
 
-int SafetyMonitor::stop_zone_hits_classified(std::span<const Point2> points, const Pose2& robot,
-                                             const Pose2& robot_in_dock, double v_mps, double w_radps) const {
-  return count_in_zone(points, robot, robot_in_dock, sweep(v_mps, w_radps), true, approach_allowance_m(v_mps, w_radps));
+int SafetyMonitor::stop_zone_hits_classified(std::span<const Point2> points, std::span<const double> occupied_since_s,
+                                             double t_s, const Pose2& robot, const Pose2& robot_in_dock, double v_mps,
+                                             double w_radps) const {
+  return count_in_zone(points, robot, robot_in_dock, sweep(v_mps, w_radps), true, approach_allowance_m(v_mps, w_radps),
+                       Standing{occupied_since_s, t_s - p_.static_after_s});
 }
 
 void SafetyMonitor::set_hard_edges(const Route& route) {
@@ -261,8 +268,10 @@ std::uint16_t SafetyMonitor::update(const SafetyInputs& in) {
     }
   }
   if (p_.stop_zone_enabled) {
-    const int hits = stop_zone_hits_classified(in.obstacle_points, in.pose, in.robot_in_dock, in.v_mps, in.w_radps) +
-                     stop_zone_hits_classified(in.remembered_points, in.pose, in.robot_in_dock, in.v_mps, in.w_radps);
+    const int hits = stop_zone_hits_classified(in.obstacle_points, in.obstacle_occupied_since_s, in.t_s, in.pose,
+                                               in.robot_in_dock, in.v_mps, in.w_radps) +
+                     stop_zone_hits_classified(in.remembered_points, in.remembered_occupied_since_s, in.t_s, in.pose,
+                                               in.robot_in_dock, in.v_mps, in.w_radps);
     if (hits >= std::max(1, p_.stop_min_points)) now |= kFaultStopZone;
     if (hard_edge_hits(in) >= std::max(1, p_.stop_min_points)) now |= kFaultStopZone;
   }

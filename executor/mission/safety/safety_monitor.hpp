@@ -56,12 +56,22 @@ struct SafetyParams {
   double stop_decel_mps2 = 0.8;       // braking distance at this deceleration on top
   int stop_min_points = 4;            // hits needed (Nav2's min_points): one noisy return is not an obstacle
   double footprint_radius_m = 0.60;   // the route's (apply_route_robot)
-  // A person walking towards the robot (ISO 13855: S = K·T + C). Points not on a mapped
-  // obstacle may be a person: the zone around them grows by K·T while the robot moves, T the
-  // time from the person stepping in to the robot at rest: a LiDAR frame, an executor cycle, a
-  // CAN command period, and the braking time |v| / stop_decel_mps2. C is stop_ring_m: the
-  // Mid-360's rings see a leg at every height of the band, so no reach-over allowance.
+  // A person walking towards the robot (ISO 13855: S = K·T + C). Points that may be a walking
+  // person (neither on a mapped obstacle nor static, see static_after_s): the zone around
+  // them grows by K·T while the robot moves, T the time from the person stepping in to the
+  // robot at rest: a LiDAR frame, an executor cycle, a CAN command period, and the braking time
+  // |v| / stop_decel_mps2. C is stop_ring_m: the Mid-360's rings see a leg at every height of
+  // the band, so no reach-over allowance.
+  bool approach_allowance_enabled = true;
   double approach_speed_mps = 1.6;    // K: ISO 13855's walking speed, 1600 mm/s
+  // A point whose local-costmap cell (or a neighbour: nav::LocalCostmap::occupied_near_since_s)
+  // has been held occupied this long is static (a box, a standing person) and gets only the
+  // robot's own zone: a person walking at K leaves a 5 cm cell within 0.03 s, and a cell held
+  // 1 s means a surface stayed within 10 cm for that second. A standing person who starts
+  // walking moves into cells that are new again within a scan. Equal to clear_hold_s, so a stop
+  // for a static obstacle just come into view clears as a stop does: by the time the hold is
+  // over its cells are static. At least two LiDAR frames (robot_config checks).
+  double static_after_s = 1.0;
   double scan_period_s = 0.10;        // Livox Mid-360 point-cloud frame, 10 Hz (datasheet)
   double cycle_period_s = 0.05;       // the executor's 20 Hz loop
   double can_period_s = 0.02;         // WheelCmd every 20 ms (firmware_bridge/PROTOCOL.md)
@@ -153,6 +163,11 @@ struct SafetyInputs {
   // field of view near the robot: nav::LocalCostmap::blind_zone_obstacles), body frame. They
   // count as obstacle_points do.
   std::span<const Point2> remembered_points;
+  // Since when the local costmap has held each point's cell or a neighbour occupied
+  // (nav::LocalCostmap::occupied_near_since_s), one per point of obstacle_points /
+  // remembered_points; a point without an entry (a shorter span) is new.
+  std::span<const double> obstacle_occupied_since_s;
+  std::span<const double> remembered_occupied_since_s;
   // The robot's pose in the dock frame D (the docking controller's marker estimate while it
   // has one, else from the route's dock pose), for leaving the dock's body out of the zone.
   Pose2 robot_in_dock{1e9, 1e9, 0.0};
@@ -200,11 +215,13 @@ class SafetyMonitor {
   // Number of points inside the zone for the motion (v, w), the zone grown by `grow_m` (the
   // robot's own motion only for 0).
   int stop_zone_hits(std::span<const Point2> points, double v_mps, double w_radps, double grow_m = 0.0) const;
-  // The zone as update() applies it: points on the dock's body are left out, points on a
-  // mapped obstacle count within the zone of the robot's motion, all others within the zone
-  // grown by the approach allowance. `robot` is the pose in the world, `robot_in_dock` in D.
-  int stop_zone_hits_classified(std::span<const Point2> points, const Pose2& robot, const Pose2& robot_in_dock,
-                                double v_mps, double w_radps) const;
+  // The zone as update() applies it at time t_s: points on the dock's body are left out,
+  // points on a mapped obstacle or static (occupied_since_s[i] at least static_after_s before
+  // t_s) count within the zone of the robot's motion, all others within the zone grown by the
+  // approach allowance. `robot` is the pose in the world, `robot_in_dock` in D.
+  int stop_zone_hits_classified(std::span<const Point2> points, std::span<const double> occupied_since_s,
+                                double t_s, const Pose2& robot, const Pose2& robot_in_dock, double v_mps,
+                                double w_radps) const;
 
   // Mapped obstacles (the route's): LiDAR points on them cannot walk.
   void set_mapped_obstacles(std::vector<Ring> obstacles);
@@ -215,8 +232,14 @@ class SafetyMonitor {
  private:
   struct Sweep;
   Sweep sweep(double v_mps, double w_radps) const;
+  // Which points stand still: those whose cell has been occupied since static_before_s or earlier.
+  struct Standing {
+    std::span<const double> occupied_since_s;
+    double static_before_s = -INFINITY;
+    bool operator()(std::size_t i) const { return i < occupied_since_s.size() && occupied_since_s[i] <= static_before_s; }
+  };
   int count_in_zone(std::span<const Point2> points, const Pose2& robot, const Pose2& robot_in_dock,
-                    const Sweep& s, bool classify, double allowance_m) const;
+                    const Sweep& s, bool classify, double allowance_m, const Standing& standing) const;
 
   SafetyParams p_;
   Ring boundary_;

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -394,13 +395,56 @@ TEST(StopZone, RememberedObstaclesCount) {
   EXPECT_EQ(SafetyMonitor(off, kField).update(in), kFaultNone);
 }
 
-TEST(StopZone, ApproachAllowanceIsOffUnlessEnabled) {
-  const SafetyMonitor off({}, kField);
-  EXPECT_EQ(off.approach_allowance_m(0.4, 0.0), 0.0);
+TEST(StopZone, ApproachAllowanceIsOnByDefaultAndCanBeTurnedOff) {
+  EXPECT_GT(SafetyMonitor({}, kField).approach_allowance_m(0.4, 0.0), 1.0);
+  SafetyParams off;
+  off.approach_allowance_enabled = false;
+  EXPECT_EQ(SafetyMonitor(off, kField).approach_allowance_m(0.4, 0.0), 0.0);
   SafetyInputs in = healthy(0);
   const auto far_person = person_at(1.30);
   in.obstacle_points = far_person;
-  EXPECT_EQ(SafetyMonitor({}, kField).update(in), kFaultNone);
+  EXPECT_EQ(SafetyMonitor({}, kField).update(in), kFaultStopZone);
+  EXPECT_EQ(SafetyMonitor(off, kField).update(in), kFaultNone);
+}
+
+// Points the local costmap has held occupied for static_after_s stand still (a box, a
+// standing person): only the robot's own zone counts for them. A point 1.0 m ahead of the
+// robot at 0.4 m/s is beyond its own 0.92 m and within K·T of it.
+TEST(StopZone, StaticPointsGetOnlyTheRobotsOwnZone) {
+  const SafetyParams p;
+  ASSERT_TRUE(p.approach_allowance_enabled);
+  SafetyInputs in = healthy(10.0);
+  const auto ahead = person_at(1.0);
+  in.obstacle_points = ahead;
+  ASSERT_EQ(SafetyMonitor(p, kField).stop_zone_hits(ahead, 0.4, 0.0), 0);
+  // Just appeared: its cells were first marked by this scan.
+  std::vector<double> since(ahead.size(), 10.0);
+  in.obstacle_occupied_since_s = since;
+  EXPECT_EQ(SafetyMonitor(p, kField).update(in), kFaultStopZone);
+  // Held a little less than static_after_s: it may still walk.
+  std::fill(since.begin(), since.end(), 10.0 - 0.9 * p.static_after_s);
+  EXPECT_EQ(SafetyMonitor(p, kField).update(in), kFaultStopZone);
+  // Held longer than static_after_s: static.
+  std::fill(since.begin(), since.end(), 10.0 - 1.5 * p.static_after_s);
+  EXPECT_EQ(SafetyMonitor(p, kField).update(in), kFaultNone);
+  // A cell cleared and marked again is new again (the costmap resets it to now).
+  since[0] = since[1] = since[2] = since[3] = 10.0;
+  EXPECT_EQ(SafetyMonitor(p, kField).update(in), kFaultStopZone);
+  // Static points still stop the robot inside its own zone.
+  const auto near = person_at(0.80);
+  const std::vector<double> old(near.size(), 0.0);
+  in.obstacle_points = near;
+  in.obstacle_occupied_since_s = old;
+  EXPECT_EQ(SafetyMonitor(p, kField).update(in), kFaultStopZone);
+  // Remembered (blind-zone) points are classified the same way.
+  in.obstacle_points = {};
+  in.obstacle_occupied_since_s = {};
+  in.remembered_points = ahead;
+  const std::vector<double> remembered_old(ahead.size(), 0.0);
+  in.remembered_occupied_since_s = remembered_old;
+  EXPECT_EQ(SafetyMonitor(p, kField).update(in), kFaultNone);
+  in.remembered_occupied_since_s = {};
+  EXPECT_EQ(SafetyMonitor(p, kField).update(in), kFaultStopZone);
 }
 
 TEST(StopZone, StoppingDistanceAndTheSpeedThatMeetsIt) {
