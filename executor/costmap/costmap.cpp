@@ -172,10 +172,13 @@ void clear_near(Costmap2D& map, const std::vector<Point2>& path, double half_wid
   }
 }
 
-// The route's hard boundary edges as lethal lines (every cell whose centre is within half a
-// cell diagonal of an edge, so the line has no gaps), left out within an inflation reach of the
-// dock lane and of the dock's approach: there the route reaches or leaves the boundary.
-void mark_hard_edges(Costmap2D& obstacles, const Route& route, const GlobalCostmapParams& params) {
+// The route's hard boundary edges as lethal lines: the cells outside the boundary (lethal in
+// `outside`) whose centre is within half a cell diagonal of an edge, so no cell inside is nearer
+// the edge's line than the ground truth, as a mapped obstacle rasterised at cell centres inside
+// it. Left out within an inflation reach of the dock lane and of the dock's approach: there the
+// route reaches or leaves the boundary.
+void mark_hard_edges(Costmap2D& obstacles, const Costmap2D& outside, const Route& route,
+                     const GlobalCostmapParams& params) {
   const std::size_t n = route.boundary.size();
   if (n < 3) return;
   Costmap2D edges(obstacles.width(), obstacles.height(), obstacles.resolution_m(), obstacles.origin(), kCostFree);
@@ -196,7 +199,7 @@ void mark_hard_edges(Costmap2D& obstacles, const Route& route, const GlobalCostm
                                            params.inflation.inflation_radius_m);
   }
   for (std::size_t i = 0; i < edges.data().size(); ++i) {
-    if (edges.data()[i] == kCostLethal) obstacles.data()[i] = kCostLethal;
+    if (edges.data()[i] == kCostLethal && outside.data()[i] == kCostLethal) obstacles.data()[i] = kCostLethal;
   }
 }
 
@@ -238,7 +241,7 @@ GlobalCostmap::GlobalCostmap(const Route& route, const GlobalCostmapParams& para
   }
   Costmap2D obstacles(w, h, res, origin, kCostFree);
   for (const Ring& o : route.obstacles) fill_ring(obstacles, o, kCostLethal);
-  mark_hard_edges(obstacles, route, params);
+  mark_hard_edges(obstacles, static_, route, params);
   if (params.inflate_boundary) {
     for (std::size_t i = 0; i < static_.data().size(); ++i) {
       if (static_.data()[i] == kCostLethal) obstacles.data()[i] = kCostLethal;

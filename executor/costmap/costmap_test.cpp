@@ -152,13 +152,15 @@ TEST(GlobalCostmap, HardEdgesAreInflatedLikeMappedObstaclesSoftOnesAreNot) {
   GlobalCostmap g(r);
   const Costmap2D& m = g.costmap();
   const double delta_m = 0.65;
-  // Cell centres lie on -2 + (i + 1/2) 0.05: the edge's lethal row is at y = 0.025, so the cell
-  // centred at y = 0.025 + d is d from it.
-  EXPECT_TRUE(impassable(m.cost_at({5.0, 0.025 + delta_m - 0.1}))) << int(m.cost_at({5.0, 0.575}));
-  EXPECT_FALSE(impassable(m.cost_at({0.025 + delta_m - 0.1, 5.0})));  // soft west edge
-  EXPECT_EQ(m.cost_at({0.025 + delta_m - 0.1, 5.0}), kCostFree);
+  // Cell centres lie on -2 + (i + 1/2) 0.05: the edge's lethal row is the one just outside, at
+  // y = -0.025; the cell centred at y = 0.525 is within delta - 0.1 = 0.55 m of the edge.
+  EXPECT_TRUE(impassable(m.cost_at({5.0, 0.525}))) << int(m.cost_at({5.0, 0.525}));
+  EXPECT_FALSE(impassable(m.cost_at({0.525, 5.0})));  // the soft west edge
+  EXPECT_EQ(m.cost_at({0.525, 5.0}), kCostFree);
   // At delta the cost is the one a mapped obstacle gives there (below c_max = 10).
-  EXPECT_EQ(m.cost_at({5.0, 0.025 + delta_m}), inflation_cost(delta_m, GlobalCostmapParams{}.inflation));
+  // A goal at delta from the edge (cell centred at 0.625 m, 0.65 m from the lethal row) costs
+  // what one at delta from a mapped obstacle does, below c_max = 10.
+  EXPECT_EQ(m.cost_at({5.0, 0.625}), inflation_cost(delta_m, GlobalCostmapParams{}.inflation));
   EXPECT_TRUE(impassable(m.cost_at({2.0, 9.6})));  // along the north wall
   EXPECT_EQ(m.cost_at({5.0, 9.6}), kCostFree);      // the dock's plate against it
   // A dock outside, reached through a gate in the south fence: no cost from the fence in its
@@ -175,7 +177,7 @@ TEST(GlobalCostmap, HardEdgesAreInflatedLikeMappedObstaclesSoftOnesAreNot) {
   EXPECT_TRUE(impassable(through.costmap().cost_at({3.0, 0.3})));
   // Without edge kinds every edge is soft, the boundary a geofence only.
   r.boundary_edges.clear();
-  EXPECT_EQ(GlobalCostmap(r).costmap().cost_at({5.0, 0.025 + delta_m - 0.1}), kCostFree);
+  EXPECT_EQ(GlobalCostmap(r).costmap().cost_at({5.0, 0.525}), kCostFree);
 }
 
 TEST(GlobalCostmap, ClearRestoresTheStaticMap) {
