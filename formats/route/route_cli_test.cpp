@@ -18,25 +18,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CommandResult {
-  int exit_code = -1;
-  std::string out;  // stdout and stderr
-};
+using testing::CommandResult;
 
-CommandResult run(const std::string& args) {
-  const std::string cmd = std::string(SWATH_BIN_DIR) + "/" + args + " 2>&1";
-  CommandResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  std::size_t n = 0;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+// One of the project's programs (SWATH_BIN_DIR) with its arguments.
+CommandResult run(const std::string& args) { return testing::run_command(std::string(SWATH_BIN_DIR) + "/" + args); }
 
-std::size_t lines(const std::string& s) { return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n')); }
+std::size_t lines(const std::string& s) { return testing::count_lines(s); }
 
 class RouteCli : public ::testing::Test {
  protected:

@@ -1,6 +1,10 @@
 #include "formats/route/route_test_util.hpp"
 
+#include <sys/wait.h>
+
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "formats/route/crc32c.hpp"
@@ -169,6 +173,23 @@ std::vector<std::uint8_t> waypoint_count_bomb(std::uint64_t claimed_waypoints, s
   append_varint(w, 0);
   if (without_waypoints + w.size() < file_bytes) w.resize(file_bytes - without_waypoints, 63 << 1);
   return parts.build();
+}
+
+CommandResult run_command(const std::string& command_line) {
+  const std::string cmd = command_line + " 2>&1";
+  CommandResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  std::size_t n = 0;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::size_t count_lines(const std::string& text) {
+  return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
 }
 
 }  // namespace swath::testing

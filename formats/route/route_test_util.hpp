@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "formats/route/route.hpp"
@@ -21,6 +22,17 @@ Route boustrophedon_route(double length_m, double step_m, double swath_m, double
 // Rotates every waypoint (position and heading) by `angle_rad` about the origin, then shifts
 // it by `offset`: a planner's swaths run along the field, not along east.
 void rotate_waypoints(Route& route, double angle_rad, Point2 offset);
+
+// A command line run through the shell, for tests of the command-line tools: its exit code
+// (-1 when it did not exit normally or could not start) and what it printed on stdout and
+// stderr together.
+struct CommandResult {
+  int exit_code = -1;
+  std::string out;
+};
+CommandResult run_command(const std::string& command_line);
+// Lines in a command's output (a tool's one-line error is 1).
+std::size_t count_lines(const std::string& text);
 
 // A route file taken apart into its header and section payloads, to forge files whose CRCs are
 // valid but which are wrong in exactly one way (a decoder must catch more than bad checksums).
