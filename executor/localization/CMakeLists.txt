@@ -3,8 +3,10 @@ swath_library(swath_localization LAYER executor
   LINKS swath_gnss swath_geo Eigen3::Eigen)
 swath_test(localization_ekf_test SOURCES ekf_test.cpp course_heading_test.cpp odometry_calibration_test.cpp
   LINKS swath_localization LABELS unit TIMEOUT 60)
+# Whole-mission localizer runs: about 2 min under ASan on this 2-core machine; the timeout only
+# catches a hang.
 swath_test(localization_test SOURCES localizer_test.cpp
-  LINKS swath_localization LABELS unit TIMEOUT 120)
+  LINKS swath_localization LABELS unit TIMEOUT 600)
 swath_test(localization_nees_test SOURCES localizer_nees_test.cpp
   LINKS swath_localization LABELS unit TIMEOUT 120)
 swath_test(localization_alloc_test SOURCES localizer_alloc_test.cpp

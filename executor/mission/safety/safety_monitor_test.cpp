@@ -308,7 +308,8 @@ TEST(StopZone, StaysOnWhileDockingAndLeavesOutOnlyTheDocksBody) {
   // A person beside the dock, off its body.
   SafetyMonitor m2(with_allowance(), kField);
   m2.set_dock_body(kDockBody);
-  in.obstacle_points = box_in_dock_frame(r, -0.20, 0.55);
+  const auto person = box_in_dock_frame(r, -0.20, 0.55);
+  in.obstacle_points = person;
   EXPECT_EQ(m2.update(in), kFaultStopZone);
   // Charging on the plate, standing: the wall 5 cm behind the body is outside the ring anyway,
   // and a hand on the robot stops it (no undocking into it).
@@ -316,7 +317,8 @@ TEST(StopZone, StaysOnWhileDockingAndLeavesOutOnlyTheDocksBody) {
   m3.set_dock_body(kDockBody);
   in.robot_in_dock = {0.35, 0.0, 0.0};
   in.v_mps = 0.0;
-  in.obstacle_points = dock_wall_in_body(in.robot_in_dock);
+  const auto wall_charging = dock_wall_in_body(in.robot_in_dock);
+  in.obstacle_points = wall_charging;
   EXPECT_EQ(m3.update(in), kFaultNone);
   const std::vector<Point2> hand(5, Point2{0.0, 0.61});
   in.obstacle_points = hand;
