@@ -78,7 +78,7 @@ std::unique_ptr<bt::Node> Executor::Impl::make_leaf(std::string_view name, const
             return Status::success;
           }
           if (out.status == nav::NavStatus::running) return Status::running;
-          // A long transit (back from charging, pv15: 60 m through posts) meets blocked moments:
+          // A long transit (back from charging, tens of metres between obstacles) meets blocked moments:
           // plan again from here unless it keeps failing in one place. Failing a metre on from
           // the last failure is progress towards the start; halts refill nothing.
           if (distance(pose_.position(), route_start_fail_at) > 1.0) route_start_budget.refill();

@@ -82,9 +82,9 @@ void Localizer::on_gga(const gnss::Gga& g) {
   const bool trusted = std::max(sigma.x(), sigma.y()) <= config_.trusted_position_sigma_m;
   // Held back whenever the pose rests on a trusted fix and odometry: within the allowance the
   // robot drives on, beyond it the safety monitor stops it and odometry loses nothing while it
-  // stands. Fused then, float fixes walked the estimate of a robot waiting for RTK 0.62 m on
-  // pv15 (enough to latch the geofence beside the boundary), and the one fused as the robot
-  // braked made it jump 0.53 m. Only without odometry, or before any trusted fix, are they used.
+  // stands. Fused then, float fixes walk the estimate of a robot waiting for RTK by their own
+  // decimetre-to-metre error (enough to latch the geofence beside the boundary), and one fused
+  // as the robot brakes makes it jump. Only without odometry, or before any trusted fix, are they used.
   if (!trusted && have_trusted_position_ && t_s_ - last_odom_t_s_ <= kInUseWindow_s) {
     ++health_.untrusted_positions_held;
     return;
@@ -264,8 +264,8 @@ void Localizer::on_wheel_ticks(double t_s, double sample_t_s, std::int64_t left_
     // The constant-velocity prediction turned the yaw at the previous sample's rate over this
     // interval, and the encoders measured the interval's own: re-integrate the yaw with it.
     // At the end of a turn (1.2 rad/s to 0 in 0.2 s at 20 Hz) the lag left the yaw 3 deg off;
-    // the dual-antenna yaw hid it within 0.2 s, but on odometry alone it stayed (seq04, RTK
-    // float beginning as a turn ended: 0.47 m off after 14 s). The same lag on the speed costs
+    // the dual-antenna yaw hides it within 0.2 s, but on odometry alone it stays (3 deg is
+    // 0.5 m across after 10 m). The same lag on the speed costs
     // millimetres.
     if (sample_t_s - last_twist_t_s_ <= config_.odom_max_gap_s) {
       StateVec x = ekf_.state();

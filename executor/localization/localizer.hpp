@@ -37,7 +37,7 @@ struct LocalizerConfig {
   // Beyond the paper's differential mode: with each odometry sample the body's sideways speed is
   // measured as zero (a differential drive cannot slide, slip aside). Unobserved, Table 1's v_y
   // kept whatever the last GNSS update left in it: on odometry alone the estimate slid sideways
-  // at 1-3 cm/s, standing or driving (seq04, RTK float).
+  // at centimetres per second, standing or driving.
   double odom_sigma_lateral_mps = 0.01;
   // The base's acceleration limits (fw::BaseEmulatorConfig: 1.5 m/s^2 per wheel, so
   // 2 * 1.5 / track rad/s^2 turning in place). Table 1's Q_omega grows the yaw rate sigma by
@@ -66,8 +66,8 @@ struct LocalizerConfig {
   // fused while odometry is in use (within the allowance below the robot drives on odometry,
   // beyond it the safety monitor stops it there). A float fix is decimetres off and can be metres off
   // with a small reported sigma (FACTS); fused, its slowly wandering error pulled the estimate
-  // 0.2 m and, through the position-yaw covariance, the heading 6 deg within a second (seq04,
-  // t 1373 s), and a robot allowed to drive on weaved +-0.2 rad chasing it. Odometry drifts
+  // decimetres and, through the position-yaw covariance, the heading by degrees within a
+  // second, and a robot allowed to drive on it weaves chasing it. Odometry drifts
   // smoothly: within the allowance on a 0.3 % left/right wheel mismatch it cost 0.10 m and
   // 2.7 deg against 0.47 m for the fused float fixes (localizer_test, RtkFloatIsBridged...).
   double trusted_position_sigma_m = 0.05;
@@ -75,18 +75,18 @@ struct LocalizerConfig {
   // the distance (wheel radius, slip), of the turned angle (track width, slip in turns) and a
   // heading drift per metre (a left/right radius mismatch). The fractions are what the online
   // calibration (`calibration`) leaves of the odometry's error, measured against RTK; until it
-  // has its windows they are the uncalibrated defaults (1 %, 2 %, 0.005 rad/m: the simulator's
-  // 1 % track and 1 % slip cost 2.7 deg on a 190 deg corner of seq05). The heading bound starts
+  // has its windows they are the uncalibrated defaults (1 %, 2 %, 0.005 rad/m, set to cover the
+  // simulator's default vehicle errors; sourcing them from tyre and track tolerances is issue
+  // 15's). The heading bound starts
   // at the last absolute heading's sigma and grows by the turn and drift terms; the position
   // bound starts at the last trusted fix's sigma and grows by the scale term plus the heading
   // bound per metre driven. While both are within their limits (the geofence margin, the
   // safety monitor's yaw bound) and odometry is in use, the localizer vouches for the pose
   // whatever Table 1's Q has made of its sigma: that Q grows the position sigma past 0.30 m
   // within 2 s and the yaw sigma past 0.15 rad within 1 s whether the robot stands, drives
-  // straight or turns. A bound on the sigma alone stopped the robot before the course fallback
-  // could collect its 1.5 m (61 s standing in the heading-loss scenario on seq01), for every
-  // multipath jump gated out (3.75 s on seq04) and from the first second of every float
-  // episode (28 s on seq04).
+  // straight or turns. A bound on the sigma alone stops the robot before the course fallback
+  // can collect its 1.5 m, for every multipath jump gated out and from the first second of
+  // every float episode.
   OdometryCalibrationConfig calibration;
   double max_dead_reckoning_error_m = 0.30;
   double max_dead_reckoning_yaw_rad = 0.15;

@@ -178,7 +178,7 @@ void insert_piece(std::vector<Piece>& sequence, const Item& loop, Point2 home, c
     double base;
   };
   // Only the gaps nearest the loop can be cheap: keep the 48 whose ends come closest to its
-  // bounding box (pv15 has hundreds of loops and thousands of gaps).
+  // bounding box (the number of loops times gaps grows with the obstacle count).
   Point2 lo = loop.variants.front().front().points.front(), hi = lo;
   for (Point2 p : loop.variants.front().front().points) {
     lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)};
@@ -255,7 +255,7 @@ std::pair<double, Point2> to_boundary(const RegionIndex& index, Point2 p) {
 // A shortest path bends round ∂A on its corners. Driven as route, those turning points would
 // put the robot's reference on the edge of A (0.65 m from an obstacle: the executor defers such
 // goals, and its stop zone trips on the corner): each turning point moves away from ∂A until it
-// is clearance_m clear, or midway where a passage is narrower (seq04's 0.49 m gap), as far as
+// is clearance_m clear, or midway where a passage is narrower than twice that, as far as
 // its segments stay in A.
 void keep_clear(std::vector<Point2>& path, const RegionIndex& index, double clearance_m) {
   for (std::size_t k = 1; k + 1 < path.size(); ++k) {
@@ -352,8 +352,8 @@ std::optional<CoverageResult> plan_at_angle(const std::vector<PolygonWithHoles>&
   std::vector<Item> items;
   for (const CellSweep& c : sweeps) items.push_back(cell_item(c, params.order));
   // A cell of one swath (a sliver beside an obstacle or in a corner) is a stepping stone for
-  // the cell order, which can only put it between cells (seq04's route went 17 m round an
-  // obstacle to end on a 0.7 m swath). After the order it is taken out and inserted like a
+  // the cell order, which can only put it between cells (so the route may go round an
+  // obstacle to end on a swath shorter than the robot). After the order it is taken out and inserted like a
   // loop, where it is cheapest: between two cells as before or between the swaths it lies
   // beside.
   std::vector<char> single(items.size(), 0);
@@ -394,8 +394,8 @@ std::optional<CoverageResult> plan_at_angle(const std::vector<PolygonWithHoles>&
   // The transit from the dock weighs as much as coverage route, so the route starts beside the
   // dock (a headland loop passing it, or the cell corner nearest it) unless that costs more
   // link than it saves transit. The transit home weighs a quarter: the route ends near the dock
-  // where that costs little route (seq05 does, with 0.5 its route was 2.4 m longer), and does
-  // not buy it with a cross-field link.
+  // where that costs little route, and does not buy it with a cross-field link. The weight is
+  // a heuristic, not derived: the site zoo (issue 18) is where to settle it.
   OrderParams order_params;
   order_params.exact_max_items = exact_items;
   order_params.start_weight = 1.0;
@@ -433,8 +433,8 @@ std::optional<CoverageResult> plan_at_angle(const std::vector<PolygonWithHoles>&
         // A link that would cross a grown obstacle is driven along the router's detour through
         // A, and the executor would cut that ground with the tool on: written into the route
         // (tool on, checked inside A), the planned sweep and the route length both count what
-        // is driven (seq04: the 0.5 m gap beside its block, 4.4 m² that were cut but not
-        // planned). Flagged for the executor's planner only where A offers no such path.
+        // is driven (a gap narrower than a swath beside an obstacle is cut but would not be
+        // planned otherwise). Flagged for the executor's planner only where A offers no such path.
         if (wp.needs_routing) {
           if (auto path = router.path(from, to)) {
             keep_clear(*path, index, 0.25 * w);
@@ -500,7 +500,7 @@ std::optional<CoverageResult> plan_at_angle(const std::vector<PolygonWithHoles>&
   // (arc 1, cut anyway); the rest of the loop (arc 2, an open pass between that point and the
   // dock) is ordered with the cells, so it may also bring the route back to the dock. Both
   // ways round are tried. Only where the order is exact: an extra item for a greedy order,
-  // and 500 loops inserted three times (pv15), buy nothing.
+  // and hundreds of loops inserted three times, buy nothing.
   std::size_t outer = loops.size();
   double outer_d = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < loops.size(); ++k) {
@@ -566,8 +566,8 @@ class RouteEdits {
 
   // A short swath (a sliver beside an obstacle or the boundary) costs its two links; where one
   // straight link past it saves more than twice the route's own m per m² for the ground only
-  // it sweeps, it is left out (seq04's two slivers under the row of small obstacles: 2.6 m of
-  // links for 0.6 m², 1.2 m for 0.3 m²). Short swaths of a pocket, at about the route's own
+  // it sweeps, it is left out (a sliver under a row of small obstacles can cost metres of
+  // links for a fraction of a square metre). Short swaths of a pocket, at about the route's own
   // m per m², stay.
   void drop_costly_short_swaths(double max_length_m) {
     for (std::size_t r = 1;; ++r) {
@@ -694,8 +694,9 @@ CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, co
   }
   // Merged cells sweep through splits and merges; plain boustrophedon cells let the exact order
   // interleave them (sweep the pocket beside an obstacle on the way instead of coming back for
-  // it). Which is shorter depends on the field: both are planned on the small fields (seq04:
-  // 1.206 -> 1.167 m/m² with plain cells, seq03 better merged); pv15's would break 3 s.
+  // it). Which is shorter depends on the field, so both are planned, on fields below the size
+  // switch (a size switch is itself issue 18's to remove): above it the second plan costs more
+  // than the planning-time budget.
   //
   // Candidates are compared by route per planned m² (the issue's measure; a shorter route that
   // leaves corners uncut is no better), the transits weighed in as the order weighs them (so a
@@ -736,8 +737,8 @@ CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, co
   };
   std::optional<Candidate> best;
   // The chosen route, with its costly slivers left out. Small
-  // fields only, like the other extras: each try re-sweeps the route (pv15's 500 loops and
-  // 35 000 waypoints would take a minute).
+  // fields only, like the other extras: each try re-sweeps the whole route, which grows with
+  // loops times waypoints.
   auto finish = [&](CoverageResult plan) {
     if (a_area > 8000.0) return plan;
     RouteEdits edits(plan, admissible, index, w, params.resample, a_area);
@@ -758,15 +759,13 @@ CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, co
           ? std::clamp<std::size_t>(static_cast<std::size_t>(8000.0 / std::max(a_area, 1.0)), 1, 6)
           : 1;
   // Per-cell angles re-lay every cell at several angles over all of A's edges: worth it, and
-  // cheap, on the small obstacle fields; on large ones (pv15's 12 000 m² with hundreds of
-  // obstacles) it would break the 3 s budget. The layout estimate that picks them assumes
-  // boustrophedon cells with the headland cut by its passes: with snake / spiral order or
-  // without headland passes they made seq04's route longer (and spiral's sweep < 98 % of A).
+  // cheap, on small fields; on large ones with hundreds of obstacles it would break the
+  // planning-time budget. The layout estimate that picks them assumes boustrophedon cells with
+  // the headland cut by its passes, so they are offered only with that order and those passes.
   //
   // Not asked for, they are still tried there, and taken when they cut the route per planned
-  // m² by per_cell_min_gain: more, shorter swaths at new angles are harder to track (seq05's
-  // 0.7 % gain cost 0.7 cm of cross-track RMS), a large gain is worth it (seq03: 3 %, its
-  // cells stay axis-aligned).
+  // m² by per_cell_min_gain: more, shorter swaths at new angles are harder to track, so a
+  // small gain is not worth them and a large one is.
   const bool per_cell_allowed = a_area <= 8000.0 && params.order == Order::boustrophedon && params.headland_passes;
   const bool compare = finalists > 1 || a_area <= 8000.0;
   std::string last_error;
@@ -785,7 +784,7 @@ CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, co
   if (!params.per_cell_angles && per_cell_allowed && std::isfinite(params.per_cell_min_gain) && best &&
       static_cast<std::size_t>(best->plan.cells) + 1 <= exact_items + 2) {
     // Cells re-lay themselves at their own angles, so the global angle matters less here: the
-    // two best are enough (and keep seq04's plan near 1 s).
+    // two best are enough (each finalist is a full plan).
     std::optional<Candidate> per_cell;
     run_finalists(per_cell, true, std::min<std::size_t>(finalists, 2));
     if (per_cell && best && !key(*per_cell).first &&
@@ -795,8 +794,8 @@ CoverageResult plan_coverage(const std::vector<PolygonWithHoles>& admissible, co
   }
   if (!best) throw std::invalid_argument(last_error);
   // The winner alone, when its cells (and the dock arc) just exceed the exact order, is ordered
-  // exactly with two more items (seq04: 13 cells, 1.182 -> 1.170 m/m²; each extra item doubles
-  // the order's time, so not for every candidate).
+  // exactly with two more items (each extra item doubles the order's time, so not for every
+  // candidate).
   if (a_area <= 8000.0 && static_cast<std::size_t>(best->plan.cells) + 1 > exact_items &&
       static_cast<std::size_t>(best->plan.cells) + 1 <= exact_items + 2) {
     if (auto again = plan_one(best->angle_rad, best->per_cell, best->merged, exact_items + 2)) {

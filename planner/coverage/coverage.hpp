@@ -28,9 +28,9 @@ struct CoverageParams {
   Order order = Order::boustrophedon;
   Objective objective = Objective::length;
   bool headland_passes = true;
-  // Each decomposition cell searches its own swath angle. Not forced by default: on seq05 it
-  // saves 1 % of route but gives shorter swaths at new angles, which the executor followed at
-  // 5.20 cm cross-track RMS against 4.47 cm for the single-angle route (nav_seq05_test).
+  // Each decomposition cell searches its own swath angle. Not forced by default: it trades a
+  // little route for shorter swaths at new angles, and every swath start is a transient the
+  // controller must settle (nav_seq05_test measures the cross-track cost of both).
   bool per_cell_angles = false;
   // Without per_cell_angles they are still tried on small fields and taken when they cut the
   // route per planned m² by at least this fraction (infinity: never).

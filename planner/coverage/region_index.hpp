@@ -1,6 +1,6 @@
 // Fast exact queries on the admissible region A (polygons with holes): point inclusion and
 // "does this straight segment stay inside A", backed by a uniform bucket grid of the edges so
-// pv15's thousands of obstacle edges stay cheap.
+// queries stay cheap with thousands of obstacle edges.
 #pragma once
 
 #include <cstdint>

@@ -280,7 +280,7 @@ SimStats run_lockstep(const DecodedRoute& decoded, const exec::RobotConfig& conf
       ++cycles;
       if (robot.moved()) errors.add(s.pose_estimate, truth);
       // A battery return is a charge begun with goals left after covering, counted once per stay
-      // on the charger. Counting entries into returning_to_dock gave pv15 17 returns for 10
+      // on the charger. Counting entries into returning_to_dock would count more returns than
       // charges: a safety stop on the way or a localization stop while docking re-enters it,
       // and a coverage sequence that fails falls back to the return leaf with a full battery.
       if (s.state == exec::MissionState::covering) covered = true;

@@ -94,7 +94,7 @@ class SimRobot {
   LocalFrame frame_;
   double footprint_m_;
   // The route's dock lane is ground the robot may use outside the boundary (a dock at the edge
-  // of the site, pv15): leaving the boundary inside it is no breach.
+  // of the site): leaving the boundary inside it is no breach.
   exec::Corridor lane_;
   // Breaches where the executor's geofence failed, by edge kind (the margin it tolerates
   // outside a soft edge, the footprint across a hard one); min_boundary_margin_m stays strict.

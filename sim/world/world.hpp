@@ -2,7 +2,7 @@
 // buffered), a scenario's unknown boxes and walking pedestrians. Answers the questions the
 // simulator asks every step: what a LiDAR beam hits, how far the robot's footprint is from the
 // nearest obstacle, whether it is inside the geofence. Obstacle edges sit in a uniform grid so
-// pv15's ~1000 obstacles cost no more per query than seq01's none.
+// a site with a thousand obstacles costs about as much per query as one with none.
 #pragma once
 
 #include <cstdint>

@@ -99,8 +99,8 @@ bool Navigator::far_target(const Pose2& robot, Point2 from, Point2 goal, std::ui
     far_goal_p_ = goal;
     if (!have_path) {
       // The first path to a goal is searched in full at once. Spread over cycles with the
-      // straight line standing in, pv15's robot set off between the posts towards the route
-      // start and came to 3.5 cm of one, where the stop zone held it for good.
+      // straight line standing in, the robot sets off on a line that may run between
+      // obstacles, where the stop zone can hold it for good.
       if (coarse_planner_.plan(coarse_, from, std::span(&goal, 1), far_path_) != PlanStatus::ok) {
         far_path_.clear();
         return false;
@@ -157,8 +157,8 @@ void Navigator::reset(double t_s, const Pose2& robot) {
   last_plan_t_s_ = -1e9;
   last_plan_status_ = PlanStatus::ok;
   final_xy_reached_ = UINT32_MAX;
-  // The far path is searched again from here: kept across resets, pv15's robot followed the
-  // path of its first try to the dock lane's mouth and stood there for hours.
+  // The far path is searched again from here: kept across resets, the robot would follow the
+  // path of a failed first try back to where it failed, again and again.
   far_goal_ = UINT32_MAX;
   far_search_ = false;
   route_cursor_ = 0;

@@ -30,8 +30,8 @@ struct NavigatorParams {
   int coarse_factor = 4;  // cells of the global costmap per coarse cell side, for far goals
   // A new coarse search to a far goal the robot strayed 2 m from the path to expands at most
   // this many cells per cycle (~0.5 ms here) and goes on over the next cycles, the old path
-  // guiding meanwhile. The first path to a goal is searched in one cycle (pv15's dock and
-  // route start: up to 40 000 expansions, 4-6 ms).
+  // guiding meanwhile. The first path to a goal is searched in one cycle (a far goal on a
+  // hectare site: tens of thousands of expansions, a few ms of the 50 ms period).
   int far_expansions_per_cycle = 5000;
   // Follow the route polyline itself while the robot is within route_max_offset_m of it and it
   // is free ahead; the grid planner only otherwise.

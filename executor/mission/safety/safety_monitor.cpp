@@ -60,8 +60,8 @@ Corridor dock_corridor(const Route& route, double half_width_m) {
     if (well_inside(w.p)) break;
   }
   // Round the lane's mouth: where the lane meets the boundary at a slant, its edge and the
-  // boundary enclose a thin sliver of outside ground that a path into the lane clips (pv15's
-  // robot stalled on its tip). A loop of radius half_width around the crossing point, widened
+  // boundary enclose a thin sliver of outside ground that a path into the lane clips (and the
+  // robot stalls on its tip). A loop of radius half_width around the crossing point, widened
   // like the rest, frees a disc of twice the half width there; it meets the boundary square.
   for (std::size_t i = 1; i < c.path.size(); ++i) {
     Point2 out = c.path[i - 1], in = c.path[i];

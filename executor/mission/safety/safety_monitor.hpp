@@ -38,7 +38,7 @@ struct SafetyParams {
   // within the localizer's error model of it (loc::LocalizerConfig::odom_*); its sigma is no
   // guide either way: Table 1's Q passes 0.30 m within 2 s of the last fix whatever the robot
   // does, and a float fix fused once the allowance is spent brings it back under 0.30 m while
-  // it can be metres off (on seq04 that let the robot start and stop six times in 12 s). A yaw
+  // it can be metres off (so a sigma bound starts and stops the robot every few seconds). A yaw
   // sigma above max_yaw_sigma_rad stops the robot once the heading is not within the model's
   // allowance either (untrusted headings are never fused, so there the sigma is a guide).
   double max_yaw_sigma_rad = 0.15;
