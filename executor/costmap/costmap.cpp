@@ -162,42 +162,21 @@ void paint_corridor(Costmap2D& map, const std::vector<Point2>& path, double half
   }
 }
 
-// Cells within `half_width_m` of any segment of the polyline are set to kCostFree in `map`.
-void clear_near(Costmap2D& map, const std::vector<Point2>& path, double half_width_m) {
-  if (path.size() == 1) {
-    const std::vector<Point2> dot{path[0], path[0]};
-    paint_corridor(map, dot, half_width_m, kCostFree, true);
-  } else {
-    paint_corridor(map, path, half_width_m, kCostFree, true);
-  }
-}
-
 // The route's hard boundary edges as lethal lines: the cells outside the boundary (lethal in
 // `outside`) whose centre is within half a cell diagonal of an edge, so no cell inside is nearer
 // the edge's line than the ground truth, as a mapped obstacle rasterised at cell centres inside
-// it. Left out within an inflation reach of the dock lane and of the dock's approach: there the
-// route reaches or leaves the boundary.
+// it. The gates of the dock lane and the dock's approach are left open (formats/route:
+// hard_edge_pieces), the same gates the geofence and the simulator leave open: a footprint
+// centred anywhere in the lane, or on the dock's approach, clears the wall.
 void mark_hard_edges(Costmap2D& obstacles, const Costmap2D& outside, const Route& route,
                      const GlobalCostmapParams& params) {
-  const std::size_t n = route.boundary.size();
-  if (n < 3) return;
+  const double r = params.inflation.inscribed_radius_m;
+  const std::vector<EdgePiece> pieces =
+      hard_edge_pieces(route, {params.corridor, params.corridor_half_width_m + r, 2.0 * r});  // construction time only
+  if (pieces.empty()) return;
   Costmap2D edges(obstacles.width(), obstacles.height(), obstacles.resolution_m(), obstacles.origin(), kCostFree);
   const double line_half_width_m = 0.5 * std::sqrt(2.0) * obstacles.resolution_m();
-  bool any_hard = false;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (boundary_edge_kind(route, i) != EdgeKind::hard) continue;
-    any_hard = true;
-    const std::vector<Point2> edge{route.boundary[i], route.boundary[(i + 1) % n]};  // construction time only
-    paint_corridor(edges, edge, line_half_width_m, kCostLethal, false);
-  }
-  if (!any_hard) return;
-  // No cost from an edge may reach where the robot's centre drives in the lane or onto the dock.
-  const double reach_m = params.inflation.inscribed_radius_m + params.inflation.inflation_radius_m;
-  clear_near(edges, {route.dock.position(), route.staging.position()}, reach_m);
-  if (!params.corridor.empty()) {
-    clear_near(edges, params.corridor, std::max(params.corridor_half_width_m, params.inflation.inscribed_radius_m) +
-                                           params.inflation.inflation_radius_m);
-  }
+  for (const EdgePiece& e : pieces) paint_corridor(edges, std::vector<Point2>{e.a, e.b}, line_half_width_m, kCostLethal, false);
   for (std::size_t i = 0; i < edges.data().size(); ++i) {
     if (edges.data()[i] == kCostLethal && outside.data()[i] == kCostLethal) obstacles.data()[i] = kCostLethal;
   }

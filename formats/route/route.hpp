@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -62,6 +63,29 @@ struct Route {
 inline EdgeKind boundary_edge_kind(const Route& route, std::size_t i) {
   return i < route.boundary_edges.size() ? route.boundary_edges[i] : EdgeKind::soft;
 }
+
+// A straight piece of a hard boundary edge.
+struct EdgePiece {
+  Point2 a;
+  Point2 b;
+};
+
+// Where the robot may pass a hard edge: the ground within `lane_gate_m` of the dock lane's
+// centre line (`lane`, may be empty) and within `dock_gate_m` of the segment from the dock to
+// the staging pose. The hard edges less those gates are what the planner's costmap, the
+// executor's geofence and stop zone and the simulator's breach count treat as a wall, so the
+// four agree on where a footprint may touch an edge. A robot of footprint radius r centred
+// anywhere in a lane of half width w clears the wall when lane_gate_m = w + r, and a robot
+// within r of the dock's approach when dock_gate_m = 2 r.
+struct EdgeGates {
+  std::span<const Point2> lane;
+  double lane_gate_m = 0.0;
+  double dock_gate_m = 0.0;
+};
+
+// The route's hard boundary edges less the gates, in boundary order. Construction time only
+// (allocates); an empty result when the route has no hard edge.
+std::vector<EdgePiece> hard_edge_pieces(const Route& route, const EdgeGates& gates);
 
 // Identifies a route's content (the codec defines how it is computed, formats/README.md);
 // checkpoints and logs carry it so a resume point is never applied to another route.

@@ -5,7 +5,7 @@
 namespace swath::sim {
 
 BreachCounter::BreachCounter(const Route& route, exec::Corridor lane, double geofence_margin_m)
-    : fence_(route, route.robot.footprint_radius_m), lane_(std::move(lane)), geofence_margin_m_(geofence_margin_m) {}
+    : fence_(route, route.robot.footprint_radius_m, lane.path, lane.half_width_m), lane_(std::move(lane)), geofence_margin_m_(geofence_margin_m) {}
 
 void BreachCounter::observe(Point2 truth, double boundary_margin_m) {
   const double lane_margin_m = -lane_.signed_distance_m(truth);

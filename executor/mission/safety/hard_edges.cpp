@@ -5,16 +5,16 @@
 
 namespace swath::exec {
 
-HardEdgeFence::HardEdgeFence(const Route& route, double footprint_radius_m)
+HardEdgeFence::HardEdgeFence(const Route& route, double footprint_radius_m, std::span<const Point2> lane_path,
+                             double lane_half_width_m)
     : boundary_(route.boundary),
-      hard_(route.boundary.size(), false),
+      pieces_(hard_edge_pieces(route, {lane_path, lane_half_width_m + footprint_radius_m, 2.0 * footprint_radius_m})),
       dock_(route.dock.position()),
       staging_(route.staging.position()),
       footprint_radius_m_(footprint_radius_m) {
   if (boundary_.size() < 3) return;
   for (std::size_t i = 0; i < boundary_.size(); ++i) {
-    hard_[i] = boundary_edge_kind(route, i) == EdgeKind::hard;
-    any_hard_ = any_hard_ || hard_[i];
+    any_hard_ = any_hard_ || boundary_edge_kind(route, i) == EdgeKind::hard;
   }
 }
 
@@ -22,43 +22,35 @@ double HardEdgeFence::overlap_m(Point2 p) const {
   constexpr double kNone = -std::numeric_limits<double>::infinity();
   if (!any_hard_ || point_segment_distance(p, dock_, staging_) <= footprint_radius_m_) return kNone;
   const std::size_t n = boundary_.size();
-  double nearest_hard_m = std::numeric_limits<double>::infinity();
-  double nearest_m = nearest_hard_m;
-  bool nearest_is_hard = false;
+  double nearest_m = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < n; ++i) {
-    const double d = point_segment_distance(p, boundary_[i], boundary_[(i + 1) % n]);
-    if (hard_[i]) nearest_hard_m = std::min(nearest_hard_m, d);
-    if (d < nearest_m) {
-      nearest_m = d;
-      nearest_is_hard = hard_[i];
-    }
+    nearest_m = std::min(nearest_m, point_segment_distance(p, boundary_[i], boundary_[(i + 1) % n]));
   }
-  // Outside across a hard edge the whole footprint is past it; outside across a soft one (the
-  // reference point's geofence judges that) the hard edges are only as near as they are.
-  const bool beyond_hard = nearest_is_hard && !point_in_ring(boundary_, p);
+  double nearest_hard_m = std::numeric_limits<double>::infinity();
+  for (const EdgePiece& e : pieces_) nearest_hard_m = std::min(nearest_hard_m, point_segment_distance(p, e.a, e.b));
+  // Outside the boundary with a wall the nearest part of it, the whole footprint went past the
+  // wall; outside through a gate or across a soft edge (the reference point's geofence judges
+  // that) the walls are only as near as they are.
+  constexpr double kSamePointM = 1e-9;
+  const bool beyond_hard = nearest_hard_m <= nearest_m + kSamePointM && !point_in_ring(boundary_, p);
   return beyond_hard ? footprint_radius_m_ + nearest_m : footprint_radius_m_ - nearest_hard_m;
 }
 
 std::size_t HardEdgeFence::point_capacity(double spacing_m) const {
   if (!any_hard_ || !(spacing_m > 0.0)) return 0;
-  const std::size_t n = boundary_.size();
   std::size_t count = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!hard_[i]) continue;
-    const Point2 d = boundary_[(i + 1) % n] - boundary_[i];
-    count += static_cast<std::size_t>(std::ceil(std::sqrt(dot(d, d)) / spacing_m)) + 2;
+  for (const EdgePiece& e : pieces_) {
+    count += static_cast<std::size_t>(std::ceil(distance(e.a, e.b) / spacing_m)) + 2;
   }
   return count;
 }
 
 std::size_t HardEdgeFence::points_near(Point2 centre, double reach_m, double spacing_m, std::span<Point2> out) const {
   if (!any_hard_ || !(spacing_m > 0.0) || !(reach_m > 0.0)) return 0;
-  const std::size_t n = boundary_.size();
   std::size_t count = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!hard_[i]) continue;
-    const Point2 a = boundary_[i];
-    const Point2 d = boundary_[(i + 1) % n] - a;
+  for (const EdgePiece& e : pieces_) {
+    const Point2 a = e.a;
+    const Point2 d = e.b - a;
     const double len2 = dot(d, d);
     if (len2 <= 0.0 || point_segment_distance(centre, a, a + d) >= reach_m) continue;
     // The part of the edge inside the disc: |a + t d - centre| <= reach_m, t in [0, 1].

@@ -15,26 +15,33 @@ class HardEdgeFence {
  public:
   HardEdgeFence() = default;
   // The route's hard edges for a round footprint of `footprint_radius_m` about the reference
-  // point. The dock's approach (contact plate to staging pose, widened by the footprint) is
-  // exempt: the site puts the dock where it stands, often with its back to a wall, and the
-  // robot must be able to reach it.
-  HardEdgeFence(const Route& route, double footprint_radius_m);
+  // point, less the gates (formats/route: hard_edge_pieces) of the dock lane `lane_path` of
+  // half width `lane_half_width_m` and of the dock's approach (contact plate to staging pose):
+  // the site puts the dock where it stands, often with its back to a wall or beyond a fence,
+  // and the robot must be able to reach it. A reference point within the footprint radius of
+  // the dock's approach is exempt as a whole.
+  HardEdgeFence(const Route& route, double footprint_radius_m, std::span<const Point2> lane_path = {},
+                double lane_half_width_m = 0.0);
   bool empty() const { return !any_hard_; }
   // How far the footprint about p reaches past the nearest hard edge, metres: negative is its
   // clearance from every hard edge, positive an overlap (a reference point outside the
-  // boundary across a hard edge counts the whole footprint plus its distance). -infinity
+  // boundary with a wall the nearest part of it counts the whole footprint plus its
+  // distance; outside through a gate only the walls' distance counts). -infinity
   // without hard edges or within the dock's approach.
   double overlap_m(Point2 p) const;
-  // Points every `spacing_m` along the hard edges within `reach_m` of `centre`, world frame,
-  // written to `out` (the count returned; stops when `out` is full), leaving out those within
-  // `reach_m` of the dock's approach. point_capacity(spacing_m) points always fit.
+  // Points every `spacing_m` along the hard edges (gates left out) within `reach_m` of
+  // `centre`, world frame, written to `out` (the count returned; stops when `out` is full),
+  // leaving out those within `reach_m` of the dock's approach. point_capacity(spacing_m)
+  // points always fit.
   std::size_t points_near(Point2 centre, double reach_m, double spacing_m, std::span<Point2> out) const;
   // How many points points_near can write at `spacing_m`: every hard edge sampled whole.
   std::size_t point_capacity(double spacing_m) const;
+  // The hard edges less the gates.
+  std::span<const EdgePiece> pieces() const { return pieces_; }
 
  private:
   Ring boundary_;
-  std::vector<bool> hard_;  // per edge i: boundary_[i] -> boundary_[i + 1]
+  std::vector<EdgePiece> pieces_;
   Point2 dock_;
   Point2 staging_;
   double footprint_radius_m_ = 0.0;

@@ -171,5 +171,41 @@ TEST(HardEdges, TheDockLaneThroughAHardEdgeIsPassable) {
   EXPECT_NE(m.update(at(13, 0.3)) & kFaultGeofence, 0);  // beside the gate the fence counts
 }
 
+TEST(HardEdges, TheGateIsAsWideAsTheLaneAndTheFootprint) {
+  // A lane of half width 0.6 through the fence at x = 10: the fence's gate spans the lane plus
+  // the footprint radius each side, [8.8, 11.2]; beyond it the fence counts again.
+  Route r = fenced_field();
+  r.dock = {10, -3, -M_PI / 2};
+  r.staging = {10, -2.3, -M_PI / 2};
+  const std::vector<Point2> lane{{10, -3}, {10, 2}};
+  const HardEdgeFence f(r, 0.6, lane, 0.6);
+  ASSERT_EQ(f.pieces().size(), 2u);
+  EXPECT_NEAR(f.pieces()[0].b.x, 8.8, 1e-6);
+  EXPECT_NEAR(f.pieces()[1].a.x, 11.2, 1e-6);
+  // Outside the field just beside the lane (the lane's own check judges it): not over the
+  // fence, which is as far as the gate's end.
+  EXPECT_NEAR(f.overlap_m({9.3, -0.2}), 0.6 - std::hypot(0.5, 0.2), 1e-6);
+  // Outside beyond the fence proper: the whole footprint is past it.
+  EXPECT_NEAR(f.overlap_m({14, -0.2}), 0.8, 1e-6);
+  // Inside, beside the gate's end: the footprint overlaps the fence post.
+  EXPECT_NEAR(f.overlap_m({12, 0.3}), 0.3, 1e-6);
+  // Without the lane the gate is closed.
+  EXPECT_NEAR(HardEdgeFence(r, 0.6).overlap_m({10.5, 0.3}), 0.3, 1e-6);
+}
+
+TEST(HardEdges, CostmapPlannerGeofenceAndSimulatorShareTheGates) {
+  Route r = fenced_field();
+  r.dock = {10, -3, -M_PI / 2};
+  r.staging = {10, -2.3, -M_PI / 2};
+  const std::vector<Point2> lane{{10, -3}, {10, 2}};
+  const std::vector<EdgePiece> pieces = hard_edge_pieces(r, {lane, 1.2, 1.2});
+  const HardEdgeFence f(r, 0.6, lane, 0.6);
+  ASSERT_EQ(pieces.size(), f.pieces().size());
+  for (std::size_t i = 0; i < pieces.size(); ++i) {
+    EXPECT_NEAR(distance(pieces[i].a, f.pieces()[i].a), 0.0, 1e-9);
+    EXPECT_NEAR(distance(pieces[i].b, f.pieces()[i].b), 0.0, 1e-9);
+  }
+}
+
 }  // namespace
 }  // namespace swath::exec

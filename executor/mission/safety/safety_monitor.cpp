@@ -221,7 +221,7 @@ int SafetyMonitor::stop_zone_hits_classified(std::span<const Point2> points, std
 }
 
 void SafetyMonitor::set_hard_edges(const Route& route) {
-  hard_edges_ = HardEdgeFence(route, p_.footprint_radius_m);
+  hard_edges_ = HardEdgeFence(route, p_.footprint_radius_m, corridor_.path, corridor_.half_width_m);
   edge_points_.assign(hard_edges_.point_capacity(p_.hard_edge_spacing_m), Point2{});
 }
 
@@ -232,8 +232,6 @@ int SafetyMonitor::hard_edge_hits(const SafetyInputs& in) {
   const double c = std::cos(in.pose.yaw_rad), s = std::sin(in.pose.yaw_rad);
   std::size_t kept = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    // Where the dock lane passes a gate in the fence the lane's own check applies.
-    if (corridor_.signed_distance_m(edge_points_[i]) <= reach_m) continue;
     const Point2 d = edge_points_[i] - in.pose.position();
     edge_points_[kept++] = {c * d.x + s * d.y, -s * d.x + c * d.y};
   }

@@ -186,6 +186,8 @@ class SafetyMonitor {
   // How far outside the admissible ground (boundary or dock corridor) the pose is (negative
   // inside), metres.
   double outside_distance_m(Point2 p) const;
+  // Whether p lies in the dock lane (false without one).
+  bool in_dock_lane(Point2 p) const { return corridor_.signed_distance_m(p) <= 0.0; }
   std::uint32_t geofence_breaches() const { return breaches_; }
   // Clears the latched geofence stop (operator action).
   void reset_geofence() { latched_ &= static_cast<std::uint16_t>(~kFaultGeofence); }
