@@ -111,7 +111,10 @@ struct Executor::Impl {
   // A navigator that failed on the way to the staging pose or out of the lane: wait
   // cfg.recovery.wait_s, then plan again from here, spending `budget`; parks when it is spent.
   // `retry_at_s` holds the wait's end.
-  Status retry_navigation(double t_s, nav::Navigator& n, nav::RetryBudget& budget, double& retry_at_s);
+  Status retry_navigation(double t_s, nav::Navigator& n, nav::RetryBudget& budget, Point2 target, double& retry_at_s);
+  double progress_step_m() const;
+  bool lane_wanted() const;
+  void start_leaving_lane(double t_s);
   // A recovery motion's result as the leaf's status, its command (motion_cmd) as this cycle's.
   Status motion_status(StepResult r) {
     cmd_v = motion_cmd.v_mps;
@@ -195,7 +198,6 @@ struct Executor::Impl {
   std::vector<bt::Recovery*> recovery_nodes;  // the trees' recovery nodes (their own budgets)
   std::uint32_t route_progress = 0;           // goals reached + dropped when last noted
   nav::RetryBudget route_start_budget;
-  Point2 route_start_fail_at;
   nav::RetryBudget staging_budget, lane_budget;
   double staging_retry_at_s = -1e300, lane_retry_at_s = -1e300;
   nav::RetryBudget docking_budget;

@@ -25,9 +25,16 @@ std::unique_ptr<bt::Node> Executor::Impl::make_leaf(std::string_view name, const
   if (name == "Undock") {
     return std::make_unique<FunctionAction>(n, [this](double t_s, bool starting) {
       if (starting) {
-        if (!charging() && !near_dock()) return Status::success;  // not on the dock (e.g. after a reboot)
-        undock.start(dock_prior_in_odom());
-        leaving_lane = false;
+        const bool on_dock = charging() || near_dock();
+        // Halted in the lane (a safety stop on the way out): drive the rest of the lane out.
+        const bool in_lane = !on_dock && safety.in_dock_lane(pose_.position()) && lane_wanted();
+        if (!on_dock && !in_lane) return Status::success;  // not on the dock (e.g. after a reboot)
+        leaving_lane = in_lane;
+        if (in_lane) {
+          start_leaving_lane(t_s);
+        } else {
+          undock.start(dock_prior_in_odom());
+        }
       }
       leaf_state_ = MissionState::undocking;
       if (!leaving_lane) {
@@ -38,13 +45,9 @@ std::unique_ptr<bt::Node> Executor::Impl::make_leaf(std::string_view name, const
         cmd_w = c.w_radps;
         if (r == StepResult::failed) return Status::failure;  // the way out is blocked
         if (r == StepResult::running) return Status::running;
-        // Coverage resumes beyond the dock's lane: drive the lane out first, along the route's
-        // own waypoints (a plan from the lane straight to a far goal clips its edges).
-        if (lane_wp.empty() || goals.next_goal_index() < lane_wp.size()) return Status::success;
+        if (!lane_wanted()) return Status::success;
         leaving_lane = true;
-        lane_retry_at_s = -1e300;
-        lane_goals.restore(nav::GoalCheckpoint{});
-        lane_nav.reset(t_s, pose_);
+        start_leaving_lane(t_s);
       }
       if (t_s < lane_retry_at_s) return Status::running;  // waiting before planning again
       const nav::NavOutput out = lane_nav.step(t_s, pose_, v_now);
@@ -54,7 +57,7 @@ std::unique_ptr<bt::Node> Executor::Impl::make_leaf(std::string_view name, const
         lane_budget.refill();
         return Status::success;
       }
-      if (out.status != nav::NavStatus::running) return retry_navigation(t_s, lane_nav, lane_budget, lane_retry_at_s);
+      if (out.status != nav::NavStatus::running) return retry_navigation(t_s, lane_nav, lane_budget, lane_wp.back().p, lane_retry_at_s);
       return Status::running;
     });
   }
@@ -78,11 +81,10 @@ std::unique_ptr<bt::Node> Executor::Impl::make_leaf(std::string_view name, const
             return Status::success;
           }
           if (out.status == nav::NavStatus::running) return Status::running;
-          // A long transit (back from charging, tens of metres between obstacles) meets blocked moments:
-          // plan again from here unless it keeps failing in one place. Failing a metre on from
-          // the last failure is progress towards the start; halts refill nothing.
-          if (distance(pose_.position(), route_start_fail_at) > 1.0) route_start_budget.refill();
-          route_start_fail_at = pose_.position();
+          // A long transit (back from charging, tens of metres between obstacles) meets blocked
+          // moments: plan again from here unless it stops getting nearer; halts refill nothing.
+          const double to_go_m = goals.done() ? 0.0 : distance(pose_.position(), goals.waypoint(goals.next_goal_index()).p);
+          route_start_budget.progress(to_go_m, progress_step_m());
           if (route_start_budget.spend()) {
             nav.reset(t_s, pose_);
             return Status::running;
@@ -186,7 +188,7 @@ bt::Status Executor::Impl::docking_sequence(double t_s, bool starting, bool char
       dock_attempts_seen = 0;
     } else if (out.status != nav::NavStatus::running) {
       // Blocked on the way: wait, then try again from here (the navigator replans).
-      return retry_navigation(t_s, staging_nav, staging_budget, staging_retry_at_s);
+      return retry_navigation(t_s, staging_nav, staging_budget, route.staging.position(), staging_retry_at_s);
     } else {
       return Status::running;
     }
@@ -229,9 +231,25 @@ bt::Status Executor::Impl::docking_approach(double t_s) {
   return Status::success;
 }
 
-bt::Status Executor::Impl::retry_navigation(double t_s, nav::Navigator& n, nav::RetryBudget& budget,
+// Coverage resumes beyond the dock's lane: the lane is driven out first, along the route's own
+// waypoints (a plan from the lane straight to a far goal clips its edges).
+bool Executor::Impl::lane_wanted() const { return !lane_wp.empty() && goals.next_goal_index() >= lane_wp.size(); }
+
+void Executor::Impl::start_leaving_lane(double t_s) {
+  lane_retry_at_s = -1e300;
+  lane_goals.restore(nav::GoalCheckpoint{});
+  lane_nav.reset(t_s, pose_);
+}
+
+// Progress that refills a navigation retry budget: nearer the target than ever by more than
+// half the local costmap. Whatever stopped the robot lay within its local window; past that,
+// a new stop is a new obstacle, not the same one tried again.
+double Executor::Impl::progress_step_m() const { return 0.5 * cfg.local_costmap.size_m; }
+
+bt::Status Executor::Impl::retry_navigation(double t_s, nav::Navigator& n, nav::RetryBudget& budget, Point2 target,
                                             double& retry_at_s) {
   cmd_v = cmd_w = 0.0;
+  budget.progress(distance(pose_.position(), target), progress_step_m());
   if (!budget.spend()) {
     park(budget.what());
     return Status::failure;
@@ -242,3 +260,4 @@ bt::Status Executor::Impl::retry_navigation(double t_s, nav::Navigator& n, nav::
 }
 
 }  // namespace swath::exec
+

@@ -6,6 +6,8 @@
 // robot that keeps tripping would retry for ever.
 #pragma once
 
+#include <limits>
+
 namespace swath::nav {
 
 class RetryBudget {
@@ -25,6 +27,16 @@ class RetryBudget {
   void refill() {
     used_ = 0;
     exhausted_ = false;
+    best_to_go_m_ = kNoProgressYet;
+  }
+  // For a loop that drives towards one target: called with the distance still to go before
+  // each spend. Nearer than ever before by more than `step_m` is progress and refills the
+  // budget; the refills are bounded by the first distance over `step_m`, so the loop still
+  // ends. A robot that fails, backs off and fails again in one place gains nothing.
+  void progress(double to_go_m, double step_m) {
+    if (!(to_go_m < best_to_go_m_ - step_m)) return;
+    if (best_to_go_m_ != kNoProgressYet) used_ = 0;
+    best_to_go_m_ = to_go_m;
   }
   bool exhausted() const { return exhausted_; }
   int used() const { return used_; }
@@ -34,8 +46,10 @@ class RetryBudget {
  private:
   int limit_;
   const char* what_;
+  static constexpr double kNoProgressYet = std::numeric_limits<double>::infinity();
   int used_ = 0;
   bool exhausted_ = false;
+  double best_to_go_m_ = kNoProgressYet;
 };
 
 }  // namespace swath::nav
