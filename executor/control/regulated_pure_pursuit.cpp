@@ -208,8 +208,25 @@ ControlCommand RegulatedPurePursuit::compute(double t_s, const Pose2& pose, doub
     r.free_distance_m = s.cmd.free_distance_m;
     return r;
   }
+  if (!s.clear && turns_onto_clear_path(cycle, s)) {
+    // The path is clear but the arc towards the carrot cuts into the inflated zone beside it
+    // (the robot lies off the path in a narrow gap). Turning in place sweeps nothing new for a
+    // round footprint; facing the carrot, the arc straightens onto the path. The robot brakes
+    // at once, as for a collision, and turns from standstill.
+    last_v_ = 0.0;
+    ControlCommand r = rotate(t_s, s.carrot_angle_rad, ControlStatus::rotating);
+    r.lookahead_m = s.cmd.lookahead_m;
+    r.carrot = s.cmd.carrot;
+    r.free_distance_m = s.cmd.free_distance_m;
+    return r;
+  }
   if (!s.clear) return stop_for_collision(t_s, s.cmd);
   return finish(t_s, s.twist.v_mps, s.twist.w_radps, s.cmd);
+}
+
+bool RegulatedPurePursuit::turns_onto_clear_path(const Cycle& cycle, const Steering& s) const {
+  const bool path_clear = !cycle.clearance.blocked || cycle.clearance.free_m > params_.min_lookahead_m;
+  return path_clear && std::abs(s.carrot_angle_rad) > params_.aligned_for_arc_rad;
 }
 
 }  // namespace swath::nav

@@ -105,6 +105,7 @@ class RegulatedPurePursuit {
   Steering steer(const Cycle& cycle, double lookahead_m);
   double linear_speed(const Cycle& cycle, double curvature_1pm) const;
   double arc_check_distance_m(const Cycle& cycle, double v_mps, double carrot_distance_m) const;
+  bool turns_onto_clear_path(const Cycle& cycle, const Steering& s) const;
 
   RppParams params_;
   InflationParams inflation_;

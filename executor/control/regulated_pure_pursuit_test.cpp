@@ -188,13 +188,28 @@ TEST(Rpp, CollisionAheadOnTheCommandedArcOnly) {
     EXPECT_EQ(c.status, ControlStatus::following);
     EXPECT_NEAR(c.lookahead_m, RppParams{}.min_lookahead_m, 1e-12);
   }
-  // Closer, so that every arc towards the path meets it: stop at once.
+  // Closer, so that every arc towards the path meets it while the path is clear: stop at
+  // once and turn in place towards the carrot (a round footprint sweeps nothing new).
   RegulatedPurePursuit rpp2({}, kInfl);
   auto m2 = free_map();
   for (double y = 0.075; y < 0.5; y += 0.05) m2.set_cost(m2.world_to_cell({0.175, y}), kCostInscribed);
-  const ControlCommand stop = rpp2.compute(0.0, {0, 0.15, 0.0}, 0.4, {straight, false}, m2);
-  EXPECT_EQ(stop.status, ControlStatus::collision_ahead);
-  EXPECT_EQ(stop.v_mps, 0.0);
+  const ControlCommand turn = rpp2.compute(0.0, {0, 0.15, 0.0}, 0.4, {straight, false}, m2);
+  EXPECT_EQ(turn.status, ControlStatus::rotating);
+  EXPECT_EQ(turn.v_mps, 0.0);
+  EXPECT_LT(turn.w_radps, 0.0);  // towards the path at y = 0
+  // Facing the carrot already, with an obstacle on that line (off the path): nothing to turn
+  // towards, a stop. One lookahead only, so there is one carrot.
+  RppParams one;
+  one.min_lookahead_m = one.max_lookahead_m = 0.6;
+  const Pose2 off{0, 0.25, 0.0};
+  const Point2 c = RegulatedPurePursuit(one, kInfl).compute(0.0, off, 0.4, {straight, false}, free_map()).carrot;
+  const Pose2 facing_pose{off.x_m, off.y_m, std::atan2(c.y - off.y_m, c.x - off.x_m)};
+  auto m3 = free_map();
+  const Point2 ahead = off.position() + (0.2 / distance(c, off.position())) * (c - off.position());
+  m3.set_cost(m3.world_to_cell(ahead), kCostInscribed);
+  const ControlCommand facing = RegulatedPurePursuit(one, kInfl).compute(0.0, facing_pose, 0.4, {straight, false}, m3);
+  EXPECT_EQ(facing.status, ControlStatus::collision_ahead);
+  EXPECT_EQ(facing.v_mps, 0.0);
 }
 
 

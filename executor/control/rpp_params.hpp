@@ -31,6 +31,10 @@ struct RppParams {
   double approach_velocity_scaling_dist_m = 0.6;
   double min_approach_linear_velocity_mps = 0.05;
   double max_allowed_time_to_collision_s = 1.0;
+  // A colliding arc on a clear path turns the robot in place towards the carrot until the
+  // carrot's bearing is below this: at the shortest lookahead (0.3 m) the remaining arc then
+  // departs from the straight line by about one 5 cm costmap cell over the 0.4 m checked.
+  double aligned_for_arc_rad = 0.1;
   // Braking to the first blocked point along the path: stop this far (arc length) before it.
   double obstacle_stop_margin_m = 0.25;
   double obstacle_decel_mps2 = 0.5;

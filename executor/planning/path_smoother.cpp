@@ -11,7 +11,14 @@ PathSmoother::PathSmoother(int max_points, const PathSmootherParams& params) : p
 }
 
 namespace {
-bool blocked(const Costmap2D& map, Point2 p) { return impassable(map.cost_at(p)); }
+// A smoothing move may not take a point nearer to an obstacle than the planner put it: into an
+// impassable cell, or into an inflated cell costlier than the point's planned one. The planner
+// weighs clearance against length; a smoother that ignores the cost gradient pulls the path
+// onto the inscribed zone's rim, where the least tracking error makes the arc ahead collide.
+bool refused(const Costmap2D& map, Point2 to, Point2 planned) {
+  const std::uint8_t c = map.cost_at(to);
+  return impassable(c) || (c != kCostFree && c > map.cost_at(planned));
+}
 }  // namespace
 
 void PathSmoother::smooth(std::vector<Point2>& path, const Costmap2D& costmap) {
@@ -27,7 +34,7 @@ void PathSmoother::smooth(std::vector<Point2>& path, const Costmap2D& costmap) {
       const Point2 y = path[i];
       const Point2 moved = y + params_.w_data * (original_[i] - y) +
                            params_.w_smooth * (path[i + 1] + path[i - 1] - 2.0 * y);
-      if (blocked(costmap, moved) && !blocked(costmap, y)) continue;
+      if (refused(costmap, moved, original_[i]) && !impassable(costmap.cost_at(y))) continue;
       path[i] = moved;
       change += std::abs(moved.x - y.x) + std::abs(moved.y - y.y);
     }
@@ -43,7 +50,7 @@ void PathSmoother::smooth(std::vector<Point2>& path, const Costmap2D& costmap) {
       Point2 s{};
       for (int k = 0; k < 7; ++k) s = s + kC[k] * scratch_[i + static_cast<std::size_t>(k) - 3];
       const Point2 filtered = (1.0 / 21.0) * s;
-      if (blocked(costmap, filtered) && !blocked(costmap, path[i])) continue;
+      if (refused(costmap, filtered, original_[i]) && !impassable(costmap.cost_at(path[i]))) continue;
       path[i] = filtered;
     }
   }

@@ -25,7 +25,8 @@ class PathSmoother {
  public:
   explicit PathSmoother(int max_points, const PathSmootherParams& params = {});
   // Smooths `path` in place; the first and last points never move; no point is moved onto a
-  // cell with cost ≥ 253 (or unknown).
+  // cell with cost ≥ 253 (or unknown), nor onto an inflated cell costlier than where the
+  // planner put it.
   void smooth(std::vector<Point2>& path, const Costmap2D& costmap);
 
  private:

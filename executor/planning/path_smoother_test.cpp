@@ -67,6 +67,32 @@ TEST(PathSmoother, NeverMovesAPointIntoInscribedCost) {
   for (const Point2& q : p) EXPECT_FALSE(impassable(m.cost_at(q))) << q.x << "," << q.y;
 }
 
+TEST(PathSmoother, NeverPullsThePathNearerToAnObstacleThanThePlannerPutIt) {
+  // Inflated cost rising towards the corner's inside: smoothing the corner would cut into it.
+  Costmap2D m(100, 100, 0.05, {-1.0, -1.0}, 0);
+  for (int y = 0; y < 100; ++y)
+    for (int x = 0; x < 100; ++x) {
+      const Point2 c = m.cell_centre({x, y});
+      if (c.x < 1.97 && c.y > 0.03) {
+        const double d = std::min(1.97 - c.x, c.y - 0.03);  // depth into the corner's inside
+        m.set_cost({x, y}, static_cast<std::uint8_t>(std::min(252.0, 20.0 + 400.0 * d)));
+      }
+    }
+  std::vector<Point2> p = corner_path();
+  std::vector<std::uint8_t> planned;
+  for (const Point2& q : p) planned.push_back(m.cost_at(q));
+  PathSmoother s(512);
+  s.smooth(p, m);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    EXPECT_LE(m.cost_at(p[i]), std::max<std::uint8_t>(planned[i], kCostFree)) << p[i].x << "," << p[i].y;
+  }
+  // In free space the same corner is rounded (the rule does not freeze smoothing).
+  Costmap2D free_map(100, 100, 0.05, {-1.0, -1.0}, 0);
+  std::vector<Point2> q = corner_path();
+  s.smooth(q, free_map);
+  EXPECT_LT(max_turn(q), 0.5);
+}
+
 TEST(Resample, SpacingAndEnds) {
   std::vector<Point2> raw = {{0.0, 0.0}, {1.0, 0.0}, {1.0, 0.55}};
   std::vector<Point2> out;
