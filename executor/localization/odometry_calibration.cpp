@@ -11,10 +11,14 @@ namespace {
 constexpr double kPriorTurn_rad2 = 1.0;
 constexpr double kPriorDistance_m2 = 25.0;
 
+// The error fraction the residuals leave: `sigmas` RMS residuals, never below the floor. Before
+// the fit has its windows, the uncalibrated default unless windows it could not explain show
+// more: an odometry the calibration cannot fit is at least as wrong as those windows say.
 double rms_fraction(double res2, double weight, double fallback, double floor, double sigmas,
                     int min_windows) {
-  if (weight < min_windows - 0.5) return fallback;
-  return std::max(floor, sigmas * std::sqrt(res2 / weight));
+  const double measured = weight > 0.0 ? sigmas * std::sqrt(res2 / weight) : 0.0;
+  if (weight < min_windows - 0.5) return std::max(fallback, measured);
+  return std::max(floor, measured);
 }
 
 }  // namespace
@@ -57,10 +61,11 @@ void OdometryCalibration::on_heading(double yaw_rad, double sigma_rad) {
 void OdometryCalibration::close_heading_window(double dpsi_rad, double noise_var_rad2) {
   const double th = win_theta_rad_, s = win_s_m_;
   const bool turn = std::abs(th) >= c_.min_turn_window_rad;
-  // A window no calibration within max_correction explains is a bad measurement, not a fit.
-  if (turn && std::abs((dpsi_rad - drift_ * s) / th - 1.0) > c_.max_correction) return;
-  if (!turn && std::abs(dpsi_rad - th) > c_.max_drift_rad_per_m * std::abs(s)) return;
-  if (heading_calibrated()) {
+  // A window no calibration within max_correction explains stays out of the fit (one bad yaw
+  // would bend it), but not out of the error model: it is an error the odometry showed.
+  const bool unexplained = turn ? std::abs((dpsi_rad - drift_ * s) / th - 1.0) > c_.max_correction
+                                : std::abs(dpsi_rad - th) > c_.max_drift_rad_per_m * std::abs(s);
+  if (heading_calibrated() || unexplained) {
     // Out of sample, less what the two yaws' own noise explains.
     const double r = dpsi_rad - (k_turn_ * th + drift_ * s);
     const double e2 = std::max(0.0, r * r - noise_var_rad2);
@@ -72,6 +77,7 @@ void OdometryCalibration::close_heading_window(double dpsi_rad, double noise_var
       drift_res_w_ = c_.forgetting * drift_res_w_ + 1.0;
     }
   }
+  if (unexplained) return;
   const double l = c_.forgetting;
   a11_ = l * a11_ + th * th;
   a12_ = l * a12_ + th * s;
@@ -90,14 +96,15 @@ void OdometryCalibration::close_heading_window(double dpsi_rad, double noise_var
 void OdometryCalibration::on_position(const Point2& antenna_m, double sigma_m) {
   if (distance_anchor_ && dwin_s_m_ >= c_.min_distance_window_m) {
     const double chord = distance(antenna_m, anchor_p_), s = dwin_s_m_;
-    if (std::abs(chord / s - 1.0) <= c_.max_correction) {
-      if (distance_calibrated()) {
-        // Along the chord each end's noise counts once per axis.
-        const double r = chord - k_dist_ * s;
-        const double e2 = std::max(0.0, r * r - anchor_p_var_ - sigma_m * sigma_m) / (s * s);
-        dist_res2_ = c_.forgetting * dist_res2_ + e2;
-        dist_res_w_ = c_.forgetting * dist_res_w_ + 1.0;
-      }
+    // Out of the fit when no calibration within max_correction explains it, but into the
+    // error model (as for the heading windows). Along the chord each end's noise counts once.
+    const bool unexplained = std::abs(chord / s - 1.0) > c_.max_correction;
+    if (distance_calibrated() || unexplained) {
+      const double r = chord - k_dist_ * s;
+      dist_res2_ = c_.forgetting * dist_res2_ + std::max(0.0, r * r - anchor_p_var_ - sigma_m * sigma_m) / (s * s);
+      dist_res_w_ = c_.forgetting * dist_res_w_ + 1.0;
+    }
+    if (!unexplained) {
       d11_ = c_.forgetting * d11_ + s * s;
       db_ = c_.forgetting * db_ + s * chord;
       ++distance_windows_;

@@ -94,5 +94,18 @@ TEST(OdometryCalibration, RefusesWindowsNoCalibrationExplains) {
   EXPECT_NEAR(with.yaw_drift_rad_per_m(), without.yaw_drift_rad_per_m(), 2e-4);
 }
 
+// A 15 % track error (worn tyres, wet grass) turns the odometry's turns by more than any
+// calibration within 10 % explains: every turn window is refused from the fit, and the error
+// model says how wrong the odometry is instead of keeping its 2 % default.
+TEST(OdometryCalibration, AnErrorItCannotFitRaisesTheErrorModel) {
+  Drive worn;
+  worn.true_turn_per_odom = 1.0 / 1.15;
+  const OdometryCalibration cal = drive(worn, 30);
+  EXPECT_NEAR(cal.turn_scale(), 1.0, 0.01);  // no turn window fitted
+  EXPECT_GE(cal.turn_error(), 0.13) << "the 15 % must show, in its RMS residual times the sigmas";
+  // The same drive within what the fit explains keeps a small error once calibrated.
+  EXPECT_LT(drive(Drive{}, 30).turn_error(), 0.02);
+}
+
 }  // namespace
 }  // namespace swath::loc
