@@ -27,6 +27,9 @@ void Executor::Impl::publish_status() {
   status.pose_estimate = pose_;
   status.pose_sigma_m = std::max(h.sigma_x_m, h.sigma_y_m);
   status.yaw_sigma_rad = h.sigma_yaw_rad;
+  status.position_bound_m = h.position_bound_m;
+  status.heading_bound_rad = h.heading_bound_rad;
+  status.pose_vouched = h.position_within_allowance && h.heading_within_allowance;
   status.localization_degraded = h.degraded;
   status.odom_distance_scale = h.odom_distance_scale;
   status.odom_turn_scale = h.odom_turn_scale;

@@ -42,6 +42,11 @@ struct ExecutorStatus {
   Pose2 pose_estimate;
   double pose_sigma_m = 0.0;
   double yaw_sigma_rad = 0.0;
+  // The localizer's protection levels (LocalizerHealth) and whether it vouches for the pose
+  // (both within their limits): the safety monitor's inputs.
+  double position_bound_m = 0.0;
+  double heading_bound_rad = 0.0;
+  bool pose_vouched = false;
   bool localization_degraded = false;
   // The localizer's online odometry calibration and the error it leaves (fractions).
   double odom_distance_scale = 1.0, odom_turn_scale = 1.0;

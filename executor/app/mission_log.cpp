@@ -38,10 +38,15 @@ void Executor::Impl::log_cycle(double t_s) {
   }
   if (t_s >= next_pose_log_s) {
     next_pose_log_s = t_s + cfg.log_pose_period_s;
-    put("/estimate/pose", std::snprintf(json, sizeof json,
-                                        R"({"x":%.4f,"y":%.4f,"yaw":%.5f,"sigma":%.4f,"yaw_sigma":%.5f,"degraded":%s})",
-                                        pose_.x_m, pose_.y_m, pose_.yaw_rad, status.pose_sigma_m, status.yaw_sigma_rad,
-                                        status.localization_degraded ? "true" : "false"));
+    // Bounds without a fix or heading yet are infinite; JSON has no infinity: logged capped.
+    constexpr double kUnbounded = 1e9;
+    put("/estimate/pose",
+        std::snprintf(json, sizeof json,
+                      R"({"x":%.4f,"y":%.4f,"yaw":%.5f,"sigma":%.4f,"yaw_sigma":%.5f,"bound":%.4f,"yaw_bound":%.5f,)"
+                      R"("vouched":%s,"degraded":%s})",
+                      pose_.x_m, pose_.y_m, pose_.yaw_rad, status.pose_sigma_m, status.yaw_sigma_rad,
+                      std::min(status.position_bound_m, kUnbounded), std::min(status.heading_bound_rad, kUnbounded),
+                      status.pose_vouched ? "true" : "false", status.localization_degraded ? "true" : "false"));
     put("/cmd_vel", std::snprintf(json, sizeof json, R"({"v":%.4f,"w":%.4f,"tool":%s})", status.cmd_v_mps,
                                   status.cmd_w_radps, status.tool_on ? "true" : "false"));
   }

@@ -48,6 +48,7 @@ std::vector<Key> keys(RobotConfig& c) {
       {"localization.odom_turn_error", &l.calibration.turn_error},
       {"localization.odom_yaw_drift_rad_per_m", &l.calibration.yaw_drift_rad_per_m},
       {"localization.max_dead_reckoning_error_m", &l.max_dead_reckoning_error_m},
+      {"localization.integrity_risk", &l.integrity_risk},
       {"localization.max_dead_reckoning_yaw_rad", &l.max_dead_reckoning_yaw_rad},
       {"base.max_wheel_speed_mps", &c.base.max_wheel_speed_mps},
       {"base.heartbeat_timeout_s", &c.base.heartbeat_timeout_s},
@@ -248,6 +249,8 @@ Result<RobotConfig> parse_robot_config(std::string_view text, const std::string&
         {"localization.odom_yaw_drift_rad_per_m", cal.yaw_drift_rad_per_m}};
     for (const auto& [key, value] : fractions)
       if (!(value >= 0)) return bad(key, "must not be negative");
+    if (!(c.localization.integrity_risk > 0 && c.localization.integrity_risk < 0.5))
+      return bad("localization.integrity_risk", "must be a probability in (0, 0.5)");
     if (!(c.localization.max_dead_reckoning_error_m > 0))
       return bad("localization.max_dead_reckoning_error_m", "must be positive");
     if (!(c.localization.max_dead_reckoning_yaw_rad > 0))

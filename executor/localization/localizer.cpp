@@ -24,11 +24,35 @@ Eigen::Vector2d rotate(double yaw_rad, const Eigen::Vector2d& v) {
   return {c * v.x() - s * v.y(), s * v.x() + c * v.y()};
 }
 
+// Sigmas of a bound a 2-D Gaussian error exceeds with probability `risk`, on its larger sigma
+// (exact for an isotropic one: P(r > k sigma) = exp(-k^2 / 2)).
+double horizontal_quantile(double risk) { return std::sqrt(-2.0 * std::log(risk)); }
+
+// Sigmas of a bound a 1-D Gaussian error exceeds (either side) with probability `risk`:
+// erfc(k / sqrt 2) = risk, by bisection.
+double two_sided_quantile(double risk) {
+  double lo = 0.0, hi = 40.0;
+  for (int k = 0; k < 100; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (std::erfc(mid / std::sqrt(2.0)) > risk ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+// The error model's fractions at the same risk as the bounds they grow.
+OdometryCalibrationConfig at_risk(OdometryCalibrationConfig c, double risk) {
+  c.residual_sigmas = two_sided_quantile(risk);
+  return c;
+}
+
 }  // namespace
 
 Localizer::Localizer(const LocalizerConfig& config, const LocalFrame& frame)
-    : config_(config), frame_(frame), ekf_(config.ekf), course_(config.course),
-      calib_(config.calibration) {
+    : config_(config),
+      horizontal_quantile_(horizontal_quantile(config.integrity_risk)),
+      heading_quantile_(two_sided_quantile(config.integrity_risk)),
+      frame_(frame), ekf_(config.ekf), course_(config.course),
+      calib_(at_risk(config.calibration, config.integrity_risk)) {
   ekf_.set_state(StateVec::Zero(), initial_covariance(config_));
 }
 
@@ -112,7 +136,7 @@ void Localizer::on_gga(const gnss::Gga& g) {
     last_position_t_s_ = t_s_;
     if (trusted) {
       have_trusted_position_ = true;
-      health_.dead_reckoning_error_m = std::max(sigma.x(), sigma.y());
+      health_.position_bound_m = horizontal_quantile_ * std::max(sigma.x(), sigma.y());
     }
     return;
   }
@@ -152,7 +176,7 @@ void Localizer::on_gga(const gnss::Gga& g) {
   last_position_t_s_ = t_s_;
   if (trusted) {
     have_trusted_position_ = true;
-    health_.dead_reckoning_error_m = std::max(sigma.x(), sigma.y());
+    health_.position_bound_m = horizontal_quantile_ * std::max(sigma.x(), sigma.y());
     calib_.on_position({z.x(), z.y()}, std::max(sigma.x(), sigma.y()));
     feed_course(z, std::max(sigma.x(), sigma.y()));
   }
@@ -204,7 +228,7 @@ bool Localizer::apply_yaw(double yaw_rad, double var_rad2, double gate, SensorCo
   ++counts.accepted;
   last_t_s = t_s_;
   have_yaw_ = true;
-  health_.dead_reckoning_yaw_rad = std::sqrt(var_rad2);
+  health_.heading_bound_rad = heading_quantile_ * std::sqrt(var_rad2);
   return true;
 }
 
@@ -240,9 +264,8 @@ void Localizer::on_wheel_ticks(double t_s, double sample_t_s, std::int64_t left_
   odom_v_mps_ = v;
   odom_yaw_rad_ = wrap_angle_rad(odom_yaw_rad_ + w * dt);
   const double ds = std::abs(v) * dt;
-  health_.dead_reckoning_yaw_rad +=
-      calib_.turn_error() * std::abs(w) * dt + calib_.yaw_drift_error_rad_per_m() * ds;
-  health_.dead_reckoning_error_m += ds * (calib_.scale_error() + health_.dead_reckoning_yaw_rad);
+  health_.heading_bound_rad += calib_.turn_error() * std::abs(w) * dt + calib_.yaw_drift_error_rad_per_m() * ds;
+  health_.position_bound_m += ds * (calib_.scale_error() + health_.heading_bound_rad);
 
   // One tick of quantisation per wheel and sample: uniform, variance q^2 / 12.
   const double q = m_per_tick / dt;
@@ -293,8 +316,8 @@ void Localizer::reset(double t_s, const Pose2& pose, double sigma_xy_m, double s
   ekf_.set_state(x, p);
   have_position_ = have_yaw_ = true;
   have_trusted_position_ = sigma_xy_m <= config_.trusted_position_sigma_m;
-  health_.dead_reckoning_error_m = sigma_xy_m;
-  health_.dead_reckoning_yaw_rad = sigma_yaw_rad;
+  health_.position_bound_m = horizontal_quantile_ * sigma_xy_m;
+  health_.heading_bound_rad = heading_quantile_ * sigma_yaw_rad;
   streak_ = false;
   course_.clear();
 }
@@ -330,9 +353,9 @@ LocalizerHealth Localizer::health() const {
                       std::isfinite(h.sigma_yaw_rad);
   // Without odometry the estimate only coasts on its last velocity: nothing to vouch for.
   h.position_within_allowance = finite && have_trusted_position_ && h.odometry_in_use &&
-                                h.dead_reckoning_error_m <= config_.max_dead_reckoning_error_m;
+                                h.position_bound_m <= config_.max_dead_reckoning_error_m;
   h.heading_within_allowance = finite && have_yaw_ && h.odometry_in_use &&
-                               h.dead_reckoning_yaw_rad <= config_.max_dead_reckoning_yaw_rad;
+                               h.heading_bound_rad <= config_.max_dead_reckoning_yaw_rad;
   std::uint8_t reasons = 0;
   if (!h.initialised) reasons |= kNotInitialised;
   if (t_s_ - last_position_t_s_ > config_.max_position_gap_s) reasons |= kNoPosition;

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <span>
 
 #include "executor/localization/course_heading.hpp"
@@ -88,6 +89,12 @@ struct LocalizerConfig {
   // can collect its 1.5 m, for every multipath jump gated out and from the first second of
   // every float episode.
   OdometryCalibrationConfig calibration;
+  // The integrity risk the protection levels are for: the probability, per epoch, that the true
+  // error exceeds the published bound (issue 15's target, 1 epoch in 1000). The bounds start
+  // from a fix's or heading's own sigma scaled to this risk (horizontal: the Rayleigh quantile
+  // on the larger sigma, sqrt(-2 ln risk) = 3.72; heading: the two-sided Gaussian one, 3.29)
+  // and grow by the odometry error model, whose fractions are residual RMS scaled alike.
+  double integrity_risk = 1e-3;
   double max_dead_reckoning_error_m = 0.30;
   double max_dead_reckoning_yaw_rad = 0.15;
   // A rejection streak keeps gating against S of its first epoch (Table 1's Q_p would
@@ -132,10 +139,12 @@ struct LocalizerHealth {
   bool odometry_in_use = false;
   SensorCounts gnss_position, dual_antenna_yaw, course_yaw, odometry;
   std::uint32_t gnss_resets = 0;       // rejection streaks ended by gnss_reject_reset_s
-  // The odometry error model's bounds (LocalizerConfig::odom_*): on the position since the last
-  // trusted fix, on the heading since the last absolute heading (dual antenna or course).
-  double dead_reckoning_error_m = 0.0;
-  double dead_reckoning_yaw_rad = 0.0;
+  // Protection levels, every cycle, at LocalizerConfig::integrity_risk: the horizontal position
+  // bound since the last trusted fix (its sigma at the risk's quantile, grown by the odometry
+  // error model since) and the heading bound since the last absolute heading (dual antenna or
+  // course). Without a trusted fix or heading yet: infinity.
+  double position_bound_m = std::numeric_limits<double>::infinity();
+  double heading_bound_rad = std::numeric_limits<double>::infinity();
   // Those bounds within their limits, with odometry in use: the pose is good whatever Table 1's
   // Q has made of its sigma.
   bool position_within_allowance = false;
@@ -196,6 +205,8 @@ class Localizer : private gnss::GnssSink {
                  double& last_t_s);
 
   LocalizerConfig config_;
+  double horizontal_quantile_ = 0.0;  // integrity_risk's: sigmas of a 2-D bound
+  double heading_quantile_ = 0.0;     // and of a 1-D one
   LocalFrame frame_;
   gnss::GnssParser parser_;
   Ekf ekf_;

@@ -35,7 +35,9 @@ struct OdometryCalibrationConfig {
   double max_drift_rad_per_m = 0.02;    // and a straight window drifting more than this
   int min_windows = 5;                  // of each kind before the fit is applied
   double forgetting = 0.98;             // per window: ~50 windows of memory
-  double residual_sigmas = 2.0;         // error fraction = this many RMS residuals
+  // Error fraction = this many RMS residuals (the localizer sets it to its integrity risk's
+  // two-sided Gaussian quantile).
+  double residual_sigmas = 2.0;
 };
 
 class OdometryCalibration {

@@ -137,6 +137,10 @@ std::string to_json(const SimStats& s) {
       {"pose_rmse_m", s.pose_rmse_m},
       {"heading_rmse_deg", s.heading_rmse_deg},
       {"max_pose_error_m", s.max_pose_error_m},
+      {"pose_bound_containment", s.pose_bound_containment},
+      {"heading_bound_containment", s.heading_bound_containment},
+      {"max_pose_bound_m", s.max_pose_bound_m},
+      {"max_error_while_vouched_m", s.max_error_while_vouched_m},
       {"odom_distance_scale", s.odom_distance_scale},
       {"odom_turn_scale", s.odom_turn_scale},
       {"odom_scale_error", s.odom_scale_error},
@@ -153,6 +157,7 @@ std::string to_json(const SimStats& s) {
       {"min_soc", s.min_soc},
       {"safety_stop_s", s.safety_stop_s},
       {"gnss_fixed_fraction", s.gnss_fixed_fraction},
+      {"float_fraction", s.float_fraction},
       {"can_frames", s.can_frames},
       {"watchdog_trips", s.watchdog_trips},
       {"base_tool_enables", s.base_tool_enables},
@@ -278,7 +283,7 @@ SimStats run_lockstep(const DecodedRoute& decoded, const exec::RobotConfig& conf
       cycle_us.push_back(static_cast<float>(s.last_cycle_us));
       cycle_us_by_state[static_cast<std::size_t>(s.state)].push_back(static_cast<float>(s.last_cycle_us));
       ++cycles;
-      if (robot.moved()) errors.add(s.pose_estimate, truth);
+      if (robot.moved()) errors.add(s.pose_estimate, truth, s.position_bound_m, s.heading_bound_rad, s.pose_vouched);
       // A battery return is a charge begun with goals left after covering, counted once per stay
       // on the charger. Counting entries into returning_to_dock would count more returns than
       // charges: a safety stop on the way or a localization stop while docking re-enters it,

@@ -55,6 +55,11 @@ struct SimStats {
   std::uint32_t geofence_breaches_soft = 0, geofence_breaches_hard = 0;
   double min_boundary_margin_m = 0.0;
   double pose_rmse_m = 0.0, heading_rmse_deg = 0.0, max_pose_error_m = 0.0;
+  // The executor's protection levels against the truth, over the epochs the robot moved: the
+  // share whose true error was within the published bound (position, heading), the largest
+  // finite position bound, and the largest true error while the executor vouched for the pose.
+  double pose_bound_containment = 1.0, heading_bound_containment = 1.0;
+  double max_pose_bound_m = 0.0, max_error_while_vouched_m = 0.0;
   // The executor's online odometry calibration at the end, and the error fractions it left.
   double odom_distance_scale = 1.0, odom_turn_scale = 1.0, odom_scale_error = 0.0, odom_turn_error = 0.0;
   double sim_wall_s = 0.0, realtime_factor = 0.0;
@@ -74,6 +79,7 @@ struct SimStats {
   double min_soc = 1.0;
   double safety_stop_s = 0.0;       // time in the safety_stop state, whatever the fault
   double gnss_fixed_fraction = 0.0;
+  double float_fraction = 0.0;  // share of the run the receiver reported RTK float
   std::uint64_t can_frames = 0;
   // What the injected faults did. At the base: command watchdog trips, times the tool output
   // came on, corrupt frames rejected, operator resets that cleared a latched fault (reset input

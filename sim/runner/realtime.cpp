@@ -217,7 +217,8 @@ void merge_exec_log(const mcap::File& file, const std::vector<TruthSample>& trac
     if (m.topic == "/estimate/pose") {
       pose = j;
       if (first_motion_s >= 0.0 && m.t_s() >= first_motion_s && !track.empty())
-        errors.add({j.value("x", 0.0), j.value("y", 0.0), j.value("yaw", 0.0)}, truth_at(track, m.t_s()));
+        errors.add({j.value("x", 0.0), j.value("y", 0.0), j.value("yaw", 0.0)}, truth_at(track, m.t_s()),
+                   j.value("bound", 0.0), j.value("yaw_bound", 0.0), j.value("vouched", false));
     } else if (m.topic == "/cmd_vel" && !pose.is_null()) {
       write_estimate(log, m.t_s(), {pose.value("x", 0.0), pose.value("y", 0.0), pose.value("yaw", 0.0)},
                      pose.value("sigma", 0.0), j.value("tool", false));

@@ -233,6 +233,7 @@ void SimRobot::finish(SimStats& st) const {
   const double total = gnss_.time_in(GnssFix::fixed) + gnss_.time_in(GnssFix::float_) +
                        gnss_.time_in(GnssFix::single) + gnss_.time_in(GnssFix::none);
   st.gnss_fixed_fraction = total > 0.0 ? gnss_.time_in(GnssFix::fixed) / total : 0.0;
+  st.float_fraction = total > 0.0 ? gnss_.time_in(GnssFix::float_) / total : 0.0;
   st.can_frames = can_log_ ? can_log_->lines() : 0;
   const fw::BaseEmulatorStats& b = base_.stats();
   st.watchdog_trips = b.watchdog_trips;
@@ -248,19 +249,29 @@ void SimRobot::finish(SimStats& st) const {
   st.can_frames_delayed = delay_.frames_delayed();
 }
 
-void PoseErrors::add(const Pose2& estimate, const Pose2& truth) {
+void PoseErrors::add(const Pose2& estimate, const Pose2& truth, double position_bound_m, double heading_bound_rad,
+                     bool vouched) {
   const double e = distance(estimate.position(), truth.position());
   const double ey = wrap_angle_rad(estimate.yaw_rad - truth.yaw_rad);
   err2_ += e * e;
   yaw2_ += ey * ey;
   ++n_;
   max_m_ = std::max(max_m_, e);
+  if (e <= position_bound_m) ++position_contained_;
+  if (std::abs(ey) <= heading_bound_rad) ++heading_contained_;
+  if (std::isfinite(position_bound_m)) max_bound_m_ = std::max(max_bound_m_, position_bound_m);
+  if (vouched) max_error_vouched_m_ = std::max(max_error_vouched_m_, e);
 }
 
 void PoseErrors::finish(SimStats& st) const {
-  st.pose_rmse_m = n_ ? std::sqrt(err2_ / static_cast<double>(n_)) : 0.0;
-  st.heading_rmse_deg = n_ ? std::sqrt(yaw2_ / static_cast<double>(n_)) * 180.0 / M_PI : 0.0;
+  const double n = static_cast<double>(n_);
+  st.pose_rmse_m = n_ ? std::sqrt(err2_ / n) : 0.0;
+  st.heading_rmse_deg = n_ ? std::sqrt(yaw2_ / n) * 180.0 / M_PI : 0.0;
   st.max_pose_error_m = max_m_;
+  st.pose_bound_containment = n_ ? static_cast<double>(position_contained_) / n : 1.0;
+  st.heading_bound_containment = n_ ? static_cast<double>(heading_contained_) / n : 1.0;
+  st.max_pose_bound_m = max_bound_m_;
+  st.max_error_while_vouched_m = max_error_vouched_m_;
 }
 
 RunTimer::RunTimer() : wall0_(std::chrono::steady_clock::now()), cpu0_(process_cpu_s()) {}

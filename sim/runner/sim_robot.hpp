@@ -120,15 +120,18 @@ class SimRobot {
   SimStats st_;  // the safety fields, kept up to date by sense()
 };
 
-// Estimated against true pose while the robot moves: pose and heading RMSE, max error.
+// Estimated against true pose while the robot moves: pose and heading RMSE, max error, and
+// how often the executor's protection levels contained the true error.
 class PoseErrors {
  public:
-  void add(const Pose2& estimate, const Pose2& truth);
+  void add(const Pose2& estimate, const Pose2& truth, double position_bound_m, double heading_bound_rad,
+           bool vouched);
   void finish(SimStats& st) const;
 
  private:
   double err2_ = 0.0, yaw2_ = 0.0, max_m_ = 0.0;
-  std::uint64_t n_ = 0;
+  double max_bound_m_ = 0.0, max_error_vouched_m_ = 0.0;
+  std::uint64_t n_ = 0, position_contained_ = 0, heading_contained_ = 0;
 };
 
 // Wall and CPU time of a run, for sim_wall_s, realtime_factor and their CPU counterparts.
