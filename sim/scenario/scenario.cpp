@@ -137,7 +137,8 @@ void parse_expectation(const toml::table& e, Reader& r, Expectation& x) {
                {"complete", "min_eta_c", "max_safety_stop_s", "min_battery_returns", "min_reboots",
                 "min_watchdog_trips", "max_watchdog_trips", "fault_stop", "base_fault", "min_estop_latched_s",
                 "min_resets", "max_tool_on_while_stopped_s", "max_moved_before_reset_m", "stays_stopped",
-                "min_can_frames_dropped", "min_can_frames_delayed", "min_base_crc_errors"});
+                "min_can_frames_dropped", "min_can_frames_delayed", "min_base_crc_errors",
+                "max_pedestrian_clearance_m"});
   r.flag(e, where, "complete", x.complete);
   r.number(e, where, "min_eta_c", x.min_eta_c, 0.0, 1.0);
   r.number(e, where, "max_safety_stop_s", x.max_safety_stop_s, 0.0, 1e9);
@@ -155,6 +156,7 @@ void parse_expectation(const toml::table& e, Reader& r, Expectation& x) {
   r.integer(e, where, "min_can_frames_dropped", x.min_can_frames_dropped, 0, kMaxCount);
   r.integer(e, where, "min_can_frames_delayed", x.min_can_frames_delayed, 0, kMaxCount);
   r.integer(e, where, "min_base_crc_errors", x.min_base_crc_errors, 0, kMaxCount);
+  r.number(e, where, "max_pedestrian_clearance_m", x.max_pedestrian_clearance_m, 0.0, 1e9);
   if (x.stays_stopped && x.complete) r.fail(where, "'stays_stopped = true' needs 'complete = false'");
   if (x.min_watchdog_trips > x.max_watchdog_trips)
     r.fail(where, "min_watchdog_trips " + std::to_string(x.min_watchdog_trips) + " exceeds max_watchdog_trips " +

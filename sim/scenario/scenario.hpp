@@ -131,6 +131,9 @@ struct Expectation {
   int min_can_frames_dropped = 0;
   int min_can_frames_delayed = 0;
   int min_base_crc_errors = 0;       // corrupt frames the base rejected
+  // The closest a pedestrian came to the robot's footprint: a scenario with people asks for an
+  // encounter (a walker that never meets the robot tests nothing). Infinity = none asked.
+  double max_pedestrian_clearance_m = std::numeric_limits<double>::infinity();
 };
 
 struct Scenario {

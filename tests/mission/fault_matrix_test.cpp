@@ -6,6 +6,8 @@
 // the stale sensor stopped the robot, ...). One ctest entry per scenario (they run in parallel).
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "planner/eval/coverage_eval.hpp"
 #include "planner/eval/mission_log.hpp"
 #include "sim/scenario/scenario.hpp"
@@ -44,6 +46,11 @@ void expect_fault_effects(const nlohmann::json& s, const sim::Expectation& x) {
   EXPECT_GE(s["can_frames_dropped"].get<int>(), x.min_can_frames_dropped);
   EXPECT_GE(s["can_frames_delayed"].get<int>(), x.min_can_frames_delayed);
   EXPECT_GE(s["base_crc_errors"].get<int>(), x.min_base_crc_errors);
+  if (std::isfinite(x.max_pedestrian_clearance_m)) {
+    ASSERT_FALSE(s["min_pedestrian_clearance_m"].is_null()) << "no pedestrian in the run";
+    EXPECT_LE(s["min_pedestrian_clearance_m"].get<double>(), x.max_pedestrian_clearance_m)
+        << "the pedestrian never came near the robot: the scenario tests nothing";
+  }
   if (x.stays_stopped) {
     EXPECT_FALSE(s["mission_success"].get<bool>()) << "completed without the operator's reset";
   }
