@@ -86,7 +86,7 @@ endfunction()
 # run under the sanitizer build too. Tests find the repo via SWATH_SOURCE_DIR and built
 # binaries via SWATH_BIN_DIR.
 function(swath_test name)
-  cmake_parse_arguments(A "" "TIMEOUT" "SOURCES;LINKS;LABELS" ${ARGN})
+  cmake_parse_arguments(A "" "TIMEOUT" "SOURCES;LINKS;LABELS;ARGS" ${ARGN})
   if(NOT SWATH_BUILD_TESTS)
     return()
   endif()
@@ -107,7 +107,7 @@ function(swath_test name)
   if(NOT A_TIMEOUT)
     set(A_TIMEOUT 300)
   endif()
-  add_test(NAME ${name} COMMAND ${name} --gtest_brief=1)
+  add_test(NAME ${name} COMMAND ${name} --gtest_brief=1 ${A_ARGS})
   set_tests_properties(${name} PROPERTIES LABELS "${A_LABELS}" TIMEOUT ${A_TIMEOUT}
                        WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
 endfunction()

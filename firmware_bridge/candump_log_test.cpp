@@ -103,9 +103,8 @@ TEST(Candump, IndependentReadersAcceptOurLog) {
   EXPECT_EQ(n, lines);
   EXPECT_NEAR(static_cast<double>(wheel), 20, 1);
 
-  if (std::system("/usr/bin/python3 -c 'import can' 2>/dev/null") != 0) {
-    GTEST_SKIP() << "python3-can not installed: independent reader not run";
-  }
+  ASSERT_EQ(std::system("/usr/bin/python3 -c 'import can' 2>/dev/null"), 0)
+      << "python3-can not installed (scripts/install-deps installs it): the independent reader cannot run";
   const std::string py =
       "/usr/bin/python3 -c \"\n"
       "import can\n"

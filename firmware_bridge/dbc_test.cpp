@@ -281,10 +281,10 @@ TEST_F(Dbc, SignalsMatchCodecBytes) {
 }
 
 TEST(DbcIndependentTool, CanmatrixLoadsIt) {
-  if (std::system("/usr/bin/python3 -c 'import canmatrix.formats' 2>/dev/null") != 0) {
-    GTEST_SKIP() << "python3-canmatrix not installed (apt-get install python3-canmatrix): "
-                    "the DBC is checked by our own parser only";
-  }
+  // scripts/install-deps installs it: without it the DBC would be checked by our own parser
+  // only, so its absence fails.
+  ASSERT_EQ(std::system("/usr/bin/python3 -c 'import canmatrix.formats' 2>/dev/null"), 0)
+      << "python3-canmatrix not installed (scripts/install-deps installs it)";
   const std::string dbc = std::string(SWATH_SOURCE_DIR) + "/firmware_bridge/swath_base.dbc";
   const can_frame enc = pack(EncoderFb{-20000, 31000, 54321}, 14);
   const can_frame status = pack(StatusFb{kFaultLiftTilt | kFaultBumper, true, false, false, 0, 0}, 3);

@@ -164,10 +164,11 @@ TEST(NavigatorLoop, BoustrophedonFollowedWithinFiveCentimetres) {
 }
 
 // The office planner's own seq05 route (`swath plan sites/seq05`), with its known obstacles in
-// the world for the LiDAR. Needs a planned route: SWATH_NAV_ROUTE=path/to/route.swr.
+// the world for the LiDAR. Needs a planned route: SWATH_NAV_ROUTE=path/to/route.swr (ctest's
+// nav_seq05_test plans one and runs this case; the plain entry leaves it out).
 TEST(NavigatorLoop, Seq05PlannedRouteFollowed) {
   const char* path = std::getenv("SWATH_NAV_ROUTE");
-  if (!path) GTEST_SKIP() << "set SWATH_NAV_ROUTE to a route.swr from `swath plan sites/seq05`";
+  ASSERT_NE(path, nullptr) << "set SWATH_NAV_ROUTE to a route.swr from `swath plan sites/seq05`";
   auto decoded = read_route_file(path);
   ASSERT_TRUE(decoded.ok());
   const Route& route = decoded->route;
