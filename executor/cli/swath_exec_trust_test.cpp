@@ -19,10 +19,8 @@ namespace fs = std::filesystem;
 
 using testing::CommandResult;
 
-// One of the project's programs (SWATH_BIN_DIR) with its arguments.
-CommandResult run(const std::string& args) { return testing::run_command(std::string(SWATH_BIN_DIR) + "/" + args); }
-
-std::size_t lines(const std::string& s) { return testing::count_lines(s); }
+using testing::count_lines;
+using testing::run_program;
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -36,7 +34,7 @@ class SwathExecTrust : public ::testing::Test {
     fs::remove_all(dir_);
     fs::create_directories(dir_ / "robot/keys");
     for (const char* who : {"office", "other"}) {
-      const CommandResult k = run("swath keygen -o " + (dir_ / who).string());
+      const CommandResult k = run_program("swath keygen -o " + (dir_ / who).string());
       ASSERT_EQ(k.exit_code, 0) << k.out;
     }
     fs::copy_file(dir_ / "office.pub", dir_ / "robot/keys/office.pub");
@@ -69,12 +67,12 @@ class SwathExecTrust : public ::testing::Test {
     return install_with(config_, route, extra);
   }
   CommandResult install_with(const std::string& config, const std::string& route, const std::string& extra = "") {
-    return run("swath-exec install " + route + " --store " + store_ + " --config " + config + extra);
+    return run_program("swath-exec install " + route + " --store " + store_ + " --config " + config + extra);
   }
   // Everything `run` does before it opens a device; the base socket does not exist, so a run
   // that passes the route check ends at the connect.
   CommandResult run_exec(const std::string& config) {
-    return run("swath-exec run --quiet --store " + store_ + " --config " + config + " --can-socket " +
+    return run_program("swath-exec run --quiet --store " + store_ + " --config " + config + " --can-socket " +
                (dir_ / "no-base.sock").string());
   }
 
@@ -87,7 +85,7 @@ TEST_F(SwathExecTrust, InstallRefusesUnsignedAndForeignRoutesAndChangesNothing) 
   for (const auto& [route, reason] : {std::pair{plain_, "route is unsigned"}, std::pair{other_, "does not verify"}}) {
     const CommandResult r = install(route);
     EXPECT_NE(r.exit_code, 0) << r.out;
-    EXPECT_EQ(lines(r.out), 1U) << r.out;
+    EXPECT_EQ(count_lines(r.out), 1U) << r.out;
     EXPECT_NE(r.out.find(reason), std::string::npos) << r.out;
     EXPECT_EQ(store_files(), empty) << route;
   }
@@ -104,7 +102,7 @@ TEST_F(SwathExecTrust, InstallRefusesUnsignedAndForeignRoutesAndChangesNothing) 
     EXPECT_EQ(store_files(), installed) << route;
   }
   // --trusted-key adds to the configured keys, and may come before ROUTE.
-  const CommandResult added = run("swath-exec install --trusted-key " + (dir_ / "other.pub").string() + " " + other_ +
+  const CommandResult added = run_program("swath-exec install --trusted-key " + (dir_ / "other.pub").string() + " " + other_ +
                                   " --store " + store_ + " --config " + config_);
   ASSERT_EQ(added.exit_code, 0) << added.out;
   EXPECT_NE(added.out.find("slot b"), std::string::npos) << added.out;
@@ -113,10 +111,10 @@ TEST_F(SwathExecTrust, InstallRefusesUnsignedAndForeignRoutesAndChangesNothing) 
 
 TEST_F(SwathExecTrust, RunChecksTheActiveRouteBeforeDriving) {
   // A store filled by an install without keys holds an unsigned route.
-  ASSERT_EQ(run("swath-exec install " + plain_ + " --store " + store_).exit_code, 0);
+  ASSERT_EQ(run_program("swath-exec install " + plain_ + " --store " + store_).exit_code, 0);
   const CommandResult unsigned_run = run_exec(config_);
   EXPECT_NE(unsigned_run.exit_code, 0);
-  EXPECT_EQ(lines(unsigned_run.out), 1U) << unsigned_run.out;
+  EXPECT_EQ(count_lines(unsigned_run.out), 1U) << unsigned_run.out;
   EXPECT_NE(unsigned_run.out.find("refusing to drive: "), std::string::npos) << unsigned_run.out;
   EXPECT_NE(unsigned_run.out.find("route is unsigned"), std::string::npos) << unsigned_run.out;
   // Without trusted keys the same store is driven (the run gets as far as the base).
@@ -137,12 +135,12 @@ TEST_F(SwathExecTrust, RunChecksTheActiveRouteBeforeDriving) {
   ASSERT_FALSE(write_route_file(slot, testing::strip_signature(bytes)));
   const CommandResult stripped = run_exec(config_);
   EXPECT_NE(stripped.exit_code, 0);
-  EXPECT_EQ(lines(stripped.out), 1U) << stripped.out;
+  EXPECT_EQ(count_lines(stripped.out), 1U) << stripped.out;
   EXPECT_NE(stripped.out.find("refusing to drive: " + slot.string() + ": route is unsigned"), std::string::npos)
       << stripped.out;
 
   // Signed by a foreign key (installed by someone who trusted it).
-  ASSERT_EQ(run("swath-exec install " + other_ + " --store " + store_).exit_code, 0);
+  ASSERT_EQ(run_program("swath-exec install " + other_ + " --store " + store_).exit_code, 0);
   const CommandResult foreign = run_exec(config_);
   EXPECT_NE(foreign.exit_code, 0);
   EXPECT_NE(foreign.out.find("refusing to drive: "), std::string::npos) << foreign.out;
@@ -157,20 +155,20 @@ TEST_F(SwathExecTrust, BadTrustedKeyFilesAreNamed) {
       {"garbled.pub", "keys/garbled.pub: not a key file: expected one line 'swath-ed25519-public <64 hex digits>'"},
       {"secret.pub", "keys/secret.pub: a secret key, not a public key"},
   };
-  ASSERT_EQ(run("swath-exec install " + office_ + " --store " + store_).exit_code, 0);
+  ASSERT_EQ(run_program("swath-exec install " + office_ + " --store " + store_).exit_code, 0);
   const auto before = store_files();
   for (const auto& [file, what] : cases) {
     const std::string config = write_config(
         "bad.toml", "[security]\ntrusted_keys = [\"keys/office.pub\", \"keys/" + file + "\"]\n");
     for (const CommandResult& r : {install_with(config, office_), run_exec(config)}) {
       EXPECT_NE(r.exit_code, 0) << r.out;
-      EXPECT_EQ(lines(r.out), 1U) << r.out;
+      EXPECT_EQ(count_lines(r.out), 1U) << r.out;
       EXPECT_NE(r.out.find("bad.toml: key 'security.trusted_keys': "), std::string::npos) << r.out;
       EXPECT_NE(r.out.find(what), std::string::npos) << r.out;
     }
     EXPECT_EQ(store_files(), before) << file;
   }
-  const CommandResult flag = run("swath-exec install " + office_ + " --store " + store_ + " --trusted-key " +
+  const CommandResult flag = run_program("swath-exec install " + office_ + " --store " + store_ + " --trusted-key " +
                                  (dir_ / "robot/keys/garbled.pub").string());
   EXPECT_NE(flag.exit_code, 0);
   EXPECT_NE(flag.out.find("--trusted-key: " + (dir_ / "robot/keys/garbled.pub").string() + ": not a key file"),

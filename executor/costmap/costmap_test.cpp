@@ -175,6 +175,12 @@ TEST(GlobalCostmap, HardEdgesAreInflatedLikeMappedObstaclesSoftOnesAreNot) {
   EXPECT_EQ(through.costmap().cost_at({7.0, 0.3}), kCostFree);
   EXPECT_EQ(through.costmap().cost_at({7.3, -0.5}), kCostFree);
   EXPECT_TRUE(impassable(through.costmap().cost_at({3.0, 0.3})));
+  // The gate spans the lane's half width plus the footprint radius either side, x in
+  // [5.8, 8.2] (formats/route: hard_edge_pieces, as the geofence and the simulator): in from
+  // the fence the robot may stand within the gate, not within its footprint of the gate's end
+  // (8.2, 0): (8.0, 0.5) is 0.54 m from it.
+  EXPECT_FALSE(impassable(through.costmap().cost_at({7.6, 0.3})));
+  EXPECT_TRUE(impassable(through.costmap().cost_at({8.0, 0.5}))) << "the gate is wider than the lane needs";
   // Without edge kinds every edge is soft, the boundary a geofence only.
   r.boundary_edges.clear();
   EXPECT_EQ(GlobalCostmap(r).costmap().cost_at({5.0, 0.525}), kCostFree);

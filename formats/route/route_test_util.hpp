@@ -33,6 +33,12 @@ struct CommandResult {
 CommandResult run_command(const std::string& command_line);
 // Lines in a command's output (a tool's one-line error is 1).
 std::size_t count_lines(const std::string& text);
+#ifdef SWATH_BIN_DIR
+// One of the project's programs (the including test's SWATH_BIN_DIR) with its arguments.
+inline CommandResult run_program(const std::string& args) {
+  return run_command(std::string(SWATH_BIN_DIR) + "/" + args);
+}
+#endif
 
 // A route file taken apart into its header and section payloads, to forge files whose CRCs are
 // valid but which are wrong in exactly one way (a decoder must catch more than bad checksums).

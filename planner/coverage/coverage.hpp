@@ -30,7 +30,7 @@ struct CoverageParams {
   bool headland_passes = true;
   // Each decomposition cell searches its own swath angle. Not forced by default: it trades a
   // little route for shorter swaths at new angles, and every swath start is a transient the
-  // controller must settle (nav_seq05_test measures the cross-track cost of both).
+  // controller must settle (the closed-loop navigation test measures the cross-track cost of both).
   bool per_cell_angles = false;
   // Without per_cell_angles they are still tried on small fields and taken when they cut the
   // route per planned m² by at least this fraction (infinity: never).

@@ -6,7 +6,7 @@ swath_test(goal_manager_test SOURCES goal_manager_test.cpp LINKS swath_goals LAB
 swath_library(swath_nav_testkit LAYER executor SOURCES kinematic_world.cpp)
 swath_test(navigator_test SOURCES navigator_test.cpp LINKS swath_navigator swath_nav_testkit
            LABELS unit TIMEOUT 60)
-# The Seq05 case needs a planned route: tests/nav_seq05 plans one and runs it; here it is left
-# out rather than skipped.
+# The planned-route case needs a route from the office planner: the closed-loop test under tests/
+# plans one and runs it; here it is left out rather than skipped.
 swath_test(navigator_loop_test SOURCES navigator_loop_test.cpp LINKS swath_navigator swath_nav_testkit swath_route
            LABELS slow TIMEOUT 900 ARGS --gtest_filter=-NavigatorLoop.Seq05PlannedRouteFollowed)

@@ -193,7 +193,9 @@ TEST(HardEdges, TheGateIsAsWideAsTheLaneAndTheFootprint) {
   EXPECT_NEAR(HardEdgeFence(r, 0.6).overlap_m({10.5, 0.3}), 0.3, 1e-6);
 }
 
-TEST(HardEdges, CostmapPlannerGeofenceAndSimulatorShareTheGates) {
+// The fence cuts the gates formats/route does for a lane of half width w and footprint r
+// (w + r beside the lane, 2 r about the dock's approach): the costmap (costmap_test) cuts the same.
+TEST(HardEdges, TheFenceCutsTheSharedGates) {
   Route r = fenced_field();
   r.dock = {10, -3, -M_PI / 2};
   r.staging = {10, -2.3, -M_PI / 2};
