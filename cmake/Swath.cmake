@@ -103,7 +103,7 @@ function(swath_test name)
   target_compile_definitions(${name} PRIVATE
     SWATH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SWATH_BIN_DIR="${PROJECT_BINARY_DIR}/bin"
-    SWATH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+    SWATH_FIXTURE_DIR="${PROJECT_SOURCE_DIR}/tests/fixtures")
   if(NOT A_TIMEOUT)
     set(A_TIMEOUT 300)
   endif()

@@ -81,7 +81,7 @@ TEST(Sites, EveryBundledSitePlansWithinTheBudgets) {
 // A temporary site folder around a Fields2Cover parcel, the dock at its first vertex.
 fs::path f2c_site(const std::string& name, const std::string& file, const std::string& perimeter_key,
                   bool local) {
-  const fs::path src = fs::path(SWATH_SHARED_DIR) / "external" / "fields2cover" / file;
+  const fs::path src = fs::path(SWATH_FIXTURE_DIR) / "fields2cover" / file;
   std::ifstream in(src);
   std::stringstream text;
   text << in.rdbuf();

@@ -37,7 +37,7 @@ TEST(Sources, WaypointCsvBadNumberNamesTheLine) {
 }
 
 TEST(Sources, Fields2CoverRingWithHole) {
-  const fs::path f = fs::path(SWATH_SHARED_DIR) / "external/fields2cover/test_ring.json";
+  const fs::path f = fs::path(SWATH_FIXTURE_DIR) / "fields2cover/test_ring.json";
   const auto polys = read_geojson_polygons(f, SiteCrs::local);
   ASSERT_EQ(polys.size(), 1u);
   EXPECT_EQ(polys[0].outer.xy.size(), 4u);  // closing vertex dropped
@@ -48,7 +48,7 @@ TEST(Sources, Fields2CoverRingWithHole) {
 }
 
 TEST(Sources, Fields2CoverGmlParcelIsAbout17Hectares) {
-  const fs::path f = fs::path(SWATH_SHARED_DIR) / "external/fields2cover/test1.xml";
+  const fs::path f = fs::path(SWATH_FIXTURE_DIR) / "fields2cover/test1.xml";
   const auto polys = read_gml_polygons(f, SiteCrs::wgs84);
   ASSERT_GE(polys.size(), 1u);
   const LocalFrame frame(first_vertex_geo(polys[0].outer));

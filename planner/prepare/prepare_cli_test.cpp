@@ -217,7 +217,7 @@ TEST_F(PrepareCli, GeoJsonObstaclesInsideTheField) {
 
 TEST_F(PrepareCli, Fields2CoverGmlParcel) {
   const fs::path site = dir_ / "site";
-  fs::copy(fs::path(SWATH_SHARED_DIR) / "external/fields2cover/test1.xml", site / "test1.xml");
+  fs::copy(fs::path(SWATH_FIXTURE_DIR) / "fields2cover/test1.xml", site / "test1.xml");
   spit(site / "site.toml", R"(name = "f2c-test1"
 [perimeter]
 gml = "test1.xml"
@@ -255,7 +255,7 @@ heading_deg = 90.0
 
 TEST_F(PrepareCli, Fields2CoverRingWithHoleInLocalMetres) {
   const fs::path site = dir_ / "site";
-  fs::copy(fs::path(SWATH_SHARED_DIR) / "external/fields2cover/test_ring.json", site / "test_ring.json");
+  fs::copy(fs::path(SWATH_FIXTURE_DIR) / "fields2cover/test_ring.json", site / "test_ring.json");
   // Eq. 1 grows the obstacles (here the hole) by delta and, with the edges soft, does not erode B, so the admissible
   // region is the frame minus the hole grown by delta: 100 - ((8 + 2d)^2 - (4 - pi) d^2).
   for (double d : {0.65, 0.3}) {
