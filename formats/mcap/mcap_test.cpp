@@ -2,13 +2,18 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+
 #include <array>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <utility>
 
 namespace swath::mcap {
 namespace {
@@ -91,29 +96,27 @@ TEST(Mcap, DetectsCorruptionAndTruncation) {
   EXPECT_FALSE(parse(std::string(100, '\x89')));
 }
 
-// An independent reader: the @mcap/core npm package. Installed into the build tree on first
-// use; skipped (with the reason) when npm or the registry is unavailable.
-TEST(Mcap, IndependentReaderAcceptsOurFile) {
-  const auto path = write_sample("foreign.mcap", 300, 4096);
-  const std::string prefix = std::string(SWATH_BIN_DIR) + "/../npm";
-  const std::string module = prefix + "/node_modules/@mcap/core/package.json";
-  if (!std::filesystem::exists(module)) {
-    const std::string install = "npm install --silent --no-audit --no-fund --prefix '" + prefix +
-                                "' @mcap/core >/dev/null 2>&1";
-    if (std::system(install.c_str()) != 0 || !std::filesystem::exists(module)) {
-      GTEST_SKIP() << "npm install @mcap/core failed (no npm or no registry): independent "
-                      "reader check skipped";
-    }
-  }
-  const std::string script = std::string(SWATH_SOURCE_DIR) + "/formats/mcap/mcap_read.js";
-  const std::string cmd = "NODE_PATH='" + prefix + "/node_modules' node '" + script + "' '" +
-                          path.string() + "' 2>&1";
+// Runs the independent reader (formats/mcap/mcap_check.py: Python's standard library, written
+// from the MCAP specification, no code shared with ours) on a file; returns its exit status and
+// its combined output.
+std::pair<int, std::string> independent_read(const std::filesystem::path& file) {
+  const std::string script = std::string(SWATH_SOURCE_DIR) + "/formats/mcap/mcap_check.py";
+  const std::string cmd = "python3 '" + script + "' '" + file.string() + "' 2>&1";
   std::FILE* pipe = popen(cmd.c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
+  if (pipe == nullptr) return {-1, "popen failed"};
   std::string out;
   std::array<char, 4096> buf{};
   for (std::size_t n; (n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0;) out.append(buf.data(), n);
-  ASSERT_EQ(pclose(pipe), 0) << out;
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+TEST(Mcap, IndependentReaderAcceptsOurFile) {
+  const auto path = write_sample("foreign.mcap", 300, 4096);
+  const auto [status, out] = independent_read(path);
+  ASSERT_EQ(status, 0) << "the independent MCAP reader (python3 formats/mcap/mcap_check.py) "
+                          "failed or is missing: "
+                       << out;
   const auto j = nlohmann::json::parse(out);
   EXPECT_EQ(j["streamed"], 330);
   EXPECT_EQ(j["indexed"], 330);
@@ -123,6 +126,24 @@ TEST(Mcap, IndependentReaderAcceptsOurFile) {
   EXPECT_EQ(j["counts"]["/mission/state"], 30);
   EXPECT_EQ(j["firstData"], R"({"x":0,"y":0.5,"yaw":0.1})");
   EXPECT_GT(j["chunks"].get<int>(), 1);
+}
+
+// The independent reader's acceptance means something only if it checks: one changed byte in a
+// chunk's messages must fail its CRC there.
+TEST(Mcap, IndependentReaderRejectsACorruptedChunk) {
+  const auto path = write_sample("foreign_bad.mcap", 300, 4096);
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const auto at = bytes.find(R"("yaw":0.1)");
+  ASSERT_NE(at, std::string::npos);
+  bytes[at + 1] = 'Y';
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+  const auto [status, out] = independent_read(path);
+  EXPECT_EQ(status, 2) << out;
+  EXPECT_NE(out.find("CRC"), std::string::npos) << out;
 }
 
 }  // namespace
