@@ -1,4 +1,4 @@
-swath_library(swath_route_store LAYER executor SOURCES route_store.cpp LINKS swath_route)
+swath_library(swath_route_store LAYER executor SOURCES route_store.cpp store_lock.cpp LINKS swath_route)
 swath_test(route_store_test SOURCES route_store_test.cpp
            LINKS swath_route_store swath_route_testing LABELS unit TIMEOUT 60)
 # Kills the real `swath-exec install` at random points; needs the binary.

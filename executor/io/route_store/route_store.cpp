@@ -44,15 +44,32 @@ std::optional<char> RouteStore::active_slot() const {
   return p->slot;
 }
 
-Result<InstallReport> RouteStore::install(std::span<const std::uint8_t> route_bytes,
-                                          const StepHook& on_step) {
-  const auto step = [&](int n) {
-    if (on_step) on_step(n);
-  };
+std::optional<PlanHash> RouteStore::active_plan_hash() const {
+  auto p = read_pointer();
+  if (!p) return std::nullopt;
+  return p->plan_hash;
+}
+
+Result<DecodedRoute> RouteStore::verify(std::span<const std::uint8_t> route_bytes) const {
   DecodeOptions options;
   options.trusted_keys = trusted_keys_;
   auto decoded = decode_route(route_bytes, options);
   if (!decoded) return make_error("route refused: " + decoded.error());
+  return decoded;
+}
+
+Result<InstallReport> RouteStore::install(std::span<const std::uint8_t> route_bytes,
+                                          const StepHook& on_step) {
+  return install_route(route_bytes, on_step, true);
+}
+
+Result<InstallReport> RouteStore::install_route(std::span<const std::uint8_t> route_bytes,
+                                                const StepHook& on_step, bool drop_pending) {
+  const auto step = [&](int n) {
+    if (on_step) on_step(n);
+  };
+  auto decoded = verify(route_bytes);
+  if (!decoded) return make_error(decoded.error());
   step(1);
 
   std::error_code ec;
@@ -77,6 +94,10 @@ Result<InstallReport> RouteStore::install(std::span<const std::uint8_t> route_by
     return make_error(slot.string() + ": read-back differs from what was written");
   }
   step(7);
+  if (drop_pending) {
+    std::filesystem::remove(pending_path(), ec);
+    if (ec) return make_error(pending_path().string() + ": cannot remove: " + ec.message());
+  }
 
   const std::string pointer = pointer_text(report.slot, report.plan_hash);
   if (auto err = write_route_file(
@@ -85,6 +106,43 @@ Result<InstallReport> RouteStore::install(std::span<const std::uint8_t> route_by
           [&](int n) { step(7 + n); })) {
     return make_error(err->message);
   }
+  return report;
+}
+
+Result<DecodedRoute> RouteStore::defer(std::span<const std::uint8_t> route_bytes) {
+  auto decoded = verify(route_bytes);
+  if (!decoded) return make_error(decoded.error());
+  std::error_code ec;
+  std::filesystem::create_directories(dir_, ec);
+  if (ec) return make_error(dir_.string() + ": cannot create store: " + ec.message());
+  if (auto err = write_route_file(pending_path(), route_bytes)) return make_error(err->message);
+  return decoded;
+}
+
+std::optional<Result<DecodedRoute>> RouteStore::pending() const {
+  std::error_code ec;
+  if (!std::filesystem::exists(pending_path(), ec)) return std::nullopt;
+  auto bytes = read_file_bytes(pending_path());
+  if (!bytes) return Result<DecodedRoute>(make_error(bytes.error()));
+  auto decoded = verify(*bytes);
+  if (!decoded) return Result<DecodedRoute>(make_error(pending_path().string() + ": " + decoded.error()));
+  return decoded;
+}
+
+std::optional<Result<InstallReport>> RouteStore::apply_pending() {
+  const std::filesystem::path path = pending_path();
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return std::nullopt;
+  auto bytes = read_file_bytes(path);
+  if (!bytes) return Result<InstallReport>(make_error(bytes.error()));
+  if (auto refused = verify(*bytes); !refused) {
+    std::filesystem::remove(path, ec);  // it will never verify with these keys
+    return Result<InstallReport>(make_error(path.string() + ": " + refused.error() + " (removed)"));
+  }
+  auto report = install_route(*bytes, {}, false);
+  if (!report) return Result<InstallReport>(make_error(path.string() + ": " + report.error()));
+  std::filesystem::remove(path, ec);
+  if (ec) return Result<InstallReport>(make_error(path.string() + ": installed, but cannot remove: " + ec.message()));
   return report;
 }
 

@@ -1,9 +1,11 @@
 #include "executor/io/route_store/route_store.hpp"
+#include "executor/io/route_store/store_lock.hpp"
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <fstream>
 
 #include "formats/route/route_test_util.hpp"
@@ -127,6 +129,89 @@ TEST_F(RouteStoreTest, DamagedPointerIsAnError) {
     auto r = store.load_active();
     ASSERT_FALSE(r.ok()) << text;
   }
+}
+
+// A route flashed while a mission runs waits in pending.swr, verified like an install, and
+// touches neither slot nor pointer until apply_pending(); a direct install drops it.
+TEST_F(RouteStoreTest, PendingRouteWaitsThenInstallsOnce) {
+  const Ed25519Keypair office = generate_keypair();
+  RouteStore store(dir_, {office.public_key});
+  const Bytes active = route_bytes("active", {office.secret_key});
+  ASSERT_TRUE(store.install(active).ok());
+  EXPECT_FALSE(store.pending());
+  EXPECT_FALSE(store.apply_pending());
+
+  auto unsigned_route = store.defer(route_bytes("plain"));
+  ASSERT_FALSE(unsigned_route.ok());
+  EXPECT_NE(unsigned_route.error().find("route is unsigned"), std::string::npos) << unsigned_route.error();
+  EXPECT_FALSE(fs::exists(store.pending_path()));
+
+  const Bytes next = route_bytes("next", {office.secret_key});
+  auto deferred = store.defer(next);
+  ASSERT_TRUE(deferred.ok()) << deferred.error();
+  EXPECT_EQ(*store.load_active(), active);
+  EXPECT_FALSE(fs::exists(dir_ / "slot_b.swr"));
+  auto pending = store.pending();
+  ASSERT_TRUE(pending && pending->ok());
+  EXPECT_EQ((*pending)->route.site_name, "next");
+
+  auto applied = store.apply_pending();
+  ASSERT_TRUE(applied && applied->ok()) << (applied ? applied->error() : "none");
+  EXPECT_EQ((*applied)->slot, 'b');
+  EXPECT_EQ((*applied)->plan_hash, deferred->plan_hash);
+  EXPECT_EQ(*store.load_active(), next);
+  EXPECT_FALSE(fs::exists(store.pending_path()));
+  EXPECT_FALSE(store.apply_pending());
+
+  // A pending route older than a direct install never comes back.
+  ASSERT_TRUE(store.defer(route_bytes("stale", {office.secret_key})).ok());
+  ASSERT_TRUE(store.install(active).ok());
+  EXPECT_FALSE(store.pending());
+  EXPECT_EQ(*store.load_active(), active);
+
+  // Keys changed since the route was deferred: it is removed, the active route stays.
+  ASSERT_TRUE(store.defer(next).ok());
+  RouteStore rekeyed(dir_, {generate_keypair().public_key});
+  auto refused = rekeyed.apply_pending();
+  ASSERT_TRUE(refused && !refused->ok());
+  EXPECT_NE(refused->error().find("does not verify"), std::string::npos) << refused->error();
+  EXPECT_FALSE(fs::exists(store.pending_path()));
+  EXPECT_EQ(*store.load_active(), active);
+}
+
+// The lock is the kernel's: held while a descriptor is open, gone when the holder dies.
+TEST_F(RouteStoreTest, StoreLockIsHeldUntilItsHolderExits) {
+  auto free_lock = StoreLock::held_elsewhere(dir_);
+  ASSERT_TRUE(free_lock.ok()) << free_lock.error();
+  EXPECT_FALSE(*free_lock);
+  int ready[2], release[2];
+  ASSERT_EQ(::pipe(ready), 0);
+  ASSERT_EQ(::pipe(release), 0);
+  const pid_t child = ::fork();
+  if (child == 0) {
+    auto lock = StoreLock::try_acquire(dir_);
+    const char ok = lock.ok() && lock->has_value() ? 'y' : 'n';
+    (void)!::write(ready[1], &ok, 1);
+    char c;
+    (void)!::read(release[0], &c, 1);  // until the parent closes its end... or kills us
+    std::_Exit(0);
+  }
+  char ok = 0;
+  ASSERT_EQ(::read(ready[0], &ok, 1), 1);
+  ASSERT_EQ(ok, 'y');
+  EXPECT_TRUE(*StoreLock::held_elsewhere(dir_));
+  auto second = StoreLock::try_acquire(dir_);
+  ASSERT_TRUE(second.ok());
+  EXPECT_FALSE(second->has_value());
+  auto waited = StoreLock::acquire(dir_, 100);
+  ASSERT_FALSE(waited.ok());
+  EXPECT_NE(waited.error().find("run.lock is held by another process"), std::string::npos) << waited.error();
+  ::kill(child, SIGKILL);
+  ::waitpid(child, nullptr, 0);
+  EXPECT_FALSE(*StoreLock::held_elsewhere(dir_));
+  auto mine = StoreLock::acquire(dir_, 100);
+  EXPECT_TRUE(mine.ok());
+  for (int fd : {ready[0], ready[1], release[0], release[1]}) ::close(fd);
 }
 
 // In-process crash at every numbered step (fork, die at step N): the active route afterwards

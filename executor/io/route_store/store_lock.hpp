@@ -1,0 +1,35 @@
+// Who may change the active route of a store: `swath-exec run` holds DIR/run.lock (an exclusive
+// flock) for as long as it drives; an install takes it for the moment it writes. The kernel
+// releases it when the holder exits, however it exits, so a killed run never leaves the store
+// locked, and "a mission is running" is a question the kernel answers about a live process.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+
+#include "formats/geo/result.hpp"
+
+namespace swath::exec {
+
+class StoreLock {
+ public:
+  static constexpr const char* kFileName = "run.lock";
+  // One try: the lock, nullopt when another process holds it, or an error (the folder or the
+  // file cannot be created).
+  static Result<std::optional<StoreLock>> try_acquire(const std::filesystem::path& dir);
+  // Tries every 50 ms for `timeout_ms`; an error naming the file when it stays held.
+  static Result<StoreLock> acquire(const std::filesystem::path& dir, int timeout_ms);
+  // True when another process holds the lock now (a mission is running on this store).
+  static Result<bool> held_elsewhere(const std::filesystem::path& dir);
+
+  StoreLock(StoreLock&& o) noexcept : fd_(o.fd_) { o.fd_ = -1; }
+  StoreLock& operator=(StoreLock&&) = delete;
+  StoreLock(const StoreLock&) = delete;
+  ~StoreLock();
+
+ private:
+  explicit StoreLock(int fd) : fd_(fd) {}
+  int fd_ = -1;
+};
+
+}  // namespace swath::exec
