@@ -22,13 +22,13 @@ bool vcan_available(std::string& why) {
     (void)std::system("ip link add dev vcan0 type vcan 2>/dev/null && ip link set up vcan0 2>/dev/null");
   }
   if (if_nametoindex(kIface) == 0) {
-    why = "no vcan0 and `ip link add dev vcan0 type vcan` failed (vcan kernel module missing?)";
+    why = "declared skip (kernel feature vcan): no vcan0 and `ip link add dev vcan0 type vcan` failed (vcan kernel module missing?)";
     return false;
   }
   std::string err;
   const canid_t none[1] = {0x7FF};
   if (!SocketCanTransport::open(kIface, none, &err)) {
-    why = "cannot open a CAN_RAW socket on vcan0: " + err;
+    why = "declared skip (kernel feature vcan): cannot open a CAN_RAW socket on vcan0: " + err;
     return false;
   }
   return true;
