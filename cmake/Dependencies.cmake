@@ -25,4 +25,8 @@ if(SWATH_BUILD_OFFICE)
   add_library(cholmod INTERFACE IMPORTED)
   target_include_directories(cholmod INTERFACE ${CHOLMOD_INCLUDE_DIR})
   target_link_libraries(cholmod INTERFACE ${CHOLMOD_LIBRARY})
+  # cpp-httplib (swath serve): Debian ships it compiled, with its flags in pkg-config.
+  pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+  add_library(httplib INTERFACE IMPORTED)
+  target_link_libraries(httplib INTERFACE PkgConfig::HTTPLIB)
 endif()

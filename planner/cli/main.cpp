@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   swath::cli::add_sim(app);
   swath::cli::add_eval(app);
   swath::cli::add_table(app);
+  swath::cli::add_serve(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

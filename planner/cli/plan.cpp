@@ -33,6 +33,7 @@ struct PlanArgs {
   std::string objective = "length";
   bool no_headland_passes = false;
   bool per_cell_angles = false;
+  std::optional<double> swath_angle_deg;
 };
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
@@ -78,6 +79,7 @@ void run_plan(const PlanArgs& args) {
   params.objective = objectives.at(args.objective);
   params.headland_passes = !args.no_headland_passes;
   params.per_cell_angles = args.per_cell_angles;
+  if (args.swath_angle_deg) params.angle_rad = *args.swath_angle_deg * M_PI / 180.0;
 
   std::optional<Ed25519SecretKey> key;
   if (!args.key.empty()) {
@@ -199,6 +201,9 @@ void add_plan(CLI::App& app) {
                 "no finishing passes along the boundary and around obstacles");
   cmd->add_flag("--per-cell-angles", args->per_cell_angles,
                 "let each cell choose its own swath angle (slightly shorter routes, harder to track)");
+  cmd->add_option("--swath-angle-deg", args->swath_angle_deg,
+                  "one fixed swath angle for every cell (degrees, ENU: counter-clockwise from east) instead of the search")
+      ->check(CLI::Range(-360.0, 360.0));
   cmd->callback([args] { run_plan(*args); });
 }
 
