@@ -1,13 +1,13 @@
 # The `swath-exec` robot binary. Libraries are linked as they land.
 set(exec_links CLI11::CLI11 swath_geo)
-foreach(lib swath_site swath_route swath_route_store swath_gnss swath_mcap swath_executor
+foreach(lib swath_site swath_route swath_route_store swath_route_receiver swath_gnss swath_mcap swath_executor
             swath_firmware_bridge)
   if(TARGET ${lib})
     list(APPEND exec_links ${lib})
   endif()
 endforeach()
 swath_executable(swath-exec LAYER executor SOURCES main.cpp install.cpp run.cpp trusted_keys.cpp reset.cpp
-                 control_socket.cpp LINKS ${exec_links})
+                 control_socket.cpp receive.cpp LINKS ${exec_links})
 # The signature policy of `swath-exec install` and `run` (keys from `swath keygen`).
 if(SWATH_BUILD_OFFICE AND NOT SWATH_UNIT_ONLY)
   swath_test(swath_exec_trust_test SOURCES swath_exec_trust_test.cpp

@@ -9,5 +9,6 @@ namespace swath::exec::cli {
 void add_install(CLI::App& app);  // install.cpp: verify a route, activate it atomically
 void add_run(CLI::App& app);      // run.cpp: the executor on real I/O
 void add_reset(CLI::App& app);    // reset.cpp: the operator's reset of a running executor
+void add_receive(CLI::App& app);  // receive.cpp: the service `swath flash` sends routes to
 
 }  // namespace swath::exec::cli

@@ -1,7 +1,8 @@
 // `swath-exec install ROUTE --store DIR [--config robot.toml] [--trusted-key KEY]...`: verify
 // a route and make it the active one atomically (executor/io/route_store). The route must be
 // signed by one of the trusted keys (robot.toml [security] trusted_keys and every --trusted-key)
-// when there are any; a refused route leaves the store as it was.
+// when there are any; a refused route leaves the store as it was. While a `swath-exec run` drives
+// from the store (it holds STORE/run.lock) the install is refused: never a swap under a mission.
 //
 // Crash-test hooks (the power-cut test sets them; harmless otherwise):
 //   SWATH_INSTALL_PAUSE_AT=N       at install step N print "paused at step N" to stderr
@@ -20,6 +21,7 @@
 #include "executor/cli/commands.hpp"
 #include "executor/cli/trusted_keys.hpp"
 #include "executor/io/route_store/route_store.hpp"
+#include "executor/io/route_store/store_lock.hpp"
 
 namespace swath::exec::cli {
 namespace {
@@ -61,7 +63,7 @@ void run_install(const InstallArgs& args) {
     };
   }
   RouteStore store(args.store, std::move(keys));
-  auto report = store.install(*bytes, hook);
+  auto report = install_when_idle(store, *bytes, hook);
   if (!report) throw std::runtime_error(args.route + ": " + report.error());
   std::printf("installed %s into %s slot %c: plan hash %s, signature %s", args.route.c_str(),
               args.store.c_str(), report->slot, plan_hash_hex(report->plan_hash).c_str(),

@@ -3,6 +3,8 @@
 // (V4L2) as they arrive, Executor::step at 20 Hz on the monotonic clock; the base over
 // SocketCAN (or a SEQPACKET socket for the two-process simulator); the mission log as MCAP;
 // one console status line. SIGINT/SIGTERM stop the wheels and the tool before exiting.
+// For its whole run it holds the store's lock (STORE/run.lock): no install or flash changes the
+// route under the mission; a route flashed --at-dock meanwhile is applied at the next start.
 #include <poll.h>
 #include <signal.h>
 #include <sys/socket.h>
@@ -30,6 +32,8 @@
 #include "executor/io/gnss_serial/gnss_serial.hpp"
 #include "executor/io/lidar_udp/lidar_udp.hpp"
 #include "executor/io/route_store/route_store.hpp"
+#include "executor/io/route_store/store_lock.hpp"
+#include "executor/mission/checkpoint/checkpoint.hpp"
 #include "executor/mission/safety/safety_monitor.hpp"
 #include "firmware_bridge/protocol.hpp"
 #include "firmware_bridge/seqpacket_transport.hpp"
@@ -118,15 +122,43 @@ std::string answer_control(Executor& executor, std::string_view request, double 
   return "refused: unknown request '" + std::string(request.substr(0, 40)) + "' (expected: reset)";
 }
 
+// A route flashed --at-dock during the last mission (STORE/pending.swr) becomes the active one
+// now, before the route is loaded: unless the active route's mission was interrupted (its
+// checkpoint is there), which resumes first; the pending route waits for the start after it.
+void apply_pending_route(RouteStore& store, const std::filesystem::path& state_dir) {
+  std::error_code ec;
+  if (!std::filesystem::exists(store.pending_path(), ec)) return;
+  const std::optional<PlanHash> active = store.active_plan_hash();
+  Checkpoint saved;
+  if (active && CheckpointStore(state_dir).load(*active, saved) == CheckpointLoad::loaded) {
+    std::fprintf(stderr, "swath-exec: pending route kept: the interrupted mission of %s resumes first (%s)\n",
+                 plan_hash_hex(*active).c_str(), (state_dir / CheckpointStore::kFileName).c_str());
+    return;
+  }
+  auto applied = store.apply_pending();
+  if (!*applied) {
+    std::fprintf(stderr, "swath-exec: warning: pending route not applied: %s\n", applied->error().c_str());
+    return;
+  }
+  const InstallReport& r = **applied;
+  std::fprintf(stderr, "swath-exec: applied the pending route: slot %c, plan hash %s, signature %s%s%s\n", r.slot,
+               plan_hash_hex(r.plan_hash).c_str(), to_string(r.signature), r.replaced ? ", replaced " : "",
+               r.replaced ? plan_hash_hex(*r.replaced).c_str() : "");
+}
+
 void run(const RunArgs& a) {
   auto config = load_robot_config(a.config);
   if (!config) throw std::runtime_error(config.error());
+  // Held until the process exits: a running mission is what this lock says.
+  auto lock = StoreLock::acquire(a.store, 5000);
+  if (!lock) throw std::runtime_error("refusing to drive: " + lock.error());
   // The active route is verified (and, with trusted keys, its signature) before any device opens.
   RouteStore store(a.store, load_trusted_keys(&*config, a.config, {}));
-  auto route = store.load_active_route();
-  if (!route) throw std::runtime_error("refusing to drive: " + route.error());
   const std::filesystem::path state_dir = a.state_dir.empty() ? std::filesystem::path(a.store) / "state"
                                                               : std::filesystem::path(a.state_dir);
+  apply_pending_route(store, state_dir);
+  auto route = store.load_active_route();
+  if (!route) throw std::runtime_error("refusing to drive: " + route.error());
   std::filesystem::create_directories(state_dir);
 
   std::unique_ptr<fw::Transport> base = open_base(a);

@@ -195,12 +195,16 @@ std::optional<Error> Connection::send(const Message& m, int timeout_ms) {
   return std::nullopt;
 }
 
-Result<Message> Connection::receive(int timeout_ms) {
+Result<Message> Connection::receive(int timeout_ms, bool* bad_frame) {
   const auto deadline = Clock::now() + std::chrono::milliseconds(timeout_ms);
   std::uint8_t buf[8192];
+  if (bad_frame) *bad_frame = false;
   for (;;) {
     auto m = reader_.next();
-    if (!m) return make_error(m.error());
+    if (!m) {
+      if (bad_frame) *bad_frame = true;
+      return make_error(m.error());
+    }
     if (*m) return std::move(**m);
     const ssize_t n = ::recv(fd_, buf, sizeof buf, 0);
     if (n > 0) {

@@ -40,8 +40,8 @@ class Connection {
   // Empty on success, else what failed (peer gone, no progress within `timeout_ms`).
   std::optional<Error> send(const Message& m, int timeout_ms);
   // The next message; an error when none arrives within `timeout_ms`, the peer closed the
-  // connection, or its bytes are not a valid frame.
-  Result<Message> receive(int timeout_ms);
+  // connection, or its bytes are not a valid frame (then `bad_frame`, if given, is set).
+  Result<Message> receive(int timeout_ms, bool* bad_frame = nullptr);
   // Bytes this side has read from the socket, headers included.
   std::uint64_t bytes_received() const { return received_; }
   std::string peer() const;

@@ -43,6 +43,19 @@ Result<bool> StoreLock::held_elsewhere(const std::filesystem::path& dir) {
   return !lock->has_value();
 }
 
+Result<InstallReport> install_when_idle(RouteStore& store, std::span<const std::uint8_t> route_bytes,
+                                        const RouteStore::StepHook& on_step, bool* mission_running) {
+  if (mission_running) *mission_running = false;
+  auto lock = StoreLock::try_acquire(store.dir());
+  if (!lock) return make_error(lock.error());
+  if (!*lock) {
+    if (mission_running) *mission_running = true;
+    return make_error("a mission is running: " + (store.dir() / StoreLock::kFileName).string() +
+                      " is held (swath-exec run); the active route stays");
+  }
+  return store.install(route_bytes, on_step);
+}
+
 StoreLock::~StoreLock() {
   if (fd_ >= 0) ::close(fd_);  // closing the last descriptor releases the flock
 }

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <optional>
 
+#include "executor/io/route_store/route_store.hpp"
 #include "formats/geo/result.hpp"
 
 namespace swath::exec {
@@ -31,5 +32,11 @@ class StoreLock {
   explicit StoreLock(int fd) : fd_(fd) {}
   int fd_ = -1;
 };
+
+// What `swath-exec install` and `swath-exec receive` both do to change the active route: take
+// the lock, then RouteStore::install. While another process holds the lock (a mission is
+// running) nothing is written: the error says so and `mission_running`, if given, is set.
+Result<InstallReport> install_when_idle(RouteStore& store, std::span<const std::uint8_t> route_bytes,
+                                        const RouteStore::StepHook& on_step = {}, bool* mission_running = nullptr);
 
 }  // namespace swath::exec
