@@ -80,6 +80,9 @@ struct SimStats {
   double safety_stop_s = 0.0;       // time in the safety_stop state, whatever the fault
   double gnss_fixed_fraction = 0.0;
   double float_fraction = 0.0;  // share of the run the receiver reported RTK float
+  // What the GNSS faults did to the stream (s): float reported, a multipath jump reported as
+  // fixed, the dual-antenna heading missing while the receiver talked.
+  double gnss_float_s = 0.0, gnss_multipath_fixed_s = 0.0, heading_lost_s = 0.0;
   std::uint64_t can_frames = 0;
   // What the injected faults did. At the base: command watchdog trips, times the tool output
   // came on, corrupt frames rejected, operator resets that cleared a latched fault (reset input

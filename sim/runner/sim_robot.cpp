@@ -234,6 +234,9 @@ void SimRobot::finish(SimStats& st) const {
                        gnss_.time_in(GnssFix::single) + gnss_.time_in(GnssFix::none);
   st.gnss_fixed_fraction = total > 0.0 ? gnss_.time_in(GnssFix::fixed) / total : 0.0;
   st.float_fraction = total > 0.0 ? gnss_.time_in(GnssFix::float_) / total : 0.0;
+  st.gnss_float_s = gnss_.time_in(GnssFix::float_);
+  st.gnss_multipath_fixed_s = gnss_.multipath_fixed_s();
+  st.heading_lost_s = gnss_.heading_lost_s();
   st.can_frames = can_log_ ? can_log_->lines() : 0;
   const fw::BaseEmulatorStats& b = base_.stats();
   st.watchdog_trips = b.watchdog_trips;

@@ -138,7 +138,8 @@ void parse_expectation(const toml::table& e, Reader& r, Expectation& x) {
                 "min_watchdog_trips", "max_watchdog_trips", "fault_stop", "base_fault", "min_estop_latched_s",
                 "min_resets", "max_tool_on_while_stopped_s", "max_moved_before_reset_m", "stays_stopped",
                 "min_can_frames_dropped", "min_can_frames_delayed", "min_base_crc_errors",
-                "max_pedestrian_clearance_m"});
+                "max_pedestrian_clearance_m", "min_gnss_float_s", "min_gnss_multipath_fixed_s",
+                "min_heading_lost_s", "min_goals_deferred"});
   r.flag(e, where, "complete", x.complete);
   r.number(e, where, "min_eta_c", x.min_eta_c, 0.0, 1.0);
   r.number(e, where, "max_safety_stop_s", x.max_safety_stop_s, 0.0, 1e9);
@@ -157,6 +158,10 @@ void parse_expectation(const toml::table& e, Reader& r, Expectation& x) {
   r.integer(e, where, "min_can_frames_delayed", x.min_can_frames_delayed, 0, kMaxCount);
   r.integer(e, where, "min_base_crc_errors", x.min_base_crc_errors, 0, kMaxCount);
   r.number(e, where, "max_pedestrian_clearance_m", x.max_pedestrian_clearance_m, 0.0, 1e9);
+  r.number(e, where, "min_gnss_float_s", x.min_gnss_float_s, 0.0, 1e9);
+  r.number(e, where, "min_gnss_multipath_fixed_s", x.min_gnss_multipath_fixed_s, 0.0, 1e9);
+  r.number(e, where, "min_heading_lost_s", x.min_heading_lost_s, 0.0, 1e9);
+  r.integer(e, where, "min_goals_deferred", x.min_goals_deferred, 0, kMaxCount);
   if (x.stays_stopped && x.complete) r.fail(where, "'stays_stopped = true' needs 'complete = false'");
   if (x.min_watchdog_trips > x.max_watchdog_trips)
     r.fail(where, "min_watchdog_trips " + std::to_string(x.min_watchdog_trips) + " exceeds max_watchdog_trips " +
@@ -219,6 +224,14 @@ void parse_fault(const toml::table& t, const std::string& where, Reader& r, Scen
 }
 
 }  // namespace
+
+bool Expectation::asks_for_an_effect() const {
+  return min_reboots > 0 || min_watchdog_trips > 0 || !fault_stop.empty() || !base_fault.empty() ||
+         min_estop_latched_s > 0.0 || min_resets > 0 || min_can_frames_dropped > 0 ||
+         min_can_frames_delayed > 0 || min_base_crc_errors > 0 || std::isfinite(max_pedestrian_clearance_m) ||
+         min_gnss_float_s > 0.0 || min_gnss_multipath_fixed_s > 0.0 || min_heading_lost_s > 0.0 ||
+         min_goals_deferred > 0 || min_battery_returns > 0;
+}
 
 const char* to_string(FaultKind kind) {
   for (const auto& [k, name] : kFaultNames)

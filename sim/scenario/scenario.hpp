@@ -134,6 +134,15 @@ struct Expectation {
   // The closest a pedestrian came to the robot's footprint: a scenario with people asks for an
   // encounter (a walker that never meets the robot tests nothing). Infinity = none asked.
   double max_pedestrian_clearance_m = std::numeric_limits<double>::infinity();
+  // GNSS faults: float reported, a multipath jump reported as fixed, heading missing (s).
+  double min_gnss_float_s = 0.0;
+  double min_gnss_multipath_fixed_s = 0.0;
+  double min_heading_lost_s = 0.0;
+  int min_goals_deferred = 0;  // an obstacle on the route postponed goals
+
+  // Whether any of the fault-effect expectations above is asked for: a scenario that injects
+  // something must say what that did, or it could pass without its fault ever acting.
+  bool asks_for_an_effect() const;
 };
 
 struct Scenario {

@@ -123,6 +123,7 @@ void GnssEmitter::emit(double t_s, const Pose2& truth, double speed_mps, const S
                                                 : 1.5;
   const Point2 err = sigma * unit_noise_ + jump;
   last_ = {err, multipath, fix};
+  if (multipath && fix == GnssFix::fixed && !outage) multipath_fixed_s_ += dt;
   if (outage) return;  // the receiver is silent
 
   const double c = std::cos(truth.yaw_rad), s = std::sin(truth.yaw_rad);
@@ -159,6 +160,7 @@ void GnssEmitter::emit(double t_s, const Pose2& truth, double speed_mps, const S
   if (epoch_ % 2 == 0) {
     const bool heading_ok = fix == GnssFix::fixed || fix == GnssFix::float_;
     const bool lost = !heading_ok || scenario.active(FaultKind::heading_loss, t_s) != nullptr;
+    if (lost) heading_lost_s_ += 2.0 * kPeriod_s;
     const double hsig = fix == GnssFix::fixed ? model_.heading_sigma_deg : 4.0 * model_.heading_sigma_deg;
     const double baseline = antennas_.slave_x_m - antennas_.master_x_m;
     double heading = heading_deg_from_yaw(truth.yaw_rad) + hsig * heading_noise_deg_;

@@ -42,6 +42,10 @@ class GnssEmitter {
   const GnssTruthError& last() const { return last_; }
   // Time spent per state so far (s), for sim stats.
   double time_in(GnssFix fix) const { return time_in_[static_cast<int>(fix)]; }
+  // Time a multipath jump was reported as RTK fixed, and time without a dual-antenna heading
+  // while the receiver was talking (s): what multipath and heading faults did to the stream.
+  double multipath_fixed_s() const { return multipath_fixed_s_; }
+  double heading_lost_s() const { return heading_lost_s_; }
 
  private:
   void advance_chain(double dt_s);
@@ -56,6 +60,8 @@ class GnssEmitter {
   Point2 unit_noise_;              // unit-variance Gauss-Markov state per axis
   double heading_noise_deg_ = 0.0;
   double multipath_until_s_ = -1.0;
+  double multipath_fixed_s_ = 0.0;
+  double heading_lost_s_ = 0.0;
   Point2 multipath_offset_;
   double last_t_s_ = -1.0;
   int epoch_ = 0;

@@ -51,6 +51,10 @@ void expect_fault_effects(const nlohmann::json& s, const sim::Expectation& x) {
     EXPECT_LE(s["min_pedestrian_clearance_m"].get<double>(), x.max_pedestrian_clearance_m)
         << "the pedestrian never came near the robot: the scenario tests nothing";
   }
+  EXPECT_GE(s["gnss_float_s"].get<double>(), x.min_gnss_float_s);
+  EXPECT_GE(s["gnss_multipath_fixed_s"].get<double>(), x.min_gnss_multipath_fixed_s);
+  EXPECT_GE(s["heading_lost_s"].get<double>(), x.min_heading_lost_s);
+  EXPECT_GE(s["goals_deferred"].get<int>(), x.min_goals_deferred);
   if (x.stays_stopped) {
     EXPECT_FALSE(s["mission_success"].get<bool>()) << "completed without the operator's reset";
   }
@@ -61,6 +65,13 @@ TEST_P(FaultMatrix, MeetsItsExpectation) {
   const fs::path scenario = fs::path(SWATH_SOURCE_DIR) / "tests/mission/scenarios" / (name + ".toml");
   auto sc = sim::load_scenario(scenario);
   ASSERT_TRUE(sc) << sc.error();
+  const bool injects = !sc->faults.empty() || !sc->boxes.empty() || !sc->pedestrians.empty() ||
+                       sc->initial_soc < 1.0;
+  if (injects) {
+    ASSERT_TRUE(sc->expect.asks_for_an_effect())
+        << name << " injects a fault but its [expect] asks for no effect of it: it could pass with the "
+        << "fault never acting";
+  }
   const fs::path dir = work_dir("fault_" + name);
   const fs::path route_path = write_small_route(dir);
   ASSERT_EQ(run_sim(route_path, scenario, dir), 0) << "swath-sim failed, see " << (dir / "swath-sim.log");
