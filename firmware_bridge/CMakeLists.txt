@@ -1,10 +1,13 @@
-# firmware_bridge/: the CAN protocol, transports and the base-firmware emulator.
+# firmware_bridge/: the CAN protocol, transports, the base firmware (firmware/, C99) and its
+# emulator.
+add_subdirectory(firmware)
 swath_library(swath_firmware_bridge LAYER firmware_bridge
   SOURCES transport.cpp socket_io.cpp protocol.cpp seqpacket_transport.cpp
           socketcan_transport.cpp fault_injection.cpp candump_log.cpp base_client.cpp
-          base_emulator.cpp)
+          base_emulator.cpp
+  LINKS swath_base_firmware)
 
-swath_test(firmware_bridge_protocol_test SOURCES protocol_test.cpp dbc_test.cpp
+swath_test(firmware_bridge_protocol_test SOURCES protocol_test.cpp dbc_test.cpp golden_frames_test.cpp
            LINKS swath_firmware_bridge LABELS unit TIMEOUT 30)
 swath_test(firmware_bridge_transport_test
            SOURCES seqpacket_transport_test.cpp socketcan_transport_test.cpp candump_log_test.cpp

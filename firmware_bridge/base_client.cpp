@@ -21,7 +21,10 @@ BaseClient::BaseClient(Transport& transport, BaseClientConfig config)
       bat_chk_(proto::stream_checker(proto::kBatteryPeriod_us)),
       chg_chk_(proto::stream_checker(proto::kChargerPeriod_us)),
       status_chk_(proto::stream_checker(proto::kStatusPeriod_us)),
-      hb_chk_(proto::stream_checker(proto::kBaseHeartbeatPeriod_us)) {}
+      hb_chk_(proto::stream_checker(proto::kBaseHeartbeatPeriod_us)),
+      version_chk_(proto::stream_checker(proto::kVersionPeriod_us)),
+      // Events: only an exact repeat (a replayed frame) is refused.
+      fault_chk_(proto::kMaxDeltaCounter, 0) {}
 
 void BaseClient::set_wheel_speeds(double left_mps, double right_mps) {
   const double m = std::min(cfg_.max_wheel_speed_mps, 32.0);
@@ -113,6 +116,22 @@ void BaseClient::handle(const can_frame& f, double t_s, std::int64_t t_us) {
       if (e != proto::DecodeError::ok || !counter_ok(hb_chk_, counter, t_us)) break;
       status_.base_state = m.state;
       status_.heartbeat_rx_t_s = t_s;
+      break;
+    }
+    case proto::kVersionId: {
+      proto::VersionFb m;
+      e = proto::unpack(f, m, counter);
+      if (e != proto::DecodeError::ok || !counter_ok(version_chk_, counter, t_us)) break;
+      version_ = {m, t_s};
+      break;
+    }
+    case proto::kFaultId: {
+      proto::FaultFb m;
+      e = proto::unpack(f, m, counter);
+      if (e != proto::DecodeError::ok || !counter_ok(fault_chk_, counter, t_us)) break;
+      fault_events_.last = m;
+      ++fault_events_.received;
+      fault_events_.rx_t_s = t_s;
       break;
     }
     default:

@@ -58,6 +58,19 @@ struct BaseStatus {
   double heartbeat_rx_t_s = -1.0;
 };
 
+// The base firmware's version (VersionFb, every second and at its boot).
+struct BaseVersion {
+  proto::VersionFb version;
+  double rx_t_s = -1.0;  // < 0 = never received
+};
+// The base's fault events (FaultFb: a latch, a cleared latch, a refused reset), the last one
+// and how many were received.
+struct BaseFaultEvents {
+  proto::FaultFb last;
+  std::uint64_t received = 0;
+  double rx_t_s = -1.0;
+};
+
 struct BaseClientStats {
   std::uint64_t rx_ok = 0;
   std::uint64_t rx_crc_errors = 0;
@@ -96,6 +109,8 @@ class BaseClient {
   const BatteryState& battery() const { return battery_; }
   const ChargerState& charger() const { return charger_; }
   const BaseStatus& status() const { return status_; }
+  const BaseVersion& version() const { return version_; }
+  const BaseFaultEvents& fault_events() const { return fault_events_; }
   const BaseClientStats& stats() const { return stats_; }
   const TransportStats& transport_stats() const { return transport_.stats(); }
 
@@ -132,7 +147,7 @@ class BaseClient {
   bool was_link_ok_ = false;
 
   proto::CounterSender wheel_ctr_, tool_ctr_, rearm_ctr_, heartbeat_ctr_;
-  proto::CounterChecker enc_chk_, bat_chk_, chg_chk_, status_chk_, hb_chk_;
+  proto::CounterChecker enc_chk_, bat_chk_, chg_chk_, status_chk_, hb_chk_, version_chk_, fault_chk_;
   std::uint16_t last_enc_left_ = 0, last_enc_right_ = 0, last_enc_time_ms_ = 0;
   std::int64_t base_time_ms_ = 0;
 
@@ -140,6 +155,8 @@ class BaseClient {
   BatteryState battery_;
   ChargerState charger_;
   BaseStatus status_;
+  BaseVersion version_;
+  BaseFaultEvents fault_events_;
   BaseClientStats stats_;
 };
 

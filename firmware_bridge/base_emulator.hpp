@@ -1,33 +1,24 @@
-// The base MCU's firmware, emulated: what the simulator runs on the far side of the CAN
-// transport. Wheel speed controllers with acceleration limits and encoder ticks, a battery
-// that discharges with motor and tool load and charges on the charger contacts, the tool
-// output, the safety inputs (e-stop, motor fault, lift, tilt, bumper, operator reset button)
-// and the command watchdog: no fresh valid wheel command (CRC good AND counter advanced) for
-// watchdog_timeout_s -> both wheels ramp to zero (within watchdog_stop_s), tool off, fault
-// latched. Heartbeats and other frames do not feed it. Corrupt and repeated/stale frames are
-// rejected and counted.
+// The base MCU, emulated: the base firmware (firmware/swath_fw_base.c, the C code that is
+// flashed) running on simulated hardware on the far side of the CAN transport. The firmware
+// does everything the protocol asks of the base (PROTOCOL.md, "What each side does"): the E2E
+// checks of host frames, the command watchdog, the fault latches and the operator reset, the
+// blade interlock, telemetry and the boot sequence. This wrapper is the hardware only: the CAN
+// controller (the transport), wheel motor drivers that ramp to the firmware's set-points and
+// count encoder ticks, a battery that discharges with motor and tool load and charges on the
+// charger contacts, the tool output, the fault inputs (e-stop, motor fault, lift, tilt,
+// bumper), the operator's reset button and the millisecond clock.
 //
-// Safety rules (PROTOCOL.md, "What each side does"):
-// - Any latched fault (watchdog, e-stop, motor, lift/tilt, bumper) stops the wheels like the
-//   watchdog and turns the tool off at once. Only an operator reset clears it: a press of the
-//   reset input or a RearmCmd, refused while a fault input is still present.
-// - After a reset the wheels move only once a fresh ZERO WheelCmd has arrived (the host has
-//   acknowledged the stop); non-zero commands before it are counted and ignored.
-// - Blade interlock: the tool output is on only while no fault is latched, the drive is
-//   enabled (a fresh WheelCmd was applied since boot or the last reset) and a fresh ToolCmd{on}
-//   newer than tool_timeout_s stands that followed a fresh ToolCmd{off}. A fault latch, a
-//   reset, a ToolCmd resync or stale counter, a tool timeout and a host restart (HostHeartbeat
-//   `starting` or resync) clear the request: the tool then needs a new off -> on.
-//
-// step(t_s) first reads every received frame (they take effect at t_s), then advances the
-// motor and battery models to t_s, sending each feedback frame at its own period on the way.
-// Call it at least every 10 ms of (simulated) time for feedback at its nominal rates. The
-// input setters take effect at once (a new fault latches and is reported immediately).
+// step(t_s) first runs the firmware's timed tasks that fell due since the previous step (each
+// at its own millisecond, the motors advanced to it), then reads every received frame at t_s
+// and runs what is due then. Call it at least every 10 ms of (simulated) time for feedback at
+// its nominal rates. The input setters take effect at once (the firmware samples the inputs:
+// a new fault latches and is reported immediately, a press of the reset button acts).
 #pragma once
 
 #include <cstdint>
 #include <numbers>
 
+#include "firmware_bridge/firmware/swath_fw_base.h"
 #include "firmware_bridge/protocol.hpp"
 #include "firmware_bridge/transport.hpp"
 
@@ -36,6 +27,7 @@ namespace swath::fw {
 struct BaseEmulatorConfig {
   double wheel_radius_m = 0.10;
   int ticks_per_rev = 1024;
+  // The firmware's limits (whole mm/s, mm/s^2, ms and micro-radians on the base).
   double max_wheel_speed_mps = 1.5;
   double accel_limit_mps2 = 1.5;
   double watchdog_timeout_s = proto::kWatchdogTimeout_us * 1e-6;  // < the WheelCmd resync window
@@ -46,6 +38,7 @@ struct BaseEmulatorConfig {
   // maker; robotic mowers built to it specify working slopes up to about 22 deg (40 %) and
   // stop at a tilt of 30 deg, which keeps this margin above the steepest slope mowed.
   double max_tilt_rad = std::numbers::pi / 6.0;  // 30 deg
+  // The simulated battery and charger.
   double battery_capacity_ah = 20.0;
   double voltage_full_v = 29.4;
   double voltage_empty_v = 23.0;
@@ -58,6 +51,7 @@ struct BaseEmulatorConfig {
   double initial_soc = 1.0;
 };
 
+// The firmware's counters (swath_fw_stats), widened.
 struct BaseEmulatorStats {
   std::uint64_t wheel_cmds_applied = 0;
   std::uint64_t crc_errors = 0;
@@ -77,7 +71,10 @@ struct BaseEmulatorStats {
 
 class BaseEmulator {
  public:
+  // Throws std::invalid_argument for a configuration the firmware refuses.
   explicit BaseEmulator(Transport& transport, BaseEmulatorConfig config = {});
+  BaseEmulator(const BaseEmulator&) = delete;  // the firmware holds a pointer to its hardware
+  BaseEmulator& operator=(const BaseEmulator&) = delete;
 
   void step(double t_s);
 
@@ -98,66 +95,56 @@ class BaseEmulator {
   double right_speed_mps() const { return v_right_mps_; }
   std::int64_t left_ticks() const;
   std::int64_t right_ticks() const;
-  bool tool_on() const { return tool_out_; }
-  bool faulted() const { return faulted_; }
+  bool tool_on() const { return tool_out_; }  // the tool output as the firmware drives it
+  bool faulted() const;
   std::uint8_t fault_bits() const;
+  proto::BaseState base_state() const;
   double soc() const { return soc_; }
   double battery_voltage_v() const;
   double battery_current_a() const { return current_a_; }  // + = discharging
   proto::ChargeState charge_state() const;
-  const BaseEmulatorStats& stats() const { return stats_; }
+  BaseEmulatorStats stats() const;
 
  private:
-  void drain(double t_s);
-  void handle(const can_frame& f, double t_s, std::int64_t t_us);
-  void advance(double dt_s);
-  enum class ResetSource : std::uint8_t { button, command };
+  // The hardware hooks the firmware calls (swath_fw_hw), ctx = this.
+  static std::uint32_t hw_millis(void* ctx);
+  static swath_fw_rx_result hw_can_receive(void* ctx, swath_fw_frame* out);
+  static int hw_can_send(void* ctx, const swath_fw_frame* f, std::uint32_t timeout_ms);
+  static void hw_set_wheels(void* ctx, std::int16_t left_mm_s, std::int16_t right_mm_s,
+                            std::uint32_t ramp_mm_s2);
+  static void hw_set_tool(void* ctx, std::uint8_t on);
+  static void hw_read_encoders(void* ctx, std::int32_t* left, std::int32_t* right);
+  static void hw_read_inputs(void* ctx, swath_fw_inputs* out);
+  static void hw_read_power(void* ctx, swath_fw_power* out);
 
-  void on_wheel_cmd(const proto::WheelCmd& m, bool fresh, double t_s);
-  void on_tool_cmd(const proto::ToolCmd& m, proto::CounterVerdict v, double t_s);
-  void on_host_heartbeat(const proto::HostHeartbeat& m, proto::CounterVerdict v);
-  bool fault_input_present() const;
-  void latch_inputs();
-  void latch(std::uint8_t cause);
-  void reset(ResetSource source);
-  void clear_tool_request();
-  void update_tool_output(double t_s);
-  void send(const can_frame& f, std::int64_t period_us);
-  void send_status();
-  double next_event_s(double t_end) const;
+  void inputs_changed() { swath_fw_inputs_changed(&fw_); }
+  void poll_at(std::int64_t t_ms, bool receive);
+  void advance_to(double t_s);
+  void advance(double dt_s);
 
   Transport& transport_;
   BaseEmulatorConfig cfg_;
-  double stop_decel_mps2_;
+  swath_fw_base fw_{};
 
   bool started_ = false;
-  double t_s_ = 0.0;
-  double next_enc_s_ = 0, next_bat_s_ = 0, next_chg_s_ = 0, next_status_s_ = 0, next_hb_s_ = 0;
+  bool rx_open_ = false;         // frames reach the firmware only at a step's own time
+  std::int64_t clock_ms_ = 0;    // the base's millisecond clock
+  double model_t_s_ = 0.0;       // the motor and battery models' time
 
-  // Commands.
+  // Motor drivers: set-points and ramp from the firmware.
   double target_left_mps_ = 0.0, target_right_mps_ = 0.0;
-  bool watchdog_armed_ = false;   // drive enabled: a command was applied since boot / reset
-  bool awaiting_zero_ = false;    // after a reset: until a fresh zero WheelCmd arrives
-  double last_fresh_cmd_s_ = 0.0;
-  bool tool_primed_ = false;      // a fresh ToolCmd{off} arrived since the request was cleared
-  bool tool_request_ = false;     // a fresh ToolCmd{on} followed it
-  double last_tool_cmd_s_ = -1e9;
-
-  // State.
+  double ramp_mps2_ = 0.0;
   double v_left_mps_ = 0.0, v_right_mps_ = 0.0;
   double ticks_left_ = 0.0, ticks_right_ = 0.0;
   bool tool_out_ = false;
-  bool faulted_ = false;
-  std::uint8_t latched_bits_ = 0;
-  bool crc_recent_ = false, counter_recent_ = false;
+
+  // Inputs.
   bool estop_input_ = false, motor_fault_input_ = false, charger_contact_ = false;
-  bool lift_input_ = false, tilted_ = false, bumper_input_ = false, reset_input_ = false;
+  bool lift_input_ = false, bumper_input_ = false, reset_input_ = false;
+  std::int32_t tilt_urad_ = 0;
+
   double soc_;
   double current_a_ = 0.0;
-
-  proto::CounterChecker wheel_chk_, tool_chk_, rearm_chk_, host_hb_chk_;
-  proto::CounterSender enc_ctr_, bat_ctr_, chg_ctr_, status_ctr_, hb_ctr_;
-  BaseEmulatorStats stats_;
 };
 
 }  // namespace swath::fw

@@ -1,7 +1,8 @@
 // The DBC file and the codec describe the same bytes: parse swath_base.dbc with a small DBC
 // reader of our own (BO_/SG_/VAL_ lines), decode frames packed by the codec through the DBC
-// signal definitions and compare with the values packed. When python3-canmatrix (a Debian
-// package) is installed, the file is also loaded by that independent tool.
+// signal definitions and compare with the values packed, check the cycle times and send types
+// against what BaseClient and the base firmware (BaseEmulator) really send, and load the file
+// with python3-canmatrix (a Debian package in scripts/install-deps), an independent tool.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -173,12 +174,12 @@ class Dbc : public ::testing::Test {
 };
 
 TEST_F(Dbc, DescribesEveryFrameOfTheCodec) {
-  ASSERT_EQ(msgs.size(), 9u);
-  EXPECT_EQ(value_tables, 7);
+  ASSERT_EQ(msgs.size(), 11u);
+  EXPECT_EQ(value_tables, 9);
   for (canid_t id : {kWheelCmdId, kToolCmdId, kRearmCmdId, kHostHeartbeatId}) {
     EXPECT_EQ(msgs.at(id).sender, "Host");
   }
-  for (canid_t id : {kEncoderId, kBatteryId, kChargerId, kStatusId, kBaseHeartbeatId}) {
+  for (canid_t id : {kEncoderId, kBatteryId, kChargerId, kStatusId, kVersionId, kFaultId, kBaseHeartbeatId}) {
     EXPECT_EQ(msgs.at(id).sender, "Base");
   }
 }
@@ -190,15 +191,19 @@ TEST_F(Dbc, CycleTimesAndSendTypesAreTheCodecs) {
       {kWheelCmdId, kWheelCmdPeriod_us}, {kToolCmdId, kToolCmdPeriod_us},
       {kHostHeartbeatId, kHostHeartbeatPeriod_us}, {kEncoderId, kEncoderPeriod_us},
       {kBatteryId, kBatteryPeriod_us}, {kChargerId, kChargerPeriod_us},
-      {kStatusId, kStatusPeriod_us}, {kBaseHeartbeatId, kBaseHeartbeatPeriod_us}};
+      {kStatusId, kStatusPeriod_us}, {kVersionId, kVersionPeriod_us},
+      {kBaseHeartbeatId, kBaseHeartbeatPeriod_us}};
   for (const auto& [id, us] : period_us) {
     EXPECT_EQ(msgs.at(id).cycle_ms * 1000, us) << msgs.at(id).name;
   }
-  EXPECT_EQ(msgs.at(kRearmCmdId).cycle_ms, 0);
-  EXPECT_EQ(msgs.at(kRearmCmdId).send_type, "Event");
-  EXPECT_EQ(msgs.at(kToolCmdId).send_type, "CyclicAndEvent");  // at once on change
-  EXPECT_EQ(msgs.at(kStatusId).send_type, "CyclicAndEvent");   // at once on a fault change
-  for (canid_t id : {kWheelCmdId, kHostHeartbeatId, kEncoderId, kBatteryId, kChargerId, kBaseHeartbeatId}) {
+  for (canid_t id : {kRearmCmdId, kFaultId}) {  // events only
+    EXPECT_EQ(msgs.at(id).cycle_ms, 0) << msgs.at(id).name;
+    EXPECT_EQ(msgs.at(id).send_type, "OnEvent") << msgs.at(id).name;
+  }
+  EXPECT_EQ(msgs.at(kToolCmdId).send_type, "CyclicAndOnEvent");  // at once on change
+  EXPECT_EQ(msgs.at(kStatusId).send_type, "CyclicAndOnEvent");   // at once on a fault change
+  for (canid_t id : {kWheelCmdId, kHostHeartbeatId, kEncoderId, kBatteryId, kChargerId, kVersionId,
+                     kBaseHeartbeatId}) {
     EXPECT_EQ(msgs.at(id).send_type, "Cyclic") << msgs.at(id).name;
   }
 }
@@ -226,6 +231,45 @@ TEST_F(Dbc, EachSideSendsEveryFrameAtItsCycleTime) {
     const int expected = m.cycle_ms > 0 ? static_cast<int>(std::lround(kDuration_s * 1000 / m.cycle_ms)) : 0;
     EXPECT_NEAR(sent[id], expected, 1) << m.name << " at " << m.cycle_ms << " ms";
   }
+  for (const auto& [id, n] : sent) EXPECT_TRUE(msgs.count(id)) << "0x" << std::hex << id << " is not in the DBC";
+}
+
+// The event frames (send type OnEvent or CyclicAndOnEvent) leave at once, outside the cycle:
+// a fault latching, a reset refused and a latch cleared each send a FaultFb with the event and
+// its code, and StatusFb goes out with the change.
+TEST_F(Dbc, EventFramesGoOutAtOnce) {
+  std::int64_t now_us = 10'000;
+  auto [base_peer, base_end] = fw::SeqpacketTransport::make_pair([&now_us] { return now_us; });
+  fw::BaseEmulator base(*base_end);
+  base.step(0.01);
+  fw::RxFrame rx;
+  while (base_peer->receive(rx, 0) == fw::RecvResult::frame) {}
+  auto events = [&] {
+    std::vector<std::string> out;
+    while (base_peer->receive(rx, 0) == fw::RecvResult::frame) {
+      EXPECT_TRUE(msgs.count(rx.frame.can_id));
+      if (rx.frame.can_id == kStatusId) out.push_back("status");
+      if (rx.frame.can_id != kFaultId) continue;
+      FaultFb m;
+      std::uint8_t c = 0;
+      EXPECT_EQ(unpack(rx.frame, m, c), DecodeError::ok);
+      EXPECT_EQ(sig(rx.frame, "FaultEvent"), static_cast<int>(m.event));
+      EXPECT_EQ(sig(rx.frame, "FaultCode"), static_cast<int>(m.code));
+      EXPECT_NEAR(sig(rx.frame, "BaseTime"), 0.01, 1e-9);  // the base clock at the event
+      out.push_back("fault " + std::to_string(static_cast<int>(m.event)) + " " +
+                    std::to_string(static_cast<int>(m.code)) + " " + std::to_string(m.latched_bits));
+    }
+    return out;
+  };
+  base.set_estop(true);
+  EXPECT_EQ(events(), (std::vector<std::string>{"status", "fault 0 2 8"}));  // latched: estop
+  base.set_reset_input(true);
+  EXPECT_EQ(events(), (std::vector<std::string>{"fault 3 2 8"}));  // refused: estop present
+  base.set_reset_input(false);
+  base.set_estop(false);
+  EXPECT_TRUE(events().empty()) << "releasing the e-stop sent an event";
+  base.set_reset_input(true);
+  EXPECT_EQ(events(), (std::vector<std::string>{"status", "fault 1 0 0"}));  // cleared by button
 }
 
 TEST_F(Dbc, SignalsMatchCodecBytes) {
@@ -278,6 +322,21 @@ TEST_F(Dbc, SignalsMatchCodecBytes) {
 
   f = pack(BaseHeartbeat{BaseState::armed}, 7);
   EXPECT_EQ(sig(f, "BaseState"), 1);
+
+  f = pack(VersionFb{1, 2, 3, 1, 1}, 9);
+  expect_e2e(f, 9);
+  EXPECT_EQ(sig(f, "FwMajor"), 1);
+  EXPECT_EQ(sig(f, "FwMinor"), 2);
+  EXPECT_EQ(sig(f, "FwPatch"), 3);
+  EXPECT_EQ(sig(f, "ProtocolMajor"), 1);
+  EXPECT_EQ(sig(f, "ProtocolMinor"), 1);
+
+  f = pack(FaultFb{FaultEvent::reset_refused, FaultCode::tilt, kFaultLiftTilt | kFaultWatchdog, 40000}, 10);
+  expect_e2e(f, 10);
+  EXPECT_EQ(sig(f, "FaultEvent"), 3);
+  EXPECT_EQ(sig(f, "FaultCode"), 5);
+  EXPECT_EQ(sig(f, "LatchedFaults"), kFaultLiftTilt | kFaultWatchdog);
+  EXPECT_NEAR(sig(f, "BaseTime"), 40.0, 1e-9);
 }
 
 TEST(DbcIndependentTool, CanmatrixLoadsIt) {
@@ -312,10 +371,10 @@ TEST(DbcIndependentTool, CanmatrixLoadsIt) {
   const std::size_t n = fread(buf, 1, sizeof buf - 1, p);
   pclose(p);
   EXPECT_EQ(std::string(buf, n),
-            "9 EncoderFb 8 10 -20000 31000 54.321 14 full\n"
-            "WheelCmd:50:Cyclic ToolCmd:100:CyclicAndEvent RearmCmd:0:Event HostHeartbeat:100:Cyclic "
-            "EncoderFb:10:Cyclic BatteryFb:100:Cyclic ChargerFb:100:Cyclic StatusFb:50:CyclicAndEvent "
-            "BaseHeartbeat:100:Cyclic\n"
+            "11 EncoderFb 8 10 -20000 31000 54.321 14 full\n"
+            "WheelCmd:50:Cyclic ToolCmd:100:CyclicAndOnEvent RearmCmd:0:OnEvent HostHeartbeat:100:Cyclic "
+            "EncoderFb:10:Cyclic BatteryFb:100:Cyclic ChargerFb:100:Cyclic StatusFb:50:CyclicAndOnEvent "
+            "VersionFb:1000:Cyclic FaultFb:0:OnEvent BaseHeartbeat:100:Cyclic\n"
             "FaultMotor=0 FaultLiftTilt=1 FaultBumper=1 Faulted=1\n");
 }
 

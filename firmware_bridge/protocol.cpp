@@ -163,6 +163,25 @@ can_frame pack(const BaseHeartbeat& m, std::uint8_t counter) {
   return finish(f, counter);
 }
 
+can_frame pack(const VersionFb& m, std::uint8_t counter) {
+  can_frame f = begin(kVersionId, 7);
+  f.data[2] = m.fw_major;
+  f.data[3] = m.fw_minor;
+  f.data[4] = m.fw_patch;
+  f.data[5] = m.protocol_major;
+  f.data[6] = m.protocol_minor;
+  return finish(f, counter);
+}
+
+can_frame pack(const FaultFb& m, std::uint8_t counter) {
+  can_frame f = begin(kFaultId, 7);
+  f.data[2] = static_cast<std::uint8_t>(m.event);
+  f.data[3] = static_cast<std::uint8_t>(m.code);
+  f.data[4] = static_cast<std::uint8_t>(m.latched_bits & kFaultBitsLatching);
+  put_u16(f.data + 5, m.base_time_ms);
+  return finish(f, counter);
+}
+
 // ---- unpack --------------------------------------------------------------------------------
 
 DecodeError unpack(const can_frame& f, WheelCmd& out, std::uint8_t& counter) {
@@ -235,6 +254,25 @@ DecodeError unpack(const can_frame& f, BaseHeartbeat& out, std::uint8_t& counter
   if (auto e = check_header(f, kBaseHeartbeatId, 3, counter); e != DecodeError::ok) return e;
   if (f.data[2] > static_cast<std::uint8_t>(BaseState::faulted)) return DecodeError::bad_value;
   out.state = static_cast<BaseState>(f.data[2]);
+  return DecodeError::ok;
+}
+
+DecodeError unpack(const can_frame& f, VersionFb& out, std::uint8_t& counter) {
+  if (auto e = check_header(f, kVersionId, 7, counter); e != DecodeError::ok) return e;
+  out = VersionFb{f.data[2], f.data[3], f.data[4], f.data[5], f.data[6]};
+  return DecodeError::ok;
+}
+
+DecodeError unpack(const can_frame& f, FaultFb& out, std::uint8_t& counter) {
+  if (auto e = check_header(f, kFaultId, 7, counter); e != DecodeError::ok) return e;
+  if (f.data[2] > static_cast<std::uint8_t>(FaultEvent::reset_refused) ||
+      f.data[3] > static_cast<std::uint8_t>(FaultCode::bumper) || (f.data[4] & ~kFaultBitsLatching) != 0) {
+    return DecodeError::bad_value;
+  }
+  out.event = static_cast<FaultEvent>(f.data[2]);
+  out.code = static_cast<FaultCode>(f.data[3]);
+  out.latched_bits = f.data[4];
+  out.base_time_ms = get_u16(f.data + 5);
   return DecodeError::ok;
 }
 

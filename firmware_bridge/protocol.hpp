@@ -1,6 +1,7 @@
 // The swath base CAN protocol (PROTOCOL.md, swath_base.dbc): frame ids, periods, payload
 // structs and their pack/unpack to struct can_frame. Used by both the robot computer
-// (BaseClient) and the base firmware (BaseEmulator). Every frame carries an AUTOSAR E2E
+// (BaseClient) and the tests; the base firmware has its own C codec (firmware/swath_fw_proto.h),
+// and both are checked against the same golden frames (firmware/golden_frames.txt). Every frame carries an AUTOSAR E2E
 // profile-1 style header: byte 0 = CRC-8 (SAE J1850, poly 0x1D) over the 16-bit data id and
 // bytes 1..dlc-1, byte 1 low nibble = rolling counter 0..14. unpack never trusts the input:
 // it returns an error for a wrong id, dlc, flags, CRC, counter or out-of-range value.
@@ -24,6 +25,8 @@ inline constexpr canid_t kEncoderId = 0x180;
 inline constexpr canid_t kBatteryId = 0x181;
 inline constexpr canid_t kChargerId = 0x182;
 inline constexpr canid_t kStatusId = 0x183;
+inline constexpr canid_t kVersionId = 0x184;
+inline constexpr canid_t kFaultId = 0x185;   // event only: a fault latched, cleared or refused
 inline constexpr canid_t kBaseHeartbeatId = 0x18F;
 
 // Nominal periods: each is the rate actually sent and the DBC's GenMsgCycleTime.
@@ -34,6 +37,7 @@ inline constexpr std::int64_t kEncoderPeriod_us = 10'000;
 inline constexpr std::int64_t kBatteryPeriod_us = 100'000;
 inline constexpr std::int64_t kChargerPeriod_us = 100'000;
 inline constexpr std::int64_t kStatusPeriod_us = 50'000;
+inline constexpr std::int64_t kVersionPeriod_us = 1'000'000;
 inline constexpr std::int64_t kBaseHeartbeatPeriod_us = 100'000;
 
 inline constexpr std::uint8_t kCounterModulo = 15;     // counter runs 0..14
@@ -71,6 +75,13 @@ inline constexpr std::uint8_t kFaultMotor = 1u << 4;         // latched: motor d
 inline constexpr std::uint8_t kFaultLiftTilt = 1u << 5;      // latched: lifted or tilted
 inline constexpr std::uint8_t kFaultBumper = 1u << 6;        // latched: bumper pressed
 inline constexpr std::uint8_t kFaultBitsDefined = 0x7F;      // bit 7 is reserved (0)
+// The bits that latch (FaultFb::latched_bits holds only these).
+inline constexpr std::uint8_t kFaultBitsLatching =
+    kFaultWatchdog | kFaultEstop | kFaultMotor | kFaultLiftTilt | kFaultBumper;
+
+// FaultFb: what happened and its cause (the DBC's VAL_ tables).
+enum class FaultEvent : std::uint8_t { latched = 0, cleared_button = 1, cleared_rearm = 2, reset_refused = 3 };
+enum class FaultCode : std::uint8_t { none = 0, watchdog = 1, estop = 2, motor = 3, lift = 4, tilt = 5, bumper = 6 };
 
 enum class ChargeState : std::uint8_t { not_charging = 0, charging = 1, full = 2, fault = 3 };
 enum class HostState : std::uint8_t { starting = 0, running = 1, stopping = 2 };
@@ -114,6 +125,18 @@ struct StatusFb {
 struct BaseHeartbeat {
   BaseState state = BaseState::booting;
 };
+struct VersionFb {
+  std::uint8_t fw_major = 0, fw_minor = 0, fw_patch = 0;
+  std::uint8_t protocol_major = 0, protocol_minor = 0;
+};
+// Sent at once on each event: a fault latched (code = its cause), a latch cleared by an
+// operator reset (code none), or a reset refused (code = the fault input still present).
+struct FaultFb {
+  FaultEvent event = FaultEvent::latched;
+  FaultCode code = FaultCode::none;
+  std::uint8_t latched_bits = 0;   // kFaultBitsLatching bits after the event
+  std::uint16_t base_time_ms = 0;  // the base clock at the event (EncoderFb's), wrapping
+};
 
 // CRC-8 SAE J1850: poly 0x1D, init 0xFF, final xor 0xFF ("123456789" -> 0x4B).
 std::uint8_t crc8_j1850(std::span<const std::uint8_t> bytes, std::uint8_t init = 0xFF);
@@ -130,6 +153,8 @@ can_frame pack(const BatteryFb& m, std::uint8_t counter);
 can_frame pack(const ChargerFb& m, std::uint8_t counter);
 can_frame pack(const StatusFb& m, std::uint8_t counter);
 can_frame pack(const BaseHeartbeat& m, std::uint8_t counter);
+can_frame pack(const VersionFb& m, std::uint8_t counter);
+can_frame pack(const FaultFb& m, std::uint8_t counter);
 
 DecodeError unpack(const can_frame& f, WheelCmd& out, std::uint8_t& counter);
 DecodeError unpack(const can_frame& f, ToolCmd& out, std::uint8_t& counter);
@@ -140,6 +165,8 @@ DecodeError unpack(const can_frame& f, BatteryFb& out, std::uint8_t& counter);
 DecodeError unpack(const can_frame& f, ChargerFb& out, std::uint8_t& counter);
 DecodeError unpack(const can_frame& f, StatusFb& out, std::uint8_t& counter);
 DecodeError unpack(const can_frame& f, BaseHeartbeat& out, std::uint8_t& counter);
+DecodeError unpack(const can_frame& f, VersionFb& out, std::uint8_t& counter);
+DecodeError unpack(const can_frame& f, FaultFb& out, std::uint8_t& counter);
 
 // Sender side of the rolling counter: 0, 1, ..., 14, 0, ...
 class CounterSender {
