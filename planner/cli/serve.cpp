@@ -21,7 +21,7 @@ void add_serve(CLI::App& app) {
   cmd->add_option("--host", opt->host, "address to listen on")->capture_default_str();
   cmd->add_option("-o,--out", opt->out_dir, "outputs, one folder per site (as swath plan -o OUT/NAME)")->capture_default_str();
   cmd->add_option("--key", *key, "Ed25519 secret key file (swath keygen): re-planned routes are signed");
-  cmd->callback([opt, key] {
+  cmd->callback([opt, key, &app] {
     if (!std::filesystem::is_directory(opt->sites_dir)) {
       throw std::runtime_error(opt->sites_dir.string() + ": no such sites folder");
     }
@@ -32,6 +32,8 @@ void add_serve(CLI::App& app) {
     opt->web_dir = SWATH_SERVE_WEB_DIR;
     opt->leaflet_dir = SWATH_LEAFLET_DIR;
     opt->swath_binary = std::filesystem::read_symlink("/proc/self/exe");
+    // Flashing is offered only when this binary has the command (it is added separately).
+    for (const CLI::App* sub : app.get_subcommands({})) opt->flash_command = opt->flash_command || sub->get_name() == "flash";
     if (!std::filesystem::is_regular_file(opt->leaflet_dir / "leaflet.js")) {
       throw std::runtime_error(opt->leaflet_dir.string() + "/leaflet.js missing: install libjs-leaflet (scripts/install-deps)");
     }

@@ -107,12 +107,4 @@ bool Jobs::busy(const std::string& site) const {
   return false;
 }
 
-int run_quietly(const std::vector<std::string>& argv) {
-  const int null_fd = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
-  if (null_fd < 0) return 127;
-  const pid_t pid = spawn(argv, null_fd);
-  ::close(null_fd);
-  return wait_for(pid);
-}
-
 }  // namespace swath::serve

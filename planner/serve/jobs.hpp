@@ -42,7 +42,4 @@ class Jobs {
   std::uint64_t next_id_ = 1;
 };
 
-// Runs argv to its end with output discarded; its exit code (127 when it cannot start).
-int run_quietly(const std::vector<std::string>& argv);
-
 }  // namespace swath::serve

@@ -83,9 +83,7 @@ json parse_body(const httplib::Request& req) {
 
 class App {
  public:
-  explicit App(const ServeOptions& o) : opt_(o), folder_(o.sites_dir, o.out_dir) {
-    flash_ = run_quietly({opt_.swath_binary.string(), "flash", "--help"}) == 0;
-  }
+  explicit App(const ServeOptions& o) : opt_(o), folder_(o.sites_dir, o.out_dir), flash_(o.flash_command) {}
   void routes(httplib::Server& svr);
 
  private:
@@ -157,7 +155,7 @@ json App::site_list() const {
     json s = {{"name", name},
               {"prepared", fs::exists(out / "prepare.json", ec)},
               {"planned", plan.is_object()},
-              {"simulated", sim.is_object()},
+              {"simulated", fs::is_regular_file(out / "mission.mcap", ec)},
               {"plan", plan_figures(plan)},
               {"sim", pick(sim, {"eta_c", "eta_c_estimated", "duration_s", "mission_success", "average_speed_mps",
                                  "geofence_breaches", "safety_stops"})}};

@@ -28,6 +28,7 @@ struct ServeOptions {
   std::filesystem::path leaflet_dir;              // Debian's libjs-leaflet
   std::filesystem::path swath_binary;             // for re-plan and flash jobs
   std::filesystem::path signing_key;              // optional: re-planned routes are signed
+  bool flash_command = false;                     // the binary has `swath flash ROUTE --robot HOST`
   std::size_t max_body_bytes = 8u << 20;
 };
 

@@ -1,0 +1,259 @@
+#!/usr/bin/python3
+"""The review page in a real browser (Debian's chromium, headless, driven by python3-selenium
+through chromium-driver).
+
+Test (default): a copy of one bundled site in a temporary folder, planned with `swath plan`, a
+mission log from serve_mission_fixture (one swath driven with the tool off, one safety stop);
+`swath serve` on a free port; the page opened on the site. Checks that every layer is drawn
+(counted from the page's DOM against prepare.json / plan.json / the control points file), drags
+an obstacle, undoes and redoes it, reviews the diff, saves, re-plans, and asserts that the site's
+files and the route changed as expected and that the browser console has no errors.
+
+Screenshots (--screenshots DIR): one PNG of the page per site of an already served OUT folder
+(scripts/serve-screenshots plans the sites first).
+
+A missing chromium, chromedriver or selenium fails the test: they are in scripts/install-deps.
+"""
+import argparse
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import urllib.request
+
+from selenium import webdriver
+from selenium.webdriver.chrome.service import Service
+from selenium.webdriver.common.action_chains import ActionChains
+from selenium.webdriver.common.by import By
+
+
+def fail(msg):
+    print(f"serve_browser_test: FAIL: {msg}", file=sys.stderr)
+    sys.exit(1)
+
+
+def check(cond, msg):
+    if not cond:
+        fail(msg)
+
+
+def start_server(swath, sites, out):
+    proc = subprocess.Popen([swath, "serve", sites, "-o", out, "--port", "0"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    line = proc.stdout.readline().strip()
+    if not line.startswith("swath serve: http://"):
+        proc.kill()
+        fail(f"swath serve did not print its URL: {line!r} {proc.stderr.read()}")
+    return proc, line.split(" ", 2)[2]
+
+
+def browser():
+    opts = webdriver.ChromeOptions()
+    opts.binary_location = "/usr/bin/chromium"
+    for a in ["--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--window-size=1400,900"]:
+        opts.add_argument(a)
+    opts.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    return webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=opts)
+
+
+def wait_for(driver, script, what, timeout_s=30.0):
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        value = driver.execute_script(script)
+        if value:
+            return value
+        time.sleep(0.1)
+    fail(f"timed out waiting for {what}")
+
+
+def count(driver, cls):
+    return driver.execute_script(f"return document.querySelectorAll('.{cls}').length")
+
+
+def open_site(driver, url, site):
+    driver.get(f"{url}#site={site}")
+    wait_for(driver, f"return window.swath && window.swath.ready && window.swath.name === '{site}'", f"site {site} drawn")
+    # the plan image's bounds arrive in a second request
+    if driver.execute_script("return window.swath.model.has_plan_image"):
+        wait_for(driver, "return document.querySelectorAll('.lyr-plan-image').length", "the plan image")
+
+
+def control_point_rows(site_dir):
+    toml = open(os.path.join(site_dir, "site.toml")).read()
+    if "control_points" not in toml:
+        return 0
+    rows = [l for l in open(os.path.join(site_dir, "map_points.csv")) if l.strip() and not l.startswith("#")]
+    return len(rows) - 1  # header
+
+
+def check_layers(driver, site_dir, out):
+    prep = json.load(open(os.path.join(out, "prepare.json")))
+    plan = json.load(open(os.path.join(out, "plan.json")))
+    expected = {
+        "lyr-plan-image": 1,
+        "lyr-admissible": prep["components"],
+        "lyr-boundary": 1,
+        "lyr-obstacle": prep["obstacles"],
+        "lyr-cluster": prep["clusters"],
+        "lyr-route-swath": plan["swaths"],
+        "lyr-dock": 1,
+        "lyr-staging": 1,
+        "lyr-safety-stop": 1,
+        "lyr-pose-truth": 1,
+        "lyr-pose-estimate": 1,
+        "lyr-replay-estimate": 1,
+    }
+    for cls, n in expected.items():
+        check(count(driver, cls) == n, f"layer {cls}: {count(driver, cls)} drawn, expected {n}")
+    edges = count(driver, "lyr-edge-soft") + count(driver, "lyr-edge-hard")
+    check(edges == prep["perimeter"]["vertices"], f"{edges} boundary edges drawn, boundary has {prep['perimeter']['vertices']}")
+    points = count(driver, "lyr-control-point") + count(driver, "lyr-control-outlier")
+    check(points == control_point_rows(site_dir), f"{points} control points drawn, file has {control_point_rows(site_dir)}")
+    for cls in ["lyr-route-link", "lyr-route-headland", "lyr-route-transit", "lyr-unswept", "lyr-replay-tool-on",
+                "lyr-replay-tool-off"]:
+        check(count(driver, cls) > 0, f"layer {cls}: nothing drawn")
+    overlays = driver.execute_script("return document.querySelectorAll('.leaflet-control-layers-overlays label').length")
+    check(overlays == 14, f"layer switcher lists {overlays} layers, expected 14")
+    # the unswept ground lies along the swath the fixture drove with the tool off: at least
+    # half a swath's worth of metres squared
+    unswept = driver.execute_script("return window.swath.unswept.area_m2")
+    check(unswept > 2.0, f"unswept ground {unswept:.2f} m², expected the skipped swath's")
+
+
+def centroid(ring):
+    return (sum(p[0] for p in ring) / len(ring), sum(p[1] for p in ring) / len(ring))
+
+
+def drag_obstacle(driver, dx_px):
+    el = driver.find_elements(By.CSS_SELECTOR, "path.lyr-obstacle")[0]
+    ActionChains(driver).move_to_element(el).click_and_hold().move_by_offset(dx_px // 2, 0) \
+        .move_by_offset(dx_px - dx_px // 2, 0).release().perform()
+    return wait_for(driver, "return window.swath.lastDrag", "the obstacle drag")
+
+
+def edit_and_save(driver, url, site, site_dir):
+    before = json.loads(urllib.request.urlopen(f"{url}api/sites/{site}").read())
+    toml_before = open(os.path.join(site_dir, "site.toml")).read()
+    drag = drag_obstacle(driver, 80)
+    check(drag["dx"] > 0.5 and abs(drag["dy"]) < 0.05, f"the drag moved the obstacle by {drag}")
+    moved = driver.execute_script("return window.swath.edit.obstacles[arguments[0]].ring", drag["index"])
+    driver.find_element(By.ID, "undo").click()
+    back = driver.execute_script("return window.swath.edit.obstacles[arguments[0]].ring", drag["index"])
+    check(back == before["obstacles"][drag["index"]]["ring"], "undo did not restore the obstacle")
+    check(driver.find_element(By.ID, "review").get_attribute("disabled"), "review enabled with nothing changed")
+    driver.execute_script("window.swath.lastDrag = null")
+    drag = drag_obstacle(driver, 80)
+    driver.find_element(By.ID, "review").click()
+    diff = wait_for(driver, "const d = document.getElementById('diff'); return !d.hidden && d.textContent", "the diff")
+    check("+++ b/obstacles.geojson" in diff and "+++ b/site.toml" in diff, f"diff names the wrong files:\n{diff[:400]}")
+    check(toml_before == open(os.path.join(site_dir, "site.toml")).read(), "site.toml written before Save")
+    driver.find_element(By.ID, "save").click()
+    wait_for(driver, "return document.getElementById('saved') && window.swath.ready", "the save")
+    toml_after = open(os.path.join(site_dir, "site.toml")).read()
+    check("geojson = 'obstacles.geojson'" in toml_after, f"site.toml does not name obstacles.geojson:\n{toml_after}")
+    doc = json.load(open(os.path.join(site_dir, "obstacles.geojson")))
+    check(len(doc["features"]) == len(before["obstacles"]), "obstacles.geojson lost or gained obstacles")
+    check(doc["swath_plan_image"]["map_image"] == "obstacle_map.png", "obstacles.geojson lost the plan image")
+    after = json.loads(urllib.request.urlopen(f"{url}api/sites/{site}").read())
+    i = drag["index"]
+    c0, c1 = centroid(before["obstacles"][i]["ring"]), centroid(after["obstacles"][i]["ring"])
+    check(abs(c1[0] - c0[0] - drag["dx"]) < 0.01 and abs(c1[1] - c0[1] - drag["dy"]) < 0.01,
+          f"obstacle {i} moved from {c0} to {c1} on disk, the page dragged it by {drag['dx']:.3f}, {drag['dy']:.3f}")
+    for j in range(len(before["obstacles"])):
+        if j != i:
+            check(after["obstacles"][j]["ring"] == before["obstacles"][j]["ring"] or
+                  max(abs(a - b) for p, q in zip(after["obstacles"][j]["ring"], before["obstacles"][j]["ring"])
+                      for a, b in zip(p, q)) < 1e-4, f"obstacle {j} moved too")
+    check(after["hash"] != before["hash"], "the site's hash did not change")
+
+
+def replan(driver, out):
+    route_before = open(os.path.join(out, "route.swr"), "rb").read()
+    hash_before = json.load(open(os.path.join(out, "plan.json")))["plan_hash"]
+    driver.find_element(By.ID, "replan").click()
+    wait_for(driver, "return document.getElementById('compare-table')", "the re-plan", timeout_s=60)
+    progress = driver.find_element(By.ID, "progress").text
+    check("swath plan: wrote" in progress, f"no planner progress shown:\n{progress}")
+    route_after = open(os.path.join(out, "route.swr"), "rb").read()
+    plan = json.load(open(os.path.join(out, "plan.json")))
+    check(route_after != route_before and plan["plan_hash"] != hash_before, "re-plan left the route as it was")
+    shown = driver.find_element(By.CSS_SELECTOR, "#compare-table .after-plan_hash").text.strip()
+    check(shown == plan["plan_hash"], f"the page shows plan hash {shown}, plan.json has {plan['plan_hash']}")
+    swr = urllib.request.urlopen(driver.find_element(By.ID, "download").get_attribute("href")).read()
+    check(swr == route_after, "the download is not the new route.swr")
+
+
+def console_errors(driver):
+    return [e for e in driver.get_log("browser") if e["level"] == "SEVERE"]
+
+
+def run_test(args):
+    tmp = tempfile.mkdtemp(prefix="swath-serve-test-")
+    server = None
+    driver = None
+    try:
+        sites, out_root = os.path.join(tmp, "sites"), os.path.join(tmp, "out")
+        site_dir, out = os.path.join(sites, args.site), os.path.join(out_root, args.site)
+        shutil.copytree(os.path.join(args.sites, args.site), site_dir)
+        subprocess.run([args.swath, "plan", site_dir, "-o", out], check=True, stderr=subprocess.DEVNULL)
+        subprocess.run([args.fixture, os.path.join(out, "route.swr"), os.path.join(out, "mission.mcap")], check=True)
+        os.utime(os.path.join(out, "mission.mcap"))
+        server, url = start_server(args.swath, sites, out_root)
+        driver = browser()
+        open_site(driver, url, args.site)
+        check_layers(driver, site_dir, out)
+        edit_and_save(driver, url, args.site, site_dir)
+        replan(driver, out)
+        errors = console_errors(driver)
+        check(not errors, f"browser console errors: {errors}")
+        print("serve_browser_test: ok")
+    finally:
+        if driver:
+            driver.quit()
+        if server:
+            server.send_signal(signal.SIGTERM)
+            server.wait(timeout=10)
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def run_screenshots(args):
+    server, url = start_server(args.swath, args.sites, args.out)
+    driver = browser()
+    try:
+        os.makedirs(args.screenshots, exist_ok=True)
+        for site in args.site.split(","):
+            open_site(driver, url, site)
+            time.sleep(0.5)
+            path = os.path.join(args.screenshots, f"{site}.png")
+            driver.save_screenshot(path)
+            print(f"serve_browser_test: {path}")
+        errors = console_errors(driver)
+        check(not errors, f"browser console errors: {errors}")
+    finally:
+        driver.quit()
+        server.send_signal(signal.SIGTERM)
+        server.wait(timeout=10)
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--swath", required=True, help="the swath binary")
+    p.add_argument("--fixture", help="serve_mission_fixture (test mode)")
+    p.add_argument("--sites", required=True, help="sites folder (copied in test mode)")
+    p.add_argument("--site", default="seq03", help="site to test, or comma-separated sites to photograph")
+    p.add_argument("--out", help="served outputs folder (screenshot mode)")
+    p.add_argument("--screenshots", help="write one PNG per site here instead of testing")
+    args = p.parse_args()
+    if args.screenshots:
+        run_screenshots(args)
+    else:
+        check(args.fixture, "--fixture is needed to test")
+        run_test(args)
+
+
+if __name__ == "__main__":
+    main()
