@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <set>
 #include <sstream>
 #include <toml++/toml.h>
 
@@ -247,6 +248,54 @@ json figures(const PrepareReport& r) {
           {"admissible_area_m2", r.admissible_area_m2}};
 }
 
+
+std::string table_text(const std::string& name, const toml::node* node) {
+  if (node == nullptr) return "";
+  std::ostringstream s;
+  s << toml::table{{name, *node}};
+  return s.str();
+}
+
+// The top-level table a header line opens ("[perimeter]", "[[perimeter.edge]]": perimeter), or "".
+std::string header_table(const std::string& line) {
+  std::size_t i = line.find_first_not_of(" \t");
+  if (i == std::string::npos || line[i] != '[') return "";
+  while (i < line.size() && (line[i] == '[' || line[i] == ' ')) ++i;
+  const std::size_t end = line.find_first_of(".] \t", i);
+  return end == std::string::npos ? "" : line.substr(i, end - i);
+}
+
+// site.toml with only the top-level tables the edit changed rewritten (toml++'s formatting);
+// every other line, comments included, stays as the crew wrote it.
+std::string rewrite_tables(const std::string& text, const toml::table& before, const toml::table& after) {
+  std::set<std::string> changed;
+  for (const auto* t : {&before, &after}) {
+    for (auto&& [k, v] : *t) {
+      const std::string name(k.str());
+      if (v.is_table() && table_text(name, before.get(name)) != table_text(name, after.get(name))) changed.insert(name);
+    }
+  }
+  std::string out, current;
+  std::set<std::string> written;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    const std::string opened = header_table(line);
+    if (!opened.empty()) current = opened;
+    if (!changed.count(current)) {
+      out += line + "\n";
+      continue;
+    }
+    if (!written.insert(current).second) continue;
+    if (!out.empty() && out.size() > 1 && out.substr(out.size() - 2) != "\n\n") out += "\n";
+    out += table_text(current, after.get(current)) + "\n";
+  }
+  for (const std::string& name : changed) {
+    if (written.count(name) || !after.get(name)) continue;
+    out += "\n" + table_text(name, after.get(name)) + "\n";
+  }
+  return out;
+}
+
 }  // namespace
 
 EditPlan plan_edit(const PreparedSite& current, const fs::path& site_dir, const json& edit) {
@@ -258,14 +307,14 @@ EditPlan plan_edit(const PreparedSite& current, const fs::path& site_dir, const 
   } catch (const toml::parse_error& ex) {
     throw InvalidSite((site_dir / "site.toml").string() + ": " + std::string(ex.description()));
   }
+  const toml::table original = e.config;
   edit_boundary(e, edit);
   edit_obstacles(e, edit);
   edit_dock(e, edit);
-  std::ostringstream out;
-  out << e.config << "\n";
-  if (!e.plan.files.empty() || out.str() != toml_text) e.plan.files["site.toml"] = out.str();
+  const std::string new_toml = rewrite_tables(toml_text, original, e.config);
+  if (new_toml != toml_text) e.plan.files["site.toml"] = new_toml;
   if (e.plan.files.empty()) throw BadRequest("nothing to save: the edit matches the site on disk");
-  const PreparedSite after = validate(e, e.plan.files["site.toml"]);
+  const PreparedSite after = validate(e, new_toml);
   for (const auto& [name, text] : e.plan.files) {
     std::error_code ec;
     const fs::path p = site_dir / name;
