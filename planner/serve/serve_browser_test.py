@@ -227,6 +227,9 @@ def run_screenshots(args):
         os.makedirs(args.screenshots, exist_ok=True)
         for site in args.site.split(","):
             open_site(driver, url, site)
+            # the replay at mid-mission, so both pose markers show
+            driver.execute_script("const s = document.getElementById('replay-slider');"
+                                  "if (window.swath.replay) { s.value = Math.floor(s.max / 2); s.dispatchEvent(new Event('input')); }")
             time.sleep(0.5)
             path = os.path.join(args.screenshots, f"{site}.png")
             driver.save_screenshot(path)

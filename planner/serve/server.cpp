@@ -296,6 +296,11 @@ void App::routes(httplib::Server& svr) {
   });
   svr.Get(R"(/api/sites/(.+))", [this](const httplib::Request& req, httplib::Response& res) {
     guarded(res, [&] {
+      const std::string rest = req.matches[1];
+      if (const auto slash = rest.find('/'); slash != std::string::npos) {
+        dir_of(rest.substr(0, slash));  // a traversal gets its reason
+        throw NotFound("GET " + req.path + ": no such resource");
+      }
       json model;
       prepared(req.matches[1], &model);
       reply(res, model);
