@@ -51,6 +51,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     roundtrip<ChargerFb>(f);
     roundtrip<StatusFb>(f);
     roundtrip<BaseHeartbeat>(f);
+    roundtrip<VersionFb>(f);
+    roundtrip<FaultFb>(f);
     t += f.data[0] * 1000;
     (void)checker.check(f.data[1] & 0x0F, t);
   }
