@@ -16,3 +16,15 @@ if(SWATH_BUILD_OFFICE AND NOT SWATH_UNIT_ONLY)
     add_dependencies(swath_exec_trust_test swath swath-exec)
   endif()
 endif()
+# `swath flash` against `swath-exec receive` on localhost, and a running `swath-exec run` on a
+# simulated robot (the exec_process_rig).
+if(SWATH_BUILD_OFFICE AND NOT SWATH_UNIT_ONLY)
+  swath_test(swath_flash_test SOURCES swath_flash_test.cpp
+    LINKS swath_executor swath_route swath_route_store swath_route_testing swath_dock_marker swath_nav_testkit
+          swath_sim_vehicle swath_sim_sensors swath_sim_camera swath_sim_scenario swath_firmware_bridge
+          swath_lidar_udp util Threads::Threads
+    LABELS slow TIMEOUT 120)
+  if(TARGET swath_flash_test)
+    add_dependencies(swath_flash_test swath swath-exec swath_dock_marker_module)
+  endif()
+endif()

@@ -48,7 +48,7 @@ Result<addrinfo*> resolve(const Endpoint& e, bool passive, ConnectFailure* failu
   if (rc != 0) {
     // A name server that does not answer may answer later; a name it does not know will not.
     if (failure) failure->final = rc != EAI_AGAIN;
-    return make_error(to_string(e) + ": cannot resolve '" + e.host + "': " + ::gai_strerror(rc));
+    return make_error("cannot resolve '" + e.host + "': " + ::gai_strerror(rc));
   }
   return list;
 }
@@ -138,8 +138,7 @@ Result<Connection> Connection::connect(const Endpoint& to, int timeout_ms, Conne
   }
   ::freeaddrinfo(*list);
   f.final = all_refused;
-  f.message = to_string(to) + ": " + (last == ETIMEDOUT ? "no answer within " + std::to_string(timeout_ms) + " ms"
-                                                         : errno_text(last));
+  f.message = last == ETIMEDOUT ? "no answer within " + std::to_string(timeout_ms) + " ms" : errno_text(last);
   if (all_refused) f.message += " (nothing listens on port " + std::to_string(to.port) + ")";
   return make_error(f.message);
 }
@@ -225,7 +224,7 @@ Result<Message> Connection::receive(int timeout_ms, bool* bad_frame) {
 
 Result<Listener> Listener::open(const Endpoint& at) {
   auto list = resolve(at, true, nullptr);
-  if (!list) return make_error(list.error());
+  if (!list) return make_error("listen on " + to_string(at) + ": " + list.error());
   std::string err = "no address";
   for (const addrinfo* a = *list; a; a = a->ai_next) {
     const int fd = ::socket(a->ai_family, a->ai_socktype | SOCK_CLOEXEC, a->ai_protocol);

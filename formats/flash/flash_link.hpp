@@ -28,7 +28,8 @@ struct ConnectFailure {
 
 class Connection {
  public:
-  // Connects within `timeout_ms`; on failure fills `failure` and returns an error.
+  // Connects within `timeout_ms`; on failure fills `failure` and returns an error (neither
+  // names the endpoint: the caller does).
   static Result<Connection> connect(const Endpoint& to, int timeout_ms, ConnectFailure* failure = nullptr);
   explicit Connection(int fd);
   Connection(Connection&& o) noexcept;

@@ -2,11 +2,12 @@
 # pipeline order.
 set(cli_links CLI11::CLI11 nlohmann_json::nlohmann_json swath_geo)
 foreach(lib swath_site swath_route swath_gnss swath_mcap swath_prepare swath_coverage
-            swath_metrics swath_render swath_eval swath_serve)
+            swath_metrics swath_render swath_eval swath_serve swath_flash_protocol)
   if(TARGET ${lib})
     list(APPEND cli_links ${lib})
   endif()
 endforeach()
 swath_executable(swath LAYER planner
   SOURCES main.cpp prepare.cpp plan.cpp inspect.cpp keygen.cpp sim.cpp eval.cpp table.cpp serve.cpp
+          flash.cpp
   LINKS ${cli_links})

@@ -14,6 +14,7 @@ void add_keygen(CLI::App& app);   // keygen.cpp
 void add_sim(CLI::App& app);      // sim.cpp
 void add_eval(CLI::App& app);     // eval.cpp
 void add_table(CLI::App& app);    // table.cpp
+void add_flash(CLI::App& app);    // flash.cpp
 void add_serve(CLI::App& app);    // serve.cpp
 
 }  // namespace swath::cli
