@@ -159,7 +159,9 @@ TEST_F(ServeHttp, RefusesPathsOutsideTheSitesFolder) {
     auto r = client().Get(path);
     ASSERT_TRUE(r) << path;
     EXPECT_EQ(r->status, 400) << path << ": " << r->body;
-    EXPECT_NE(body(r).value("error", "").find("site name"), std::string::npos) << r->body;
+    const std::string error = body(r).value("error", "");
+    EXPECT_TRUE(error.find("site name") != std::string::npos || error.find("'..' segments are refused") != std::string::npos)
+        << r->body;
   }
   auto r = client().Get("/api/sites/evil");
   EXPECT_EQ(r->status, 400) << r->body;

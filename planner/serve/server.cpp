@@ -72,6 +72,17 @@ json plan_figures(const json& plan) {
                      "swaths", "cells", "swath_angle_deg", "plan_hash", "route_signed", "waypoints"});
 }
 
+// A request path with a "." or ".." segment names something outside the resource it starts in.
+void refuse_dot_segments(const std::string& path) {
+  std::size_t start = 0;
+  while (start <= path.size()) {
+    const std::size_t end = std::min(path.find('/', start), path.size());
+    const std::string seg = path.substr(start, end - start);
+    if (seg == ".." || seg == ".") throw BadRequest("path '" + path + "': '" + seg + "' segments are refused");
+    start = end + 1;
+  }
+}
+
 json parse_body(const httplib::Request& req) {
   if (req.body.empty()) return json::object();
   try {
@@ -299,6 +310,7 @@ void App::routes(httplib::Server& svr) {
       const std::string rest = req.matches[1];
       if (const auto slash = rest.find('/'); slash != std::string::npos) {
         dir_of(rest.substr(0, slash));  // a traversal gets its reason
+        refuse_dot_segments(req.path);
         throw NotFound("GET " + req.path + ": no such resource");
       }
       json model;
@@ -375,6 +387,7 @@ void App::post_routes(httplib::Server& svr) {
     guarded(res, [&] {
       const std::string rest = req.matches[1];
       dir_of(rest.substr(0, rest.find('/')));
+      refuse_dot_segments(req.path);
       throw NotFound(req.method + " " + req.path + ": no such resource");
     });
   };
