@@ -13,7 +13,7 @@ swath_test(firmware_bridge_transport_test
            SOURCES seqpacket_transport_test.cpp socketcan_transport_test.cpp candump_log_test.cpp
            LINKS swath_firmware_bridge LABELS unit TIMEOUT 60)
 swath_test(firmware_bridge_bridge_test SOURCES base_emulator_test.cpp base_client_test.cpp
-           two_process_test.cpp
+           base_events_test.cpp two_process_test.cpp
            LINKS swath_firmware_bridge LABELS unit TIMEOUT 60)
 
 swath_fuzz(firmware_bridge_decode_fuzz SOURCES decode_fuzz.cpp LINKS swath_firmware_bridge)
