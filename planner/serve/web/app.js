@@ -77,7 +77,8 @@ function drawControlPoints() {
     L.polyline([ll([c.x, c.y]), ll([c.image_x, c.image_y])], { className: 'lyr-control-residual', color: '#6a1b9a', weight: 1, interactive: false })
       .addTo(S.layers['Control points']);
     L.circleMarker(ll([c.x, c.y]), { className: cls, radius: c.outlier ? 7 : 5, color: c.outlier ? '#d50000' : '#6a1b9a', weight: 2, fillOpacity: 0.6 })
-      .bindTooltip(`${esc(c.id)}: residual ${c.residual_m.toFixed(3)} m${c.outlier ? ' — outlier, not used by the fit' : ''}`)
+      .bindTooltip(`${esc(c.id)}: residual ${c.residual_m.toFixed(3)} m${c.outlier ? ' — outlier, not used by the fit' : ''}`,
+        { permanent: c.outlier, className: c.outlier ? 'outlier-label' : '' })
       .addTo(S.layers['Control points']);
   }
 }
@@ -447,7 +448,10 @@ async function openSite(name, opts = {}) {
   showSitePanel(info);
   drawStatic();
   edited();
-  if (!opts.keepView) S.map.fitBounds(L.polygon(S.model.boundary.map(ll)).getBounds().pad(0.05));
+  if (!opts.keepView) {
+    const pts = S.model.boundary.concat(S.model.control_points.map((c) => [c.x, c.y]));
+    S.map.fitBounds(L.latLngBounds(pts.map(ll)), { paddingTopLeft: [20, 20], paddingBottomRight: [190, 20] });
+  }
   await loadSites();
   S.ready = true;
 }
@@ -510,6 +514,10 @@ async function main() {
   const m = /site=([^&]+)/.exec(location.hash);
   if (m && S.sites.some((s) => s.name === m[1])) await openSite(m[1]);
   else S.ready = true;
+  window.addEventListener('hashchange', () => {
+    const h = /site=([^&]+)/.exec(location.hash);
+    if (h && h[1] !== S.name && S.sites.some((s) => s.name === h[1])) openSite(h[1]).catch(showError);
+  });
 }
 
 main().catch((err) => { document.body.insertAdjacentHTML('afterbegin', `<div class="error">${esc(err.message)}</div>`); });
