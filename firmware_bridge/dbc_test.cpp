@@ -234,6 +234,25 @@ TEST_F(Dbc, EachSideSendsEveryFrameAtItsCycleTime) {
   for (const auto& [id, n] : sent) EXPECT_TRUE(msgs.count(id)) << "0x" << std::hex << id << " is not in the DBC";
 }
 
+// The executor steps BaseClient once per control cycle (20 Hz, exec_dt 50 ms): stepped only
+// that often, the host still sends each of its frames at the DBC's cycle time.
+TEST_F(Dbc, TheHostAtTheExecutorsLoopRateSendsAtItsCycleTimes) {
+  std::int64_t now_us = 0;
+  auto [client_end, client_peer] = fw::SeqpacketTransport::make_pair([&now_us] { return now_us; });
+  fw::BaseClient client(*client_end);
+  std::map<canid_t, int> sent;
+  for (int i = 1; i <= 200; ++i) {  // 10 s
+    now_us = i * 50'000;
+    client.step(static_cast<double>(now_us) * 1e-6);
+    fw::RxFrame rx;
+    while (client_peer->receive(rx, 0) == fw::RecvResult::frame) ++sent[rx.frame.can_id];
+  }
+  for (canid_t id : {kWheelCmdId, kToolCmdId, kHostHeartbeatId}) {
+    EXPECT_NEAR(sent[id], 10'000 / msgs.at(id).cycle_ms, 1) << msgs.at(id).name;
+  }
+  EXPECT_EQ(sent[kRearmCmdId], 0);
+}
+
 // The event frames (send type OnEvent or CyclicAndOnEvent) leave at once, outside the cycle:
 // a fault latching, a reset refused and a latch cleared each send a FaultFb with the event and
 // its code, and StatusFb goes out with the change.
