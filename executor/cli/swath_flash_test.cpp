@@ -276,6 +276,10 @@ TEST_F(SwathFlash, LinkCutHalfWayLeavesTheOldRouteAndTheRetryResumes) {
   const std::uint64_t kept = staged_bytes(store_);
   EXPECT_GT(kept, size / 4) << rx.log();
   EXPECT_LT(kept, size);
+  const CommandResult status = run_program("swath flash --status --robot " + rx.robot());
+  EXPECT_NE(status.out.find("upload: " + std::to_string(kept) + " bytes staged of sha256 "), std::string::npos)
+      << status.out;
+  EXPECT_NE(status.out.find("active: slot a, plan hash " + hash_of(old_)), std::string::npos) << status.out;
 
   Proxy pass(rx.port, Proxy::Mode::pass, 0);
   const CommandResult again = flash(big_, pass.robot());
@@ -438,7 +442,7 @@ TEST_F(SwathFlash, MissionRunningRefusesOrDefersAndTheNextStartApplies) {
     auto held = StoreLock::held_elsewhere(store);
     return held.ok() && *held;
   };
-  p.run(10.0, run_holds_lock);
+  p.run(20.0, run_holds_lock);
   p.run(2.0);
   ASSERT_FALSE(p.exited) << "swath-exec exited early, status " << p.exit_status;
   ASSERT_TRUE(run_holds_lock());

@@ -228,12 +228,33 @@ TEST_F(RouteReceiverTest, WhileTheStoreIsLockedOnlyAnAtDockRouteIsKeptForLater) 
   EXPECT_EQ(after.erase("pending.swr"), 1U);
   EXPECT_EQ(after, before);
 
+  // With the mission over (lock released), an at-dock route is installed at once.
+  lock->reset();
+  flash::Connection idle = connect();
+  ASSERT_FALSE(idle.send(offer_of(route, true), 2000));
+  ASSERT_TRUE(std::holds_alternative<flash::Resume>(reply(idle)));
+  send_range(idle, route, 0, route.size());
+  ASSERT_FALSE(idle.send(flash::Commit{}, 2000));
+  const auto now = reply(idle);
+  ASSERT_TRUE(std::holds_alternative<flash::InstallResult>(now)) << refusal(now);
+  EXPECT_EQ(std::get<flash::InstallResult>(now).outcome, flash::Outcome::installed);
+  EXPECT_EQ(*RouteStore(store_).load_active(), route);
+  EXPECT_FALSE(fs::exists(store_ / "pending.swr"));  // superseded by the install
+}
+
+TEST_F(RouteReceiverTest, StatusShowsTheMissionThePendingRouteAndBothSlots) {
+  const Bytes route = route_bytes("next");
+  auto lock = StoreLock::try_acquire(store_);
+  ASSERT_TRUE(lock && lock->has_value());
+  RouteStore store(store_);
+  ASSERT_TRUE(store.defer(route));
+  const PlanHash pending = decode_route(route)->plan_hash;
+  const PlanHash active = store.active_plan_hash().value();
   RouteReceiver receiver({store_, {}, {}, 1000});
   const std::string status = receiver.status_text();
   EXPECT_NE(status.find("mission: running"), std::string::npos) << status;
-  EXPECT_NE(status.find("pending: plan hash " + plan_hash_hex(result.route_plan_hash)), std::string::npos) << status;
-  EXPECT_NE(status.find("slot a: plan hash " + plan_hash_hex(result.active_plan_hash) + ", "), std::string::npos)
-      << status;
+  EXPECT_NE(status.find("pending: plan hash " + plan_hash_hex(pending)), std::string::npos) << status;
+  EXPECT_NE(status.find("slot a: plan hash " + plan_hash_hex(active) + ", "), std::string::npos) << status;
   EXPECT_NE(status.find("[active]"), std::string::npos) << status;
   EXPECT_NE(status.find("slot b: empty"), std::string::npos) << status;
 }
