@@ -118,6 +118,13 @@ def check_layers(driver, site_dir, out):
         check(count(driver, cls) > 0, f"layer {cls}: nothing drawn")
     overlays = driver.execute_script("return document.querySelectorAll('.leaflet-control-layers-overlays label').length")
     check(overlays == 14, f"layer switcher lists {overlays} layers, expected 14")
+    # switching a layer off removes it from the page, on brings it back
+    n = count(driver, "lyr-obstacle")
+    box = driver.find_element(By.XPATH, "//label[.//span[normalize-space()='Obstacles']]//input")
+    box.click()
+    check(count(driver, "lyr-obstacle") == 0, "obstacles still drawn with their layer off")
+    box.click()
+    check(count(driver, "lyr-obstacle") == n, "obstacles not drawn again with their layer on")
     # the unswept ground lies along the swath the fixture drove with the tool off: at least
     # half a swath's worth of metres squared
     unswept = driver.execute_script("return window.swath.unswept.area_m2")

@@ -58,48 +58,72 @@ std::string feature_collection(const std::vector<json>& rings, const LocalFrame&
   return s + "]}";
 }
 
+// `swath serve SITES --port 0 -o OUT ARGS...` as a child process; its port from the URL it prints.
+struct ServeProcess {
+  pid_t pid = -1;
+  int port = 0;
+  fs::path log;
+  void start(const fs::path& sites, const fs::path& out, const fs::path& dir, std::vector<std::string> args = {}) {
+    const fs::path url_file = dir / "url";
+    log = dir / "serve.log";
+    std::vector<std::string> argv{std::string(SWATH_BIN_DIR) + "/swath", "serve", sites.string(), "-o", out.string(),
+                                  "--port", "0"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    pid = ::fork();
+    if (pid == 0) {
+      std::freopen(url_file.c_str(), "w", stdout);
+      std::freopen(log.c_str(), "w", stderr);
+      std::vector<char*> a;
+      for (std::string& s : argv) a.push_back(s.data());
+      a.push_back(nullptr);
+      ::execv(a[0], a.data());
+      ::_exit(127);
+    }
+    const std::regex re(R"(swath serve: http://127\.0\.0\.1:(\d+)/)");
+    for (int i = 0; i < 200 && port == 0; ++i) {
+      std::smatch m;
+      const std::string text = slurp(url_file);
+      if (std::regex_search(text, m, re)) port = std::stoi(m[1]);
+      else std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  }
+  void stop() {
+    if (pid > 0) {
+      ::kill(pid, SIGTERM);
+      ::waitpid(pid, nullptr, 0);
+      pid = -1;
+    }
+  }
+  httplib::Client client() const {
+    httplib::Client c("127.0.0.1", port);
+    c.set_read_timeout(60, 0);
+    return c;
+  }
+};
+
+fs::path temp_dir(const char* prefix) {
+  std::string tmpl = std::string("/tmp/") + prefix + "-XXXXXX";
+  return fs::canonical(::mkdtemp(tmpl.data()));
+}
+
 class ServeHttp : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    char tmpl[] = "/tmp/swath-serve-http-XXXXXX";
-    root_ = fs::canonical(::mkdtemp(tmpl));
+    root_ = temp_dir("swath-serve-http");
     fs::create_directories(root_ / "sites");
     fs::copy(fs::path(SWATH_SOURCE_DIR) / "sites" / "seq03", root_ / "sites" / "seq03", fs::copy_options::recursive);
     // A site reached through a symlink that leads out of the sites folder.
     fs::copy(fs::path(SWATH_SOURCE_DIR) / "sites" / "seq03", root_ / "outside", fs::copy_options::recursive);
     fs::create_directory_symlink(root_ / "outside", root_ / "sites" / "evil");
-    const fs::path url_file = root_ / "url";
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      std::freopen(url_file.c_str(), "w", stdout);
-      std::freopen((root_ / "serve.log").c_str(), "w", stderr);
-      const std::string bin = std::string(SWATH_BIN_DIR) + "/swath";
-      ::execl(bin.c_str(), bin.c_str(), "serve", (root_ / "sites").c_str(), "-o", (root_ / "out").c_str(), "--port",
-              "0", static_cast<char*>(nullptr));
-      ::_exit(127);
-    }
-    const std::regex re(R"(swath serve: http://127\.0\.0\.1:(\d+)/)");
-    for (int i = 0; i < 200 && port_ == 0; ++i) {
-      std::smatch m;
-      const std::string text = slurp(url_file);
-      if (std::regex_search(text, m, re)) port_ = std::stoi(m[1]);
-      else std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
+    server_.start(root_ / "sites", root_ / "out", root_);
   }
   static void TearDownTestSuite() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGTERM);
-      ::waitpid(pid_, nullptr, 0);
-    }
+    server_.stop();
     fs::remove_all(root_);
   }
-  void SetUp() override { ASSERT_GT(port_, 0) << "swath serve did not print its URL: " << slurp(root_ / "serve.log"); }
+  void SetUp() override { ASSERT_GT(server_.port, 0) << "swath serve did not print its URL: " << slurp(server_.log); }
 
-  httplib::Client client() const {
-    httplib::Client c("127.0.0.1", port_);
-    c.set_read_timeout(60, 0);
-    return c;
-  }
+  httplib::Client client() const { return server_.client(); }
   static json body(const httplib::Result& r) { return json::parse(r->body, nullptr, false); }
   static fs::path site() { return root_ / "sites" / "seq03"; }
   json model() {
@@ -139,8 +163,7 @@ class ServeHttp : public ::testing::Test {
   }
 
   static inline fs::path root_;
-  static inline pid_t pid_ = -1;
-  static inline int port_ = 0;
+  static inline ServeProcess server_;
   static inline int copies_ = 0;
 };
 
@@ -277,6 +300,56 @@ TEST_F(ServeHttp, ReviewsThenSavesAnEditAndRefusesOneMadeOnAStaleSite) {
   EXPECT_NE(slurp(site() / "site.toml").find("# edited by hand"), std::string::npos);
 }
 
+TEST_F(ServeHttp, SavesABoundaryVertexAndANoGoZoneInTheSameFrame) {
+  json m = model();
+  json edit = {{"hash", m["hash"]}, {"boundary", m["boundary"]}, {"edges", m["edges"]}, {"obstacles", m["obstacles"]}};
+  // Vertex 0 moved 0.30 m away from the centroid of the boundary: still simple, the field grows.
+  double cx = 0, cy = 0;
+  for (const json& p : m["boundary"]) cx += p[0].get<double>(), cy += p[1].get<double>();
+  cx /= m["boundary"].size(), cy /= m["boundary"].size();
+  const double x0 = m["boundary"][0][0], y0 = m["boundary"][0][1];
+  const double d = std::hypot(x0 - cx, y0 - cy);
+  edit["boundary"][0] = {x0 + 0.3 * (x0 - cx) / d, y0 + 0.3 * (y0 - cy) / d};
+  const json& b1 = m["boundary"][1];
+  const double nx = 0.5 * (x0 + b1[0].get<double>()) + 0.5 * (cx - x0) / d * 6, ny = 0.5 * (y0 + b1[1].get<double>()) + 0.5 * (cy - y0) / d * 6;
+  edit["obstacles"].push_back({{"kind", "no_go"}, {"ring", json::array({{nx, ny}, {nx + 0.5, ny}, {nx + 0.5, ny + 0.5}, {nx, ny + 0.5}})}});
+  edit["save"] = true;
+  auto r = post_edit(edit);
+  ASSERT_EQ(r->status, 200) << r->body;
+  const std::vector<std::string> files = body(r)["files"];
+  EXPECT_EQ(files, (std::vector<std::string>{"boundary.geojson", "obstacles.geojson", "site.toml"}));
+  const json after = model();
+  EXPECT_EQ(after["origin"], m["origin"]) << "the local frame moved";
+  ASSERT_EQ(after["boundary"].size(), m["boundary"].size());
+  EXPECT_NEAR(after["boundary"][0][0].get<double>(), edit["boundary"][0][0].get<double>(), 1e-4);
+  EXPECT_NEAR(after["boundary"][0][1].get<double>(), edit["boundary"][0][1].get<double>(), 1e-4);
+  EXPECT_NEAR(after["boundary"][3][0].get<double>(), m["boundary"][3][0].get<double>(), 1e-4);
+  EXPECT_EQ(after["edges"], m["edges"]) << "a driven boundary's soft edges must stay soft as GeoJSON";
+  ASSERT_EQ(after["obstacles"].size(), m["obstacles"].size() + 1);
+  EXPECT_EQ(after["obstacles"].back()["kind"], "no_go");
+  EXPECT_GT(after["report"]["field_area_m2"].get<double>(), m["report"]["field_area_m2"].get<double>());
+  EXPECT_GT(after["report"]["obstacle_area_m2"].get<double>(), m["report"]["obstacle_area_m2"].get<double>() + 0.2);
+  const std::string toml = slurp(site() / "site.toml");
+  EXPECT_NE(toml.find("geojson = 'boundary.geojson'"), std::string::npos) << toml;
+  EXPECT_NE(toml.find("edges = 'soft'"), std::string::npos) << toml;
+  EXPECT_NE(toml.find("[origin]"), std::string::npos) << toml;
+  EXPECT_NE(toml.find("working_width_m = 1.0"), std::string::npos) << "untouched tables stay: " << toml;
+  expect_no_leftovers();
+}
+
+TEST_F(ServeHttp, RefusesBadCommandLinesWithOneLine) {
+  auto r = testing::run_program("swath serve /nonexistent/sites 2>&1");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.out, "swath: /nonexistent/sites: no such sites folder\n");
+  r = testing::run_program("swath serve " + (root_ / "sites").string() + " --port 70000 2>&1");
+  EXPECT_NE(r.exit_code, 0);
+  // The port this suite's server holds is taken.
+  r = testing::run_command("timeout 10 " + std::string(SWATH_BIN_DIR) + "/swath serve " + (root_ / "sites").string() +
+                           " --port " + std::to_string(server_.port) + " 2>&1");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.out.find("in use?"), std::string::npos) << r.out;
+}
+
 TEST_F(ServeHttp, UnknownResourcesAreJson404s) {
   auto r = client().Get("/api/nothing");
   EXPECT_EQ(r->status, 404);
@@ -286,6 +359,42 @@ TEST_F(ServeHttp, UnknownResourcesAreJson404s) {
   r = client().Get("/api/sites/seq03/replay");
   EXPECT_EQ(r->status, 404);
   EXPECT_NE(body(r).value("error", "").find("no mission.mcap"), std::string::npos) << r->body;
+}
+
+// A server started with --key: a re-plan (a real `swath plan` job, here with a fixed swath
+// angle) signs the route; the job reports progress and the figures before and after.
+TEST(ServeHttpSigned, ReplansWithAFixedAngleAndSignsTheRoute) {
+  const fs::path root = temp_dir("swath-serve-signed");
+  fs::create_directories(root / "sites");
+  fs::copy(fs::path(SWATH_SOURCE_DIR) / "sites" / "seq01", root / "sites" / "seq01", fs::copy_options::recursive);
+  ASSERT_EQ(testing::run_program("swath keygen -o " + (root / "office").string()).exit_code, 0);
+  ServeProcess server;
+  server.start(root / "sites", root / "out", root, {"--key", (root / "office.key").string()});
+  ASSERT_GT(server.port, 0) << slurp(server.log);
+  auto c = server.client();
+  auto r = c.Post("/api/sites/seq01/plan", R"({"swath_angle_deg": 30})", "application/json");
+  ASSERT_EQ(r->status, 202) << r->body;
+  const auto id = json::parse(r->body)["job"].get<std::uint64_t>();
+  json job;
+  for (int i = 0; i < 600; ++i) {
+    job = json::parse(c.Get("/api/jobs/" + std::to_string(id))->body);
+    if (job["state"] != "running") break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_EQ(job["state"], "done") << job.dump(1);
+  EXPECT_GE(job["lines"].size(), 3u) << "no progress lines: " << job.dump(1);
+  EXPECT_TRUE(job["result"]["before"].empty()) << "nothing was planned before";
+  EXPECT_NEAR(job["result"]["after"]["swath_angle_deg"].get<double>(), 30.0, 1e-6);
+  EXPECT_TRUE(job["result"]["after"]["route_signed"]);
+  r = c.Get("/api/sites/seq01/file/route.swr");
+  ASSERT_EQ(r->status, 200);
+  EXPECT_EQ(r->body, slurp(root / "out" / "seq01" / "route.swr"));
+  const auto inspect = testing::run_program("swath inspect --json --trusted-key " + (root / "office.pub").string() + " " +
+                                            (root / "out" / "seq01" / "route.swr").string());
+  EXPECT_EQ(inspect.exit_code, 0) << inspect.out;
+  EXPECT_NE(inspect.out.find("\"valid\""), std::string::npos) << inspect.out;
+  server.stop();
+  fs::remove_all(root);
 }
 
 }  // namespace

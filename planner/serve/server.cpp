@@ -402,6 +402,12 @@ void serve(const ServeOptions& options) {
   App app(options);
   httplib::Server svr;
   svr.set_payload_max_length(options.max_body_bytes);
+  // SO_REUSEADDR only: httplib's default adds SO_REUSEPORT, with which a second server would
+  // share a port already in use instead of failing.
+  svr.set_socket_options([](socket_t sock) {
+    int yes = 1;
+    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
   svr.set_error_handler([&options](const httplib::Request& req, httplib::Response& res) {
     if (!res.body.empty()) return;
     std::string msg = req.method + " " + req.path + ": HTTP " + std::to_string(res.status);
