@@ -92,8 +92,7 @@ std::int16_t i16(double v) { return static_cast<std::int16_t>(std::lround(v)); }
 std::uint16_t u16(double v) { return static_cast<std::uint16_t>(std::lround(v)); }
 std::uint8_t u8(double v) { return static_cast<std::uint8_t>(std::lround(v)); }
 
-std::map<std::string, Codec> codecs() {
-  std::map<std::string, Codec> c;
+void add_host_codecs(std::map<std::string, Codec>& c) {
   c["WheelCmd"] = codec<WheelCmd>(
       [](const WheelCmd& m, Fields& f) { f["LeftSpeed"] = m.left_mmps, f["RightSpeed"] = m.right_mmps; },
       [](const Fields& f) { return WheelCmd{i16(f.at("LeftSpeed")), i16(f.at("RightSpeed"))}; });
@@ -104,6 +103,27 @@ std::map<std::string, Codec> codecs() {
   c["HostHeartbeat"] = codec<HostHeartbeat>(
       [](const HostHeartbeat& m, Fields& f) { f["HostState"] = static_cast<int>(m.state); },
       [](const Fields& f) { return HostHeartbeat{static_cast<HostState>(u8(f.at("HostState")))}; });
+}
+
+void add_status_codec(std::map<std::string, Codec>& c) {
+  static const char* const kBits[] = {"FaultWatchdog", "FaultCrcErrors", "FaultCounterErrors", "FaultEstop",
+                                      "FaultMotor", "FaultLiftTilt", "FaultBumper"};
+  c["StatusFb"] = codec<StatusFb>(
+      [](const StatusFb& m, Fields& f) {
+        for (int b = 0; b < 7; ++b) f[kBits[b]] = (m.fault_bits >> b) & 1;
+        f["Faulted"] = m.faulted, f["ToolOn"] = m.tool_on, f["EstopInput"] = m.estop_input;
+        f["CrcErrorCount"] = m.crc_errors, f["CounterErrorCount"] = m.counter_errors;
+      },
+      [](const Fields& f) {
+        StatusFb m;
+        for (int b = 0; b < 7; ++b) m.fault_bits |= static_cast<std::uint8_t>(u8(f.at(kBits[b])) << b);
+        m.faulted = f.at("Faulted") != 0, m.tool_on = f.at("ToolOn") != 0, m.estop_input = f.at("EstopInput") != 0;
+        m.crc_errors = u16(f.at("CrcErrorCount")), m.counter_errors = u16(f.at("CounterErrorCount"));
+        return m;
+      });
+}
+
+void add_base_codecs(std::map<std::string, Codec>& c) {
   c["EncoderFb"] = codec<EncoderFb>(
       [](const EncoderFb& m, Fields& f) {
         f["LeftTicks"] = m.left_ticks, f["RightTicks"] = m.right_ticks, f["BaseTime"] = m.base_time_ms * 1e-3;
@@ -120,23 +140,6 @@ std::map<std::string, Codec> codecs() {
       },
       [](const Fields& f) {
         return ChargerFb{f.at("ChargerContact") != 0, static_cast<ChargeState>(u8(f.at("ChargeState")))};
-      });
-  c["StatusFb"] = codec<StatusFb>(
-      [](const StatusFb& m, Fields& f) {
-        const char* bits[] = {"FaultWatchdog", "FaultCrcErrors", "FaultCounterErrors", "FaultEstop",
-                              "FaultMotor", "FaultLiftTilt", "FaultBumper"};
-        for (int b = 0; b < 7; ++b) f[bits[b]] = (m.fault_bits >> b) & 1;
-        f["Faulted"] = m.faulted, f["ToolOn"] = m.tool_on, f["EstopInput"] = m.estop_input;
-        f["CrcErrorCount"] = m.crc_errors, f["CounterErrorCount"] = m.counter_errors;
-      },
-      [](const Fields& f) {
-        const char* bits[] = {"FaultWatchdog", "FaultCrcErrors", "FaultCounterErrors", "FaultEstop",
-                              "FaultMotor", "FaultLiftTilt", "FaultBumper"};
-        StatusFb m;
-        for (int b = 0; b < 7; ++b) m.fault_bits |= static_cast<std::uint8_t>(u8(f.at(bits[b])) << b);
-        m.faulted = f.at("Faulted") != 0, m.tool_on = f.at("ToolOn") != 0, m.estop_input = f.at("EstopInput") != 0;
-        m.crc_errors = u16(f.at("CrcErrorCount")), m.counter_errors = u16(f.at("CounterErrorCount"));
-        return m;
       });
   c["VersionFb"] = codec<VersionFb>(
       [](const VersionFb& m, Fields& f) {
@@ -159,6 +162,13 @@ std::map<std::string, Codec> codecs() {
   c["BaseHeartbeat"] = codec<BaseHeartbeat>(
       [](const BaseHeartbeat& m, Fields& f) { f["BaseState"] = static_cast<int>(m.state); },
       [](const Fields& f) { return BaseHeartbeat{static_cast<BaseState>(u8(f.at("BaseState")))}; });
+}
+
+std::map<std::string, Codec> codecs() {
+  std::map<std::string, Codec> c;
+  add_host_codecs(c);
+  add_base_codecs(c);
+  add_status_codec(c);
   return c;
 }
 

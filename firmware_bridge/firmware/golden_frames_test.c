@@ -56,15 +56,14 @@ static long r(double v) { return lround(v); }
 static const char* const kStatusBits[7] = {"FaultWatchdog", "FaultCrcErrors", "FaultCounterErrors", "FaultEstop",
                                            "FaultMotor", "FaultLiftTilt", "FaultBumper"};
 
-/* Decodes f as `message` into DBC fields; on success encodes `expected` into *again. */
-static swath_fw_decode_error decode(const char* message, const swath_fw_frame* f, fields* got,
-                                    const fields* expected, swath_fw_frame* again) {
+/* The host's frames: decodes f as `message` into DBC fields and, on success, encodes
+ * `expected` into *again (*c: the frame's counter). */
+static swath_fw_decode_error decode_host(const char* message, const swath_fw_frame* f, fields* got,
+                                         const fields* expected, swath_fw_frame* again, uint8_t* c) {
   swath_fw_decode_error e = SWATH_FW_DECODE_WRONG_ID;
-  uint8_t c = 0;
-  int b;
   if (strcmp(message, "WheelCmd") == 0) {
     swath_fw_wheel_cmd m;
-    if ((e = swath_fw_decode_wheel_cmd(f, &m, &c)) != SWATH_FW_DECODE_OK) return e;
+    if ((e = swath_fw_decode_wheel_cmd(f, &m, c)) != SWATH_FW_DECODE_OK) return e;
     put(got, "LeftSpeed", m.left_mm_s);
     put(got, "RightSpeed", m.right_mm_s);
     m.left_mm_s = (int16_t)r(get(expected, "LeftSpeed"));
@@ -72,23 +71,34 @@ static swath_fw_decode_error decode(const char* message, const swath_fw_frame* f
     swath_fw_encode_wheel_cmd(&m, (uint8_t)r(get(expected, "Counter")), again);
   } else if (strcmp(message, "ToolCmd") == 0) {
     swath_fw_tool_cmd m;
-    if ((e = swath_fw_decode_tool_cmd(f, &m, &c)) != SWATH_FW_DECODE_OK) return e;
+    if ((e = swath_fw_decode_tool_cmd(f, &m, c)) != SWATH_FW_DECODE_OK) return e;
     put(got, "ToolOn", m.on);
     m.on = (uint8_t)r(get(expected, "ToolOn"));
     swath_fw_encode_tool_cmd(&m, (uint8_t)r(get(expected, "Counter")), again);
   } else if (strcmp(message, "RearmCmd") == 0) {
-    if ((e = swath_fw_decode_rearm_cmd(f, &c)) != SWATH_FW_DECODE_OK) return e;
+    if ((e = swath_fw_decode_rearm_cmd(f, c)) != SWATH_FW_DECODE_OK) return e;
     put(got, "RearmMagic", f->data[2]);
     swath_fw_encode_rearm_cmd((uint8_t)r(get(expected, "Counter")), again);
   } else if (strcmp(message, "HostHeartbeat") == 0) {
     swath_fw_host_heartbeat m;
-    if ((e = swath_fw_decode_host_heartbeat(f, &m, &c)) != SWATH_FW_DECODE_OK) return e;
+    if ((e = swath_fw_decode_host_heartbeat(f, &m, c)) != SWATH_FW_DECODE_OK) return e;
     put(got, "HostState", m.state);
     m.state = (uint8_t)r(get(expected, "HostState"));
     swath_fw_encode_host_heartbeat(&m, (uint8_t)r(get(expected, "Counter")), again);
-  } else if (strcmp(message, "EncoderFb") == 0) {
+  } else {
+    return SWATH_FW_DECODE_WRONG_ID;
+  }
+  return SWATH_FW_DECODE_OK;
+}
+
+/* The base's frames, likewise. */
+static swath_fw_decode_error decode_base(const char* message, const swath_fw_frame* f, fields* got,
+                                         const fields* expected, swath_fw_frame* again, uint8_t* c) {
+  swath_fw_decode_error e = SWATH_FW_DECODE_WRONG_ID;
+  int b;
+  if (strcmp(message, "EncoderFb") == 0) {
     swath_fw_encoder_fb m;
-    if ((e = swath_fw_decode_encoder_fb(f, &m, &c)) != SWATH_FW_DECODE_OK) return e;
+    if ((e = swath_fw_decode_encoder_fb(f, &m, c)) != SWATH_FW_DECODE_OK) return e;
     put(got, "LeftTicks", m.left_ticks);
     put(got, "RightTicks", m.right_ticks);
     put(got, "BaseTime", m.base_time_ms * 0.001);
@@ -98,7 +108,7 @@ static swath_fw_decode_error decode(const char* message, const swath_fw_frame* f
     swath_fw_encode_encoder_fb(&m, (uint8_t)r(get(expected, "Counter")), again);
   } else if (strcmp(message, "BatteryFb") == 0) {
     swath_fw_battery_fb m;
-    if ((e = swath_fw_decode_battery_fb(f, &m, &c)) != SWATH_FW_DECODE_OK) return e;
+    if ((e = swath_fw_decode_battery_fb(f, &m, c)) != SWATH_FW_DECODE_OK) return e;
     put(got, "Voltage", m.voltage_mv * 0.001);
     put(got, "Current", m.current_10ma * 0.01);
     put(got, "SoC", m.soc_half_pct * 0.5);
@@ -108,7 +118,7 @@ static swath_fw_decode_error decode(const char* message, const swath_fw_frame* f
     swath_fw_encode_battery_fb(&m, (uint8_t)r(get(expected, "Counter")), again);
   } else if (strcmp(message, "ChargerFb") == 0) {
     swath_fw_charger_fb m;
-    if ((e = swath_fw_decode_charger_fb(f, &m, &c)) != SWATH_FW_DECODE_OK) return e;
+    if ((e = swath_fw_decode_charger_fb(f, &m, c)) != SWATH_FW_DECODE_OK) return e;
     put(got, "ChargerContact", m.contact);
     put(got, "ChargeState", m.state);
     m.contact = (uint8_t)r(get(expected, "ChargerContact"));
@@ -116,7 +126,7 @@ static swath_fw_decode_error decode(const char* message, const swath_fw_frame* f
     swath_fw_encode_charger_fb(&m, (uint8_t)r(get(expected, "Counter")), again);
   } else if (strcmp(message, "StatusFb") == 0) {
     swath_fw_status_fb m;
-    if ((e = swath_fw_decode_status_fb(f, &m, &c)) != SWATH_FW_DECODE_OK) return e;
+    if ((e = swath_fw_decode_status_fb(f, &m, c)) != SWATH_FW_DECODE_OK) return e;
     for (b = 0; b < 7; ++b) put(got, kStatusBits[b], (m.fault_bits >> b) & 1);
     put(got, "Faulted", m.faulted);
     put(got, "ToolOn", m.tool_on);
@@ -133,7 +143,7 @@ static swath_fw_decode_error decode(const char* message, const swath_fw_frame* f
     swath_fw_encode_status_fb(&m, (uint8_t)r(get(expected, "Counter")), again);
   } else if (strcmp(message, "VersionFb") == 0) {
     swath_fw_version_fb m;
-    if ((e = swath_fw_decode_version_fb(f, &m, &c)) != SWATH_FW_DECODE_OK) return e;
+    if ((e = swath_fw_decode_version_fb(f, &m, c)) != SWATH_FW_DECODE_OK) return e;
     put(got, "FwMajor", m.fw_major);
     put(got, "FwMinor", m.fw_minor);
     put(got, "FwPatch", m.fw_patch);
@@ -147,7 +157,7 @@ static swath_fw_decode_error decode(const char* message, const swath_fw_frame* f
     swath_fw_encode_version_fb(&m, (uint8_t)r(get(expected, "Counter")), again);
   } else if (strcmp(message, "FaultFb") == 0) {
     swath_fw_fault_fb m;
-    if ((e = swath_fw_decode_fault_fb(f, &m, &c)) != SWATH_FW_DECODE_OK) return e;
+    if ((e = swath_fw_decode_fault_fb(f, &m, c)) != SWATH_FW_DECODE_OK) return e;
     put(got, "FaultEvent", m.event);
     put(got, "FaultCode", m.code);
     put(got, "LatchedFaults", m.latched_bits);
@@ -159,17 +169,42 @@ static swath_fw_decode_error decode(const char* message, const swath_fw_frame* f
     swath_fw_encode_fault_fb(&m, (uint8_t)r(get(expected, "Counter")), again);
   } else if (strcmp(message, "BaseHeartbeat") == 0) {
     swath_fw_base_heartbeat m;
-    if ((e = swath_fw_decode_base_heartbeat(f, &m, &c)) != SWATH_FW_DECODE_OK) return e;
+    if ((e = swath_fw_decode_base_heartbeat(f, &m, c)) != SWATH_FW_DECODE_OK) return e;
     put(got, "BaseState", m.state);
     m.state = (uint8_t)r(get(expected, "BaseState"));
     swath_fw_encode_base_heartbeat(&m, (uint8_t)r(get(expected, "Counter")), again);
   } else {
+    return SWATH_FW_DECODE_WRONG_ID;
+  }
+  return SWATH_FW_DECODE_OK;
+}
+
+static int is_one_of(const char* message, const char* const* names, int n) {
+  int i;
+  for (i = 0; i < n; ++i)
+    if (strcmp(message, names[i]) == 0) return 1;
+  return 0;
+}
+
+/* Decodes f as `message` into DBC fields; on success encodes `expected` into *again. */
+static swath_fw_decode_error decode(const char* message, const swath_fw_frame* f, fields* got,
+                                    const fields* expected, swath_fw_frame* again) {
+  static const char* const kHost[] = {"WheelCmd", "ToolCmd", "RearmCmd", "HostHeartbeat"};
+  static const char* const kBase[] = {"EncoderFb", "BatteryFb", "ChargerFb", "StatusFb",
+                                      "VersionFb", "FaultFb",   "BaseHeartbeat"};
+  uint8_t c = 0;
+  swath_fw_decode_error e;
+  if (is_one_of(message, kHost, 4)) {
+    e = decode_host(message, f, got, expected, again, &c);
+  } else if (is_one_of(message, kBase, 7)) {
+    e = decode_base(message, f, got, expected, again, &c);
+  } else {
     fprintf(stderr, "golden_frames_test: unknown message %s\n", message);
     ++failures;
-    return e;
+    return SWATH_FW_DECODE_WRONG_ID;
   }
-  put(got, "Counter", c);
-  return SWATH_FW_DECODE_OK;
+  if (e == SWATH_FW_DECODE_OK) put(got, "Counter", c);
+  return e;
 }
 
 static const char* reject_name(swath_fw_decode_error e) {
