@@ -350,6 +350,21 @@ TEST_F(ServeHttp, RefusesBadCommandLinesWithOneLine) {
   EXPECT_NE(r.out.find("in use?"), std::string::npos) << r.out;
 }
 
+TEST_F(ServeHttp, RefusesRequestsFromOtherWebSites) {
+  const json m = model();
+  const std::string edit = json{{"hash", m["hash"]}, {"dock", m["dock"]}}.dump();
+  auto r = client().Post("/api/sites/seq03/edit", edit, "text/plain");
+  EXPECT_EQ(r->status, 415) << r->body;
+  EXPECT_NE(body(r).value("error", "").find("Content-Type must be application/json"), std::string::npos) << r->body;
+  r = client().Post("/api/sites/seq03/plan", {{"Origin", "http://evil.example"}}, "{}", "application/json");
+  EXPECT_EQ(r->status, 403) << r->body;
+  r = client().Get("/api/sites", {{"Host", "rebound.example:" + std::to_string(server_.port)}});
+  EXPECT_EQ(r->status, 403) << r->body;
+  EXPECT_NE(body(r).value("error", "").find("is not this server"), std::string::npos) << r->body;
+  r = client().Get("/api/sites", {{"Origin", "http://127.0.0.1:" + std::to_string(server_.port)}});
+  EXPECT_EQ(r->status, 200) << r->body;
+}
+
 TEST_F(ServeHttp, UnknownResourcesAreJson404s) {
   auto r = client().Get("/api/nothing");
   EXPECT_EQ(r->status, 404);

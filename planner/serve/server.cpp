@@ -83,6 +83,24 @@ void refuse_dot_segments(const std::string& path) {
   }
 }
 
+// Why a request is refused as possibly coming from another web site, or "". Only pages of this
+// server may change files or start jobs: the Host must be this server (a DNS name rebound to
+// 127.0.0.1 is not), an Origin must be this server, and a POST must say it is JSON (a form or
+// a plain-text POST from another page cannot without the browser asking first).
+std::string cross_site_refusal(const httplib::Request& req, const std::string& bound_host, int port) {
+  const std::string host = req.get_header_value("Host");
+  const std::string p = ":" + std::to_string(port);
+  const bool local_host = host == "127.0.0.1" + p || host == "localhost" + p || host == "[::1]" + p;
+  const bool local_bind = bound_host == "127.0.0.1" || bound_host == "localhost" || bound_host == "::1";
+  if (local_bind && !local_host) return "Host '" + host + "' is not this server (127.0.0.1" + p + ")";
+  const std::string origin = req.get_header_value("Origin");
+  if (!origin.empty() && origin != "http://" + host) return "Origin '" + origin + "' is not this server";
+  if (req.method == "POST" && req.get_header_value("Content-Type").rfind("application/json", 0) != 0) {
+    return "POST " + req.path + ": Content-Type must be application/json";
+  }
+  return "";
+}
+
 json parse_body(const httplib::Request& req) {
   if (req.body.empty()) return json::object();
   try {
@@ -193,6 +211,7 @@ json App::edit(const std::string& name, const json& body) {
   if (!body.value("save", false)) return out;
   std::lock_guard lock(mutex_);
   if (folder_hash(dir) != base) throw Conflict("site " + name + " changed on disk while the edit was checked: reload");
+  if (jobs_.busy(name)) throw Conflict("site " + name + " is being planned: save when the plan is done");
   commit_edit(plan, dir);
   cache_.erase(name);
   out["saved"] = true;
@@ -417,6 +436,12 @@ void serve(const ServeOptions& options) {
   });
   app.routes(svr);
   int port = options.port;
+  svr.set_pre_routing_handler([&port, &options](const httplib::Request& req, httplib::Response& res) {
+    const std::string refusal = cross_site_refusal(req, options.host, port);
+    if (refusal.empty()) return httplib::Server::HandlerResponse::Unhandled;
+    reply(res, {{"error", refusal}}, refusal.rfind("POST", 0) == 0 ? 415 : 403);
+    return httplib::Server::HandlerResponse::Handled;
+  });
   if (port == 0) {
     port = svr.bind_to_any_port(options.host);
     if (port < 0) throw std::runtime_error("cannot listen on " + options.host);
