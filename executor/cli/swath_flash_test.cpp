@@ -240,6 +240,14 @@ TEST_F(SwathFlash, InstallsAndAnswersTheActivePlanHashStatusShowsBothSlots) {
             std::string::npos)
       << second.out;
   EXPECT_EQ(active(), bytes_of(big_));
+  // Flashed again (as a client that lost the link after its commit would): nothing moves.
+  const auto installed = snapshot(store_);
+  const CommandResult again = flash(big_, rx.robot());
+  ASSERT_EQ(again.exit_code, 0) << again.out;
+  EXPECT_NE(again.out.find("already active in slot b: active plan hash " + hash_of(big_) + ", nothing changed"),
+            std::string::npos)
+      << again.out;
+  EXPECT_EQ(snapshot(store_), installed);
 
   const CommandResult status = run_program("swath flash --status --robot " + rx.robot());
   ASSERT_EQ(status.exit_code, 0) << status.out;

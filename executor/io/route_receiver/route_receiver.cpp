@@ -90,6 +90,11 @@ RouteReceiver::Next RouteReceiver::on_offer(flash::Connection& c, const flash::O
                          (config_.store_dir / StoreLock::kFileName).string() +
                          "); the active route stays; flash --at-dock to apply this route at the next dock");
   }
+  if (auto same = already_active(offer)) {
+    log(same->text);
+    if (auto err = c.send(*same, kSendTimeoutMs)) log("result: " + err->message);
+    return Next::done;
+  }
   std::error_code ec;
   fs::create_directories(staging_dir(), ec);
   if (ec) return refuse(c, staging_dir().string() + ": " + ec.message());
@@ -162,6 +167,19 @@ RouteReceiver::Next RouteReceiver::on_commit(flash::Connection& c, Upload& up) {
   log(std::get<flash::InstallResult>(reply).text);
   if (auto err = c.send(reply, kSendTimeoutMs)) log("result: " + err->message);
   return Next::done;
+}
+
+std::optional<flash::InstallResult> RouteReceiver::already_active(const flash::Offer& offer) const {
+  const RouteStore store(config_.store_dir, config_.trusted_keys);
+  std::error_code ec;
+  if (fs::exists(store.pending_path(), ec)) return std::nullopt;
+  auto active = store.load_active();  // verified as at start-up: a route the keys now refuse is no match
+  if (!active || active->size() != offer.size_bytes || flash::sha256(*active) != offer.sha256) return std::nullopt;
+  auto route = decode_route(*active);
+  if (!route) return std::nullopt;
+  return flash::InstallResult{flash::Outcome::installed, route->plan_hash, route->plan_hash,
+                              "already active in slot " + std::string(1, store.active_slot().value_or('?')) +
+                                  ": active plan hash " + plan_hash_hex(route->plan_hash) + ", nothing changed"};
 }
 
 flash::Message RouteReceiver::install_or_defer(std::span<const std::uint8_t> bytes, bool at_dock) {

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,9 @@ class RouteReceiver {
   Next on_offer(flash::Connection& c, const flash::Offer& offer, Upload& up);
   Next on_chunk(flash::Connection& c, const flash::Chunk& chunk, Upload& up);
   Next on_commit(flash::Connection& c, Upload& up);
+  // The answer when the offered bytes are the active route and nothing is pending: a client
+  // that lost the link after its commit asks again, and nothing needs to move.
+  std::optional<flash::InstallResult> already_active(const flash::Offer& offer) const;
   // Install now, or defer while a mission runs when the client asked; the reply to send.
   flash::Message install_or_defer(std::span<const std::uint8_t> bytes, bool at_dock);
   Next refuse(flash::Connection& c, const std::string& text, bool retry = false);
