@@ -142,6 +142,47 @@ def drag_obstacle(driver, dx_px):
     return wait_for(driver, "return window.swath.lastDrag", "the obstacle drag")
 
 
+def click_map_at(driver, x_m, y_m):
+    """Clicks the map where local point (x_m, y_m) is drawn."""
+    off = driver.execute_script(
+        "const m = window.swath.map, p = m.latLngToContainerPoint(L.latLng(arguments[1], arguments[0])),"
+        " s = m.getSize(); return [Math.round(p.x - s.x / 2), Math.round(p.y - s.y / 2)];", x_m, y_m)
+    ActionChains(driver).move_to_element_with_offset(driver.find_element(By.ID, "map"), off[0], off[1]).click().perform()
+
+
+def add_delete_and_toggle(driver):
+    """A no-go zone added by clicking, deleted, restored by undo; an edge made hard and back."""
+    m = driver.execute_script("return window.swath.model")
+    xs, ys = [p[0] for p in m["boundary"]], [p[1] for p in m["boundary"]]
+    cx, cy = (min(xs) + max(xs)) / 2, (min(ys) + max(ys)) / 2
+    n = len(m["obstacles"])
+    driver.find_element(By.CSS_SELECTOR, "button[data-mode='add-no_go']").click()
+    for dx, dy in [(0, 0), (1.5, 0), (1.5, 1.5), (0, 1.5)]:
+        click_map_at(driver, cx + dx, cy + dy)
+    driver.find_element(By.ID, "finish").click()
+    check(count(driver, "lyr-no-go") == 1, f"{count(driver, 'lyr-no-go')} no-go zones drawn after adding one")
+    ring = driver.execute_script("return window.swath.edit.obstacles[arguments[0]]", n)
+    check(ring["kind"] == "no_go" and len(ring["ring"]) == 4 and abs(ring["ring"][1][0] - ring["ring"][0][0] - 1.5) < 0.1,
+          f"the clicked no-go zone is {ring}")
+    driver.find_element(By.CSS_SELECTOR, "button[data-mode='move']").click()
+    driver.execute_script("window.swath.selected = arguments[0]", n)
+    driver.find_element(By.ID, "delete").click()
+    check(count(driver, "lyr-no-go") == 0, "the deleted no-go zone is still drawn")
+    driver.find_element(By.ID, "undo").click()
+    check(count(driver, "lyr-no-go") == 1, "undo did not bring the no-go zone back")
+    driver.find_element(By.ID, "undo").click()
+    check(count(driver, "lyr-no-go") == 0, "undo did not remove the added no-go zone")
+    hard = count(driver, "lyr-edge-hard")
+    driver.find_element(By.CSS_SELECTOR, "button[data-mode='edges']").click()
+    b = m["boundary"]
+    click_map_at(driver, (b[0][0] + b[1][0]) / 2, (b[0][1] + b[1][1]) / 2)
+    check(count(driver, "lyr-edge-hard") == hard + 1, "clicking an edge did not make it hard")
+    driver.find_element(By.ID, "undo").click()
+    check(count(driver, "lyr-edge-hard") == hard, "undo did not make the edge soft again")
+    check(driver.find_element(By.ID, "review").get_attribute("disabled"), "changes left after undoing them all")
+    driver.find_element(By.CSS_SELECTOR, "button[data-mode='move']").click()
+
+
 def edit_and_save(driver, url, site, site_dir):
     before = json.loads(urllib.request.urlopen(f"{url}api/sites/{site}").read())
     toml_before = open(os.path.join(site_dir, "site.toml")).read()
@@ -213,6 +254,7 @@ def run_test(args):
         driver = browser()
         open_site(driver, url, args.site)
         check_layers(driver, site_dir, out)
+        add_delete_and_toggle(driver)
         edit_and_save(driver, url, args.site, site_dir)
         replan(driver, out)
         errors = console_errors(driver)
