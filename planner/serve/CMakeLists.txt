@@ -9,7 +9,8 @@ target_compile_definitions(swath_serve PUBLIC
   SWATH_LEAFLET_DIR="/usr/share/javascript/leaflet")
 
 swath_test(serve_http_test SOURCES serve_http_test.cpp
-  LINKS httplib swath_geo swath_route_testing nlohmann_json::nlohmann_json LABELS planner TIMEOUT 120)
+  LINKS httplib swath_geo swath_route_testing nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs
+  LABELS planner TIMEOUT 120)
 if(TARGET serve_http_test)
   add_dependencies(serve_http_test swath)
 endif()

@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -18,6 +19,8 @@
 #include <sstream>
 #include <string>
 #include <thread>
+
+#include <opencv2/imgcodecs.hpp>
 
 #include "formats/geo/local_frame.hpp"
 #include "formats/route/route_test_util.hpp"
@@ -174,6 +177,37 @@ TEST_F(ServeHttp, ListsTheSitesInsideTheFolderOnly) {
   ASSERT_EQ(j["sites"].size(), 1u) << r->body;  // evil leads outside: not listed
   EXPECT_EQ(j["sites"][0]["name"], "seq03");
   EXPECT_FALSE(j["sites"][0]["planned"]);
+}
+
+TEST_F(ServeHttp, PlacesThePlanImageByTheGeoreferencingFit) {
+  const json m = model();
+  ASSERT_TRUE(m["has_plan_image"]);
+  auto r = client().Get("/api/sites/seq03/plan-image");
+  ASSERT_EQ(r->status, 200) << r->body;
+  const json bounds = body(r)["bounds"];
+  r = client().Get("/api/sites/seq03/plan-image.png");
+  ASSERT_EQ(r->status, 200);
+  const std::vector<unsigned char> png(r->body.begin(), r->body.end());
+  const cv::Mat img = cv::imdecode(png, cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(img.empty());
+  const double min_y = bounds[0][0], min_x = bounds[0][1], max_y = bounds[1][0], max_x = bounds[1][1];
+  const double m_per_px = (max_x - min_x) / img.cols;
+  EXPECT_NEAR((max_y - min_y) / img.rows, m_per_px, 1e-9) << "pixels are not square metres";
+  auto grey_at = [&](double x, double y) {
+    const int i = static_cast<int>((x - min_x) / m_per_px), j = static_cast<int>((max_y - y) / m_per_px);
+    EXPECT_TRUE(i >= 0 && j >= 0 && i < img.cols && j < img.rows) << x << ", " << y;
+    return static_cast<int>(img.at<unsigned char>(std::clamp(j, 0, img.rows - 1), std::clamp(i, 0, img.cols - 1)));
+  };
+  // The obstacles prepare extracted from the dark pixels lie on dark pixels of the placed
+  // image; the staging pose, in the open, on a light one.
+  ASSERT_EQ(m["obstacles"].size(), 2u);
+  for (const json& o : m["obstacles"]) {
+    double cx = 0, cy = 0;
+    for (const json& p : o["ring"]) cx += p[0].get<double>(), cy += p[1].get<double>();
+    cx /= o["ring"].size(), cy /= o["ring"].size();
+    EXPECT_LT(grey_at(cx, cy), 100) << "obstacle centre " << cx << ", " << cy;
+  }
+  EXPECT_GT(grey_at(m["staging"]["x"], m["staging"]["y"]), 150);
 }
 
 TEST_F(ServeHttp, RefusesPathsOutsideTheSitesFolder) {

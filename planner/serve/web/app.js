@@ -41,6 +41,8 @@ function initMap() {
   L.control.scale({ metric: true, imperial: false, maxWidth: 180, position: 'bottomleft' }).addTo(S.map);
   S.map.on('mousemove', (e) => { $('coords').textContent = `x ${e.latlng.lng.toFixed(2)} m  y ${e.latlng.lat.toFixed(2)} m`; });
   S.map.on('click', onMapClick);
+  // The plan image lies under every vector layer, whenever it arrives.
+  S.map.createPane('planImage').style.zIndex = 350;
   for (const name of LAYER_NAMES) S.layers[name] = L.featureGroup().addTo(S.map);
   S.control = L.control.layers(null, S.layers, { collapsed: false, position: 'topright' }).addTo(S.map);
   S.map.setView([0, 0], 0);
@@ -53,7 +55,7 @@ function drawStatic() {
   clearLayers();
   if (m.has_plan_image) {
     api(`/api/sites/${S.name}/plan-image`).then((r) => {
-      L.imageOverlay(`/api/sites/${S.name}/plan-image.png?h=${m.hash}`, r.bounds, { className: 'lyr-plan-image', opacity: 0.55 })
+      L.imageOverlay(`/api/sites/${S.name}/plan-image.png?h=${m.hash}`, r.bounds, { className: 'lyr-plan-image', opacity: 0.55, pane: 'planImage' })
         .addTo(S.layers['Plan image']);
     }).catch(showError);
   }
