@@ -11,6 +11,7 @@ target_compile_definitions(swath_serve PUBLIC
 swath_test(serve_http_test SOURCES serve_http_test.cpp
   LINKS httplib swath_geo swath_route_testing nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs
   LABELS planner TIMEOUT 120)
+swath_test(serve_edit_test SOURCES serve_edit_test.cpp LINKS swath_serve LABELS planner unit TIMEOUT 60)
 swath_test(serve_mission_test SOURCES serve_mission_test.cpp LINKS swath_serve swath_mcap LABELS planner unit TIMEOUT 60)
 if(TARGET serve_http_test)
   add_dependencies(serve_http_test swath)

@@ -38,10 +38,10 @@ std::vector<std::pair<char, std::string>> edit_script(const std::vector<std::str
     if (i < n && j < m && a[i] == b[j]) {
       ops.emplace_back(' ', a[i++]);
       ++j;
-    } else if (j < m && (i == n || at(i, j + 1) >= at(i + 1, j))) {
-      ops.emplace_back('+', b[j++]);
+    } else if (i < n && (j == m || at(i + 1, j) >= at(i, j + 1))) {
+      ops.emplace_back('-', a[i++]);  // removals before additions, as diff -u shows them
     } else {
-      ops.emplace_back('-', a[i++]);
+      ops.emplace_back('+', b[j++]);
     }
   }
   return ops;
