@@ -118,6 +118,14 @@ class ServeHttp : public ::testing::Test {
     // A site reached through a symlink that leads out of the sites folder.
     fs::copy(fs::path(SWATH_SOURCE_DIR) / "sites" / "seq03", root_ / "outside", fs::copy_options::recursive);
     fs::create_directory_symlink(root_ / "outside", root_ / "sites" / "evil");
+    // A drawn field in local metres with a hole (a pond: the robot must keep out).
+    fs::create_directories(root_ / "sites" / "holed");
+    spit(root_ / "sites" / "holed" / "field.geojson",
+         R"({"type": "Polygon", "coordinates": [[[0, 0], [30, 0], [30, 20], [0, 20], [0, 0]],)"
+         R"( [[12, 8], [12, 12], [16, 12], [16, 8], [12, 8]]]})");
+    spit(root_ / "sites" / "holed" / "site.toml",
+         "name = \"holed\"\n\n[perimeter]\ngeojson = \"field.geojson\"\ncrs = \"local\"\n\n"
+         "[origin]\nlat = 45.0\nlon = 9.0\n\n[dock]\nlat = 45.000027\nlon = 9.0000381\nheading_deg = 90\n");
     server_.start(root_ / "sites", root_ / "out", root_);
   }
   static void TearDownTestSuite() {
@@ -174,9 +182,10 @@ TEST_F(ServeHttp, ListsTheSitesInsideTheFolderOnly) {
   auto r = client().Get("/api/sites");
   ASSERT_EQ(r->status, 200);
   const json j = body(r);
-  ASSERT_EQ(j["sites"].size(), 1u) << r->body;  // evil leads outside: not listed
-  EXPECT_EQ(j["sites"][0]["name"], "seq03");
-  EXPECT_FALSE(j["sites"][0]["planned"]);
+  ASSERT_EQ(j["sites"].size(), 2u) << r->body;  // evil leads outside: not listed
+  EXPECT_EQ(j["sites"][0]["name"], "holed");
+  EXPECT_EQ(j["sites"][1]["name"], "seq03");
+  EXPECT_FALSE(j["sites"][1]["planned"]);
 }
 
 TEST_F(ServeHttp, PlacesThePlanImageByTheGeoreferencingFit) {
@@ -369,6 +378,27 @@ TEST_F(ServeHttp, SavesABoundaryVertexAndANoGoZoneInTheSameFrame) {
   EXPECT_NE(toml.find("[origin]"), std::string::npos) << toml;
   EXPECT_NE(toml.find("working_width_m = 1.0"), std::string::npos) << "untouched tables stay: " << toml;
   expect_no_leftovers();
+}
+
+TEST_F(ServeHttp, ABoundaryEditKeepsTheFieldsHoles) {
+  auto r = client().Get("/api/sites/holed");
+  ASSERT_EQ(r->status, 200) << r->body;
+  const json m = body(r);
+  EXPECT_NEAR(m["report"]["obstacle_area_m2"].get<double>(), 16.0, 1e-6);
+  json boundary = m["boundary"];
+  for (json& p : boundary) {
+    if (p[0].get<double>() > 29) p[0] = 32.0;  // the east side 2 m further east
+  }
+  r = client().Post("/api/sites/holed/edit", json{{"hash", m["hash"]}, {"boundary", boundary}, {"save", true}}.dump(),
+                    "application/json");
+  ASSERT_EQ(r->status, 200) << r->body;
+  r = client().Get("/api/sites/holed");
+  const json after = body(r);
+  EXPECT_NEAR(after["report"]["field_area_m2"].get<double>(), 32.0 * 20.0, 1e-3);  // the hole counts as an obstacle
+  EXPECT_NEAR(after["report"]["obstacle_area_m2"].get<double>(), 16.0, 1e-3) << "the hole was lost";
+  const json file = json::parse(slurp(root_ / "sites" / "holed" / "field.geojson"));
+  EXPECT_EQ(file["features"][0]["geometry"]["coordinates"].size(), 2u) << file.dump();
+  EXPECT_EQ(after["origin"], m["origin"]);
 }
 
 TEST_F(ServeHttp, RefusesBadCommandLinesWithOneLine) {

@@ -10,6 +10,7 @@
 #include <toml++/toml.h>
 
 #include "formats/geo/local_frame.hpp"
+#include "planner/perimeter/sources.hpp"
 #include "planner/serve/site_folder.hpp"
 #include "planner/serve/site_view.hpp"
 
@@ -66,9 +67,32 @@ std::string geo_ring(const Ring& r, const LocalFrame& frame) {
   return s + "]";
 }
 
-std::string polygon_feature(const Ring& r, const LocalFrame& frame, const std::string& properties) {
+std::string polygon_feature(const Ring& r, const LocalFrame& frame, const std::string& properties,
+                            const std::vector<Ring>& holes = {}) {
+  std::string rings = geo_ring(r, frame);
+  for (const Ring& h : holes) rings += ", " + geo_ring(h, frame);
   return R"({"type": "Feature", "properties": )" + properties +
-         R"(, "geometry": {"type": "Polygon", "coordinates": [)" + geo_ring(r, frame) + "]}}";
+         R"(, "geometry": {"type": "Polygon", "coordinates": [)" + rings + "]}}";
+}
+
+// The holes of the boundary polygon in a GeoJSON or GML perimeter (the largest polygon, as
+// prepare picks it), local metres: a rewritten boundary keeps them.
+std::vector<Ring> boundary_holes(const SiteConfig& site, const LocalFrame& frame) {
+  std::vector<perimeter::SourcePolygon> polys;
+  if (site.perimeter_geojson) polys = perimeter::read_geojson_polygons(*site.perimeter_geojson, site.perimeter_crs);
+  if (site.perimeter_gml) polys = perimeter::read_gml_polygons(*site.perimeter_gml, site.perimeter_crs);
+  if (polys.empty()) return {};
+  auto area = [](const perimeter::SourcePolygon& p) {
+    double twice = 0;
+    const auto& v = p.outer.xy;
+    for (std::size_t i = 0; i < v.size(); ++i) twice += v[i][0] * v[(i + 1) % v.size()][1] - v[(i + 1) % v.size()][0] * v[i][1];
+    return std::abs(twice);
+  };
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < polys.size(); ++i) best = area(polys[i]) > area(polys[best]) ? i : best;
+  std::vector<Ring> holes;
+  for (const auto& h : polys[best].holes) holes.push_back(perimeter::to_local(h, site.perimeter_crs, frame, polys[best].label));
+  return holes;
 }
 
 struct Edit {
@@ -134,7 +158,8 @@ void edit_boundary(Edit& e, const json& edit) {
   if (moved) {
     const std::string name = target_name(site.perimeter_geojson, "boundary.geojson");
     e.plan.files[name] = R"({"type": "FeatureCollection", "features": [)" "\n" +
-                         polygon_feature(boundary, e.frame, R"({"kind": "boundary"})") + "\n]}\n";
+                         polygon_feature(boundary, e.frame, R"({"kind": "boundary"})", boundary_holes(site, e.frame)) +
+                         "\n]}\n";
     e.config.insert_or_assign("perimeter", toml::table{{"geojson", name}});
     const GeoPoint& o = e.current.origin;
     e.config.insert_or_assign("origin", toml::table{{"lat", o.lat_deg}, {"lon", o.lon_deg}, {"alt_m", o.alt_m}});

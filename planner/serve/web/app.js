@@ -287,7 +287,7 @@ async function save() {
     const r = await post(`/api/sites/${S.name}/edit`, Object.assign({ hash: S.model.hash, save: true }, S.edit));
     $('edit-result').innerHTML = `<div class="ok" id="saved">Saved ${r.files.map(esc).join(', ')}.</div>`;
     $('save').disabled = true;
-    await openSite(S.name, { keepMessages: true });
+    await openSite(S.name, { keepMessages: true, keepView: true });
   } catch (err) {
     $('edit-result').innerHTML = `<div class="error">${esc(err.message)}</div>`;
   }
@@ -310,6 +310,7 @@ async function replan() {
     drawRoute();
     showCompare(status.result.before, status.result.after);
     await loadSites();
+    showSitePanel(S.sites.find((s) => s.name === S.name) || {});
   } catch (err) {
     $('compare').innerHTML = `<div class="error">${esc(err.message)}</div>`;
   } finally {
