@@ -441,8 +441,9 @@ TEST_F(ServeHttp, UnknownResourcesAreJson404s) {
 }
 
 // A server started with --key: a re-plan (a real `swath plan` job, here with a fixed swath
-// angle) signs the route; the job reports progress and the figures before and after.
-TEST(ServeHttpSigned, ReplansWithAFixedAngleAndSignsTheRoute) {
+// angle) signs the route; the job reports progress and the figures before and after. A flash job
+// runs `swath flash` on it (to a port nobody listens on: it fails with that command's message).
+TEST(ServeHttpSigned, ReplansWithAFixedAngleSignsAndFlashesTheRoute) {
   const fs::path root = temp_dir("swath-serve-signed");
   fs::create_directories(root / "sites");
   fs::copy(fs::path(SWATH_SOURCE_DIR) / "sites" / "seq01", root / "sites" / "seq01", fs::copy_options::recursive);
@@ -472,6 +473,24 @@ TEST(ServeHttpSigned, ReplansWithAFixedAngleAndSignsTheRoute) {
                                             (root / "out" / "seq01" / "route.swr").string());
   EXPECT_EQ(inspect.exit_code, 0) << inspect.out;
   EXPECT_NE(inspect.out.find("\"valid\""), std::string::npos) << inspect.out;
+
+  // Flashing is offered exactly when this swath has the command; the job runs it on the route.
+  const bool has_flash = testing::run_program("swath --help").out.find("\n  flash ") != std::string::npos;
+  EXPECT_EQ(json::parse(c.Get("/api/config")->body)["flash"], has_flash);
+  r = c.Post("/api/sites/seq01/flash", R"({"robot": "robot; rm -rf /"})", "application/json");
+  EXPECT_EQ(r->status, has_flash ? 400 : 404) << r->body;
+  if (has_flash) {
+    r = c.Post("/api/sites/seq01/flash", R"({"robot": "127.0.0.1:1"})", "application/json");
+    ASSERT_EQ(r->status, 202) << r->body;
+    const auto flash_id = json::parse(r->body)["job"].get<std::uint64_t>();
+    for (int i = 0; i < 300; ++i) {
+      job = json::parse(c.Get("/api/jobs/" + std::to_string(flash_id))->body);
+      if (job["state"] != "running") break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    EXPECT_EQ(job["state"], "failed") << job.dump(1);
+    EXPECT_NE(job["lines"].dump().find("127.0.0.1:1"), std::string::npos) << job.dump(1);
+  }
   server.stop();
   fs::remove_all(root);
 }
