@@ -12,6 +12,8 @@
 //   POST /api/sites/NAME/plan           {swath_angle_deg}: re-plan as a job; GET /api/jobs/ID
 //   POST /api/sites/NAME/flash          {robot}: `swath flash` when this binary has it
 // Errors are {"error": message} with a 4xx status (5xx only for a failure of the server itself).
+// Requests another web site could make are refused (a Host or Origin that is not this server, a
+// POST that is not application/json).
 #pragma once
 
 #include <filesystem>
