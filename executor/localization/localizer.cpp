@@ -136,7 +136,7 @@ void Localizer::on_gga(const gnss::Gga& g) {
     last_position_t_s_ = t_s_;
     if (trusted) {
       have_trusted_position_ = true;
-      health_.position_bound_m = horizontal_quantile_ * std::max(sigma.x(), sigma.y());
+      health_.position_bound_m = position_bound_after_fix(std::max(sigma.x(), sigma.y()));
     }
     return;
   }
@@ -176,10 +176,20 @@ void Localizer::on_gga(const gnss::Gga& g) {
   last_position_t_s_ = t_s_;
   if (trusted) {
     have_trusted_position_ = true;
-    health_.position_bound_m = horizontal_quantile_ * std::max(sigma.x(), sigma.y());
+    health_.position_bound_m = position_bound_after_fix(std::max(sigma.x(), sigma.y()));
     calib_.on_position({z.x(), z.y()}, std::max(sigma.x(), sigma.y()));
     feed_course(z, std::max(sigma.x(), sigma.y()));
   }
+}
+
+double Localizer::position_bound_after_fix(double fix_sigma_m) const {
+  // The fix locates the antenna; the reference point is the lever arm away from it, along the
+  // estimated heading. Without a heading the reference is placed at the antenna (off by the whole
+  // lever arm); with one, a heading error of at most heading_bound moves it by at most the chord
+  // lever * heading_bound (never more than the diameter).
+  const double lever_m = std::hypot(config_.master_antenna_x_m, config_.master_antenna_y_m);
+  const double lever_term_m = have_yaw_ ? std::min(lever_m * health_.heading_bound_rad, 2.0 * lever_m) : lever_m;
+  return horizontal_quantile_ * fix_sigma_m + lever_term_m;
 }
 
 void Localizer::feed_course(const Eigen::Vector2d& z_enu_m, double sigma_m) {
@@ -265,7 +275,8 @@ void Localizer::on_wheel_ticks(double t_s, double sample_t_s, std::int64_t left_
   odom_yaw_rad_ = wrap_angle_rad(odom_yaw_rad_ + w * dt);
   const double ds = std::abs(v) * dt;
   health_.heading_bound_rad += calib_.turn_error() * std::abs(w) * dt + calib_.yaw_drift_error_rad_per_m() * ds;
-  health_.position_bound_m += ds * (calib_.scale_error() + health_.heading_bound_rad);
+  // Standing still adds nothing, even while the heading is still unbounded (0 * inf is NaN).
+  if (ds > 0.0) health_.position_bound_m += ds * (calib_.scale_error() + health_.heading_bound_rad);
 
   // One tick of quantisation per wheel and sample: uniform, variance q^2 / 12.
   const double q = m_per_tick / dt;

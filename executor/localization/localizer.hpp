@@ -201,6 +201,9 @@ class Localizer : private gnss::GnssSink {
   // (east, north) standard deviation of a GGA position; <= 0 when the fix is not usable.
   Eigen::Vector2d position_sigma_m(const gnss::Gga& g) const;
   void feed_course(const Eigen::Vector2d& z_enu_m, double sigma_m);
+  // The position bound after a trusted fix of `fix_sigma_m`: the fix's own, plus what the
+  // heading's bound does to the antenna's lever arm.
+  double position_bound_after_fix(double fix_sigma_m) const;
   bool apply_yaw(double yaw_rad, double var_rad2, double gate, SensorCounts& counts,
                  double& last_t_s);
 

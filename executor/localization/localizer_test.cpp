@@ -490,6 +490,31 @@ TEST(Localizer, GstSigmaIsNotCarriedAcrossAFixChange) {
   EXPECT_LT(loc.health().sigma_x_m, 0.02);
 }
 
+// A first fix before any heading places the reference point at the antenna: it is off by the
+// lever arm (0.30 m here), which the covariance carries. The bound must carry it too, so the pose
+// is not vouched for when the first heading arrives before the next fix corrects the position.
+TEST(Localizer, FirstFixWithoutHeadingIsNotVouchedForByItsGnssSigma) {
+  const LocalFrame frame(kOrigin);
+  Localizer loc(LocalizerConfig{}, frame);
+  const double yaw_rad = 0.0;
+  const Point2 reference{10.0, 4.0};
+  const LocalizerConfig cfg;
+  const Point2 antenna{reference.x + cfg.master_antenna_x_m, reference.y};
+  loc.on_wheel_ticks(0.0, 0, 0);
+  feed(loc, 0.0, gga(0.0, frame.to_geo(antenna), 4));
+  loc.on_wheel_ticks(0.05, 0, 0);
+  feed(loc, 0.05, uniheading(0.05, 90.0 - yaw_rad * 180.0 / M_PI, 0.2, 0.60));
+  loc.on_wheel_ticks(0.1, 0, 0);
+  loc.predict_to(0.1);
+  const LocalizerHealth h = loc.health();
+  const double error_m = distance(loc.pose().position(), reference);
+  std::printf("[figure] first fix without heading: error %.3f m, bound %.3f m, vouched %d\n", error_m,
+              h.position_bound_m, h.position_within_allowance && h.heading_within_allowance);
+  ASSERT_GT(error_m, 0.25);
+  EXPECT_GE(h.position_bound_m, error_m);
+  EXPECT_FALSE(h.position_within_allowance);
+}
+
 // swath-exec's timing (executor/cli/run.cpp), not lockstep's: the base samples its encoders
 // every 10 ms on its own clock, the control cycle that reads the frames runs at 20 Hz but wakes
 // up to 45 ms late under load (then early, to keep its schedule), GNSS bytes arrive 2 ms after

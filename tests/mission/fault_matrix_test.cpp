@@ -80,6 +80,9 @@ TEST_P(FaultMatrix, MeetsItsExpectation) {
   EXPECT_EQ(s["geofence_breaches"], 0);
   EXPECT_GE(s["min_obstacle_clearance_m"].get<double>(), 0.0);
   EXPECT_EQ(s["pedestrian_contacts_moving"], 0);
+  // The executor drives only on a pose it vouches for; whatever the fault, that pose must be
+  // within the allowance it vouches with (robot.toml's max_dead_reckoning_error_m, 0.30 m).
+  EXPECT_LE(s["max_error_while_vouched_m"].get<double>(), 0.30);
   EXPECT_LE(s["safety_stop_s"].get<double>(), sc->expect.max_safety_stop_s);
   EXPECT_GE(s["battery_returns"].get<int>(), sc->expect.min_battery_returns);
   expect_fault_effects(s, sc->expect);
@@ -89,6 +92,8 @@ TEST_P(FaultMatrix, MeetsItsExpectation) {
   } else if (!success) {
     // Stopped safely: not driving at the end, in a stop or failure state, never unsafe above.
     EXPECT_NE(s["end_reason"], "time limit") << "neither completed nor stopped";
+    // And only because the base latched a fault that waits for its operator.
+    EXPECT_FALSE(s["base_faults_latched"].empty()) << "stopped without a latched base fault: " << s["end_reason"];
   }
   if (success) {
     auto route = read_route_file(route_path);
