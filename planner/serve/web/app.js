@@ -424,7 +424,7 @@ async function loadSites() {
     `<td>${badge(s.prepared, 'prepared')}${badge(s.planned, 'planned')}${badge(s.simulated, 'simulated')}</td>` +
     `<td>${fixed(s.plan.planned_area_m2, 1)}</td><td>${fixed(s.plan.route_length_m, 1)}</td>` +
     `<td>${s.sim.eta_c !== undefined ? (100 * s.sim.eta_c).toFixed(1) + ' %' : '–'}</td></tr>`).join('');
-  for (const tr of $('sites').querySelectorAll('tbody tr')) tr.addEventListener('click', () => openSite(tr.dataset.site));
+  for (const tr of $('sites').querySelectorAll('tbody tr')) tr.addEventListener('click', () => openSite(tr.dataset.site).catch(showError));
 }
 
 async function openSite(name, opts = {}) {
