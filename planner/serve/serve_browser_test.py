@@ -41,13 +41,15 @@ def check(cond, msg):
         fail(msg)
 
 
-def start_server(swath, sites, out):
-    proc = subprocess.Popen([swath, "serve", sites, "-o", out, "--port", "0"], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+def start_server(swath, sites, out, log_path):
+    """`swath serve` on a free port, its stderr in log_path (a pipe nobody reads could fill)."""
+    with open(log_path, "w") as log:
+        proc = subprocess.Popen([swath, "serve", sites, "-o", out, "--port", "0"], stdout=subprocess.PIPE,
+                                stderr=log, text=True)
     line = proc.stdout.readline().strip()
     if not line.startswith("swath serve: http://"):
         proc.kill()
-        fail(f"swath serve did not print its URL: {line!r} {proc.stderr.read()}")
+        fail(f"swath serve did not print its URL: {line!r} {open(log_path).read()}")
     return proc, line.split(" ", 2)[2]
 
 
@@ -250,7 +252,7 @@ def run_test(args):
         subprocess.run([args.swath, "plan", site_dir, "-o", out], check=True, stderr=subprocess.DEVNULL)
         subprocess.run([args.fixture, os.path.join(out, "route.swr"), os.path.join(out, "mission.mcap")], check=True)
         os.utime(os.path.join(out, "mission.mcap"))
-        server, url = start_server(args.swath, sites, out_root)
+        server, url = start_server(args.swath, sites, out_root, os.path.join(tmp, "serve.log"))
         driver = browser()
         open_site(driver, url, args.site)
         check_layers(driver, site_dir, out)
@@ -270,7 +272,7 @@ def run_test(args):
 
 
 def run_screenshots(args):
-    server, url = start_server(args.swath, args.sites, args.out)
+    server, url = start_server(args.swath, args.sites, args.out, os.path.join(args.out, "serve.log"))
     driver = browser()
     try:
         os.makedirs(args.screenshots, exist_ok=True)

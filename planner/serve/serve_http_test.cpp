@@ -139,6 +139,10 @@ class ServeHttp : public ::testing::Test {
   static fs::path site() { return root_ / "sites" / "seq03"; }
   json model() {
     auto r = client().Get("/api/sites/seq03");
+    if (!r) {
+      ADD_FAILURE() << "no answer from swath serve: " << slurp(server_.log);
+      return json::object();
+    }
     EXPECT_EQ(r->status, 200) << r->body;
     return body(r);
   }
