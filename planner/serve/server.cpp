@@ -2,6 +2,7 @@
 
 #include <httplib.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -162,13 +163,17 @@ std::shared_ptr<const PreparedSite> App::prepared(const std::string& name, json*
   if (c.hash != hash || !c.site) {
     auto site = load_site(dir);
     if (!site) throw InvalidSite(site.error());
+    const auto t0 = std::chrono::steady_clock::now();
     try {
       c.site = std::make_shared<const PreparedSite>(prepare_site(*site));
     } catch (const std::exception& e) {
+      std::fprintf(stderr, "swath serve: %s: %s\n", name.c_str(), e.what());
       throw InvalidSite(e.what());
     }
     c.model = site_model(*c.site, hash);
     c.hash = hash;
+    std::fprintf(stderr, "swath serve: %s prepared (%zu obstacles) in %.2f s\n", name.c_str(), c.site->obstacles.size(),
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
   if (model) *model = c.model;
   return c.site;
@@ -214,6 +219,7 @@ json App::edit(const std::string& name, const json& body) {
   if (jobs_.busy(name)) throw Conflict("site " + name + " is being planned: save when the plan is done");
   commit_edit(plan, dir);
   cache_.erase(name);
+  for (const auto& [f, text] : plan.files) std::fprintf(stderr, "swath serve: %s: saved %s\n", name.c_str(), f.c_str());
   out["saved"] = true;
   out["hash"] = folder_hash(dir);
   return out;
@@ -241,7 +247,9 @@ json App::start_plan(const std::string& name, const json& body) {
       fs::last_write_time(out / "mission.mcap") >= fs::last_write_time(out / "route.swr")) {
     fs::copy_file(out / "route.swr", out / "route.before.swr", fs::copy_options::overwrite_existing, ec);
   }
-  const std::uint64_t id = jobs_.start(name, argv, [before, out](int code) -> json {
+  std::fprintf(stderr, "swath serve: %s: re-planning\n", name.c_str());
+  const std::uint64_t id = jobs_.start(name, argv, [before, out, name](int code) -> json {
+    std::fprintf(stderr, "swath serve: %s: swath plan exited %d\n", name.c_str(), code);
     if (code != 0) return {{"before", before}};
     return {{"before", before}, {"after", plan_figures(read_json_file(out / "plan.json"))}};
   });
