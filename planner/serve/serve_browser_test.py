@@ -127,10 +127,30 @@ def check_layers(driver, site_dir, out):
     check(count(driver, "lyr-obstacle") == 0, "obstacles still drawn with their layer off")
     box.click()
     check(count(driver, "lyr-obstacle") == n, "obstacles not drawn again with their layer on")
+    check_replay(driver)
     # the unswept ground lies along the swath the fixture drove with the tool off: at least
     # half a swath's worth of metres squared
     unswept = driver.execute_script("return window.swath.unswept.area_m2")
     check(unswept > 2.0, f"unswept ground {unswept:.2f} m², expected the skipped swath's")
+
+
+def check_replay(driver):
+    """The slider moves the true pose marker to the sample and names a safety stop inside one."""
+    def slide_to(i):
+        driver.execute_script("const s = document.getElementById('replay-slider'); s.value = arguments[0];"
+                              "s.dispatchEvent(new Event('input'));", i)
+        return driver.find_element(By.ID, "replay-info").text
+    r = driver.execute_script("return window.swath.replay")
+    mid = len(r["truth"]) // 2
+    slide_to(mid)
+    at = driver.execute_script("const p = window.swath.truthMarker.getLatLng(); return [p.lng, p.lat]")
+    check(abs(at[0] - r["truth"][mid][1]) < 1e-6 and abs(at[1] - r["truth"][mid][2]) < 1e-6,
+          f"slider at {mid}: marker at {at}, sample {r['truth'][mid]}")
+    stop = r["stops"][0]
+    inside = next(i for i, s in enumerate(r["truth"]) if stop["t0_s"] <= s[0] <= stop["t1_s"])
+    info = slide_to(inside)
+    check("SAFETY STOP (localization)" in info, f"replay at the stop says: {info}")
+    check("SAFETY STOP" not in slide_to(mid), "a safety stop shown outside it")
 
 
 def centroid(ring):
