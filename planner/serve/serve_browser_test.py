@@ -281,6 +281,10 @@ def run_test(args):
         replan(driver, out)
         errors = console_errors(driver)
         check(not errors, f"browser console errors: {errors}")
+        # everything the page loaded came from this server: nothing from the internet
+        urls = driver.execute_script("return performance.getEntriesByType('resource').map((e) => e.name)")
+        foreign = [u for u in urls if not (u.startswith(url) or u.startswith("data:"))]
+        check(urls and not foreign, f"the page loaded {foreign} from elsewhere")
         print("serve_browser_test: ok")
     finally:
         if driver:
