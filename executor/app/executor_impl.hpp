@@ -208,6 +208,7 @@ struct Executor::Impl {
   MissionState logged_state = MissionState::failed;
   const char* logged_park_reason = "";
   std::uint32_t logged_reached = UINT32_MAX, logged_deferred = UINT32_MAX, logged_dropped = UINT32_MAX;
+  std::size_t logged_drops = 0;  // goals.drops() already logged on /goals/dropped
   DockPhase logged_dock = DockPhase::failed;
   double next_pose_log_s = -1e300;
   char json[768];

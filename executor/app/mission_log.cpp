@@ -74,6 +74,12 @@ void Executor::Impl::log_cycle(double t_s) {
                                 status.goals_total, status.goals_reached, status.goals_deferred,
                                 status.goals_dropped, status.next_goal_index));
   }
+  for (const auto drops = goals.drops(); logged_drops < drops.size(); ++logged_drops) {
+    const nav::DroppedGoal& d = drops[logged_drops];
+    const Point2 p = route.waypoints[d.waypoint].p;
+    put("/goals/dropped", std::snprintf(json, sizeof json, R"({"waypoint":%u,"reason":"%s","x":%.3f,"y":%.3f})",
+                                        d.waypoint, nav::to_string(d.reason), p.x, p.y));
+  }
   if (docking.phase() != logged_dock) {
     logged_dock = docking.phase();
     const Pose2 r = docking.robot_in_dock(odom_);

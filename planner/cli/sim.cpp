@@ -96,8 +96,12 @@ void add_sim(CLI::App& app) {
     if (!route) throw std::runtime_error(route.error());
     nlohmann::json sim = read_json(out_dir / "sim_raw.json");
     const eval::MissionLog log = eval::read_mission_log(out_dir / "mission.mcap");
-    const eval::CoverageResult truth = eval::coverage_efficiency(route->route, log.truth);
-    const eval::CoverageResult est = eval::coverage_efficiency(route->route, log.estimate);
+    const std::vector<Ring> blocked_rings = eval::blocked_regions(sim.dump());
+    const eval::Blocked blocked{blocked_rings, sim.value("blocked_grow_m", 0.0)};
+    const eval::CoverageResult truth =
+        eval::coverage_efficiency(route->route, log.truth, metrics::kDefaultCellM, 1.0, blocked);
+    const eval::CoverageResult est =
+        eval::coverage_efficiency(route->route, log.estimate, metrics::kDefaultCellM, 1.0, blocked);
     // The planner's route length (what Table 2 reports) when this run planned the site; the
     // simulator's own figure (every waypoint, transits included) stays beside it.
     sim["route_waypoint_length_m"] = sim["route_length_m"];
@@ -109,6 +113,7 @@ void add_sim(CLI::App& app) {
     sim["eta_c"] = truth.eta_c;
     sim["eta_c_estimated"] = est.eta_c;
     sim["planned_area_m2"] = truth.planned_area_m2;
+    sim["blocked_planned_area_m2"] = truth.excluded_m2;
     sim["executed_area_m2"] = truth.executed_area_m2;
     sim["area_error_bound_m2"] = truth.error_bound_m2;
     sim["area_cell_m"] = truth.cell_m;

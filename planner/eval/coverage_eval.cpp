@@ -1,11 +1,24 @@
 #include "planner/eval/coverage_eval.hpp"
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 
 #include "planner/metrics/sweep.hpp"
 
 namespace swath::eval {
+
+std::vector<Ring> blocked_regions(std::string_view sim_raw_json) {
+  const auto j = nlohmann::json::parse(sim_raw_json, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) throw std::invalid_argument("sim_raw.json is not a JSON object");
+  std::vector<Ring> out;
+  for (const auto& ring : j.value("blocked_regions", nlohmann::json::array())) {
+    Ring r;
+    for (const auto& p : ring) r.push_back({p.at(0).get<double>(), p.at(1).get<double>()});
+    if (r.size() >= 3) out.push_back(std::move(r));
+  }
+  return out;
+}
 
 double dominant_swath_angle_rad(const Route& route) {
   double best_len = 0.0, angle = 0.0;
@@ -22,7 +35,7 @@ double dominant_swath_angle_rad(const Route& route) {
 }
 
 CoverageSets coverage_sets(const Route& route, std::span<const TrajPoint> trajectory, double cell_m,
-                           double max_gap_s) {
+                           double max_gap_s, Blocked blocked) {
   if (route.admissible.empty())
     throw std::invalid_argument("route has no admissible region: cannot evaluate coverage");
   const double width = route.robot.working_width_m;
@@ -30,7 +43,14 @@ CoverageSets coverage_sets(const Route& route, std::span<const TrajPoint> trajec
       metrics::grid_for(route.admissible, dominant_swath_angle_rad(route), cell_m, width + 1.0);
   CoverageSets out;
   out.region = metrics::rasterize_region(route.admissible, grid);
-  out.plan = metrics::sweep_route(route.waypoints, width, grid).intersect(out.region);
+  const metrics::SpanSet planned_sweep = metrics::sweep_route(route.waypoints, width, grid);
+  if (!blocked.convex.empty()) {
+    metrics::SpanSet cut(grid);
+    for (const Ring& r : blocked.convex) cut.add_grown_convex(r, blocked.grow_m);
+    out.excluded_m2 = planned_sweep.intersect(out.region).intersect(cut).area_m2();
+    out.region = out.region.subtract(cut);
+  }
+  out.plan = planned_sweep.intersect(out.region);
   metrics::SweepAccumulator exec(grid, width);
   for (std::size_t i = 0; i < trajectory.size(); ++i) {
     const TrajPoint& p = trajectory[i];
@@ -46,8 +66,8 @@ CoverageSets coverage_sets(const Route& route, std::span<const TrajPoint> trajec
 }
 
 CoverageResult coverage_efficiency(const Route& route, std::span<const TrajPoint> trajectory,
-                                   double cell_m, double max_gap_s) {
-  const CoverageSets sets = coverage_sets(route, trajectory, cell_m, max_gap_s);
+                                   double cell_m, double max_gap_s, Blocked blocked) {
+  const CoverageSets sets = coverage_sets(route, trajectory, cell_m, max_gap_s, blocked);
   const metrics::SpanSet& plan = sets.plan;
   const metrics::SpanSet& executed = sets.executed;
   const metrics::SpanSet both = executed.intersect(plan);
@@ -55,6 +75,7 @@ CoverageResult coverage_efficiency(const Route& route, std::span<const TrajPoint
   const metrics::RowGrid& grid = plan.grid();
   CoverageResult r;
   r.executed_length_m = sets.executed_length_m;
+  r.excluded_m2 = sets.excluded_m2;
   r.cell_m = cell_m;
   r.planned_area_m2 = plan.area_m2();
   r.executed_area_m2 = executed.area_m2();

@@ -20,11 +20,24 @@ struct CoverageResult {
   double error_bound_m2 = 0.0;         // bound on the error of each area above
   double cell_m = 0.0;
   double executed_length_m = 0.0;      // path length with the tool on
+  double excluded_m2 = 0.0;            // planned ground left out as blocked (Blocked below)
 };
+
+// Ground a scenario took out of reach (obstacles that were not on the site plan), left out of
+// A before anything is measured: convex footprints, each grown by grow_m.
+struct Blocked {
+  std::span<const Ring> convex;
+  double grow_m = 0.0;
+};
+
+// The ground a simulated scenario took out of reach, from sim_raw.json's text
+// ("blocked_regions": rings of [x, y]; grow them by its "blocked_grow_m"). Throws
+// std::invalid_argument on text that is not such JSON.
+std::vector<Ring> blocked_regions(std::string_view sim_raw_json);
 
 // A pose gap over `max_gap_s` (an outage of the log) breaks the sweep rather than bridging it.
 CoverageResult coverage_efficiency(const Route& route, std::span<const TrajPoint> trajectory,
-                                   double cell_m = 0.02, double max_gap_s = 1.0);
+                                   double cell_m = 0.02, double max_gap_s = 1.0, Blocked blocked = {});
 
 // The three sets behind the numbers, on one grid (for pictures).
 struct CoverageSets {
@@ -32,9 +45,10 @@ struct CoverageSets {
   metrics::SpanSet plan;      // S(plan) ∩ A
   metrics::SpanSet executed;  // S(exec) ∩ A
   double executed_length_m = 0.0;
+  double excluded_m2 = 0.0;   // |S(plan) ∩ A ∩ blocked|, left out of A above
 };
 CoverageSets coverage_sets(const Route& route, std::span<const TrajPoint> trajectory, double cell_m,
-                           double max_gap_s = 1.0);
+                           double max_gap_s = 1.0, Blocked blocked = {});
 
 // Writes a picture like the paper's Fig. 4 (right): the planned sweep in light grey, the
 // executed sweep over it in green, planned ground left unswept in red, obstacles striped, the

@@ -196,6 +196,48 @@ SpanSet SpanSet::intersect(const SpanSet& other) const {
   return out;
 }
 
+SpanSet SpanSet::subtract(const SpanSet& other) const {
+  if (grid_.rows != other.grid_.rows || grid_.v0_m != other.grid_.v0_m ||
+      grid_.cell_m != other.grid_.cell_m || grid_.angle_rad != other.grid_.angle_rad) {
+    throw std::invalid_argument("metrics: subtract of span sets on different grids");
+  }
+  SpanSet a = *this, b = other;
+  a.normalize();
+  b.normalize();
+  SpanSet out(grid_);
+  for (std::size_t r = 0; r < rows_.size(); ++r) {
+    const auto& y = b.rows_[r];
+    std::size_t j = 0;
+    for (const Span& x : a.rows_[r]) {
+      double lo = x.u0;
+      while (j < y.size() && y[j].u1 <= lo) ++j;
+      for (std::size_t k = j; k < y.size() && y[k].u0 < x.u1; ++k) {
+        if (y[k].u0 > lo) out.rows_[r].push_back({lo, y[k].u0});
+        lo = std::max(lo, y[k].u1);
+      }
+      if (x.u1 > lo) out.rows_[r].push_back({lo, x.u1});
+    }
+    out.clean_size_[r] = out.rows_[r].size();
+  }
+  return out;
+}
+
+void SpanSet::add_grown_convex(const std::vector<Point2>& convex_world, double grow_m) {
+  add_convex(convex_world);
+  if (!(grow_m > 0.0)) return;
+  const std::size_t n = convex_world.size();
+  const double orientation = signed_area_m2(convex_world) >= 0.0 ? 1.0 : -1.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Point2 a = convex_world[i], b = convex_world[(i + 1) % n];
+    const double len = distance(a, b);
+    add_disk(a, grow_m);
+    if (len <= 0.0) continue;
+    // Outward normal of a counter-clockwise ring is the edge direction turned clockwise.
+    const Point2 out{orientation * (b.y - a.y) / len * grow_m, orientation * -(b.x - a.x) / len * grow_m};
+    add_convex({a, b, b + out, a + out});
+  }
+}
+
 SpanSet rasterize_region(const std::vector<PolygonWithHoles>& region, const RowGrid& grid) {
   std::vector<std::vector<double>> crossings(static_cast<std::size_t>(std::max(grid.rows, 0)));
   auto add_ring = [&](const Ring& ring) {

@@ -57,6 +57,10 @@ class SpanSet {
   void normalize();
   double area_m2() const;
   SpanSet intersect(const SpanSet& other) const;
+  SpanSet subtract(const SpanSet& other) const;  // this minus other
+  // A convex polygon grown by grow_m (its Minkowski sum with a disk): the polygon, a band
+  // outside each edge and a disk at each vertex.
+  void add_grown_convex(const std::vector<Point2>& convex_world, double grow_m);
   const std::vector<Span>& row(int r) const { return rows_[static_cast<std::size_t>(r)]; }
   std::size_t span_count() const;
 

@@ -37,6 +37,23 @@ TEST(Sweep, RegionAreasMatchExactPolygonsWithinTheStatedBound) {
   }
 }
 
+TEST(Sweep, SubtractAndGrownConvexMatchExactAreas) {
+  const std::vector<PolygonWithHoles> field{{rect(0, 0, 10, 10), {}}};
+  const RowGrid g = grid_for(field, 0.3);
+  SpanSet cut(g);
+  const Ring square = rect(4, 4, 6, 6);
+  cut.add_convex(square);
+  const SpanSet left = rasterize_region(field, g).subtract(cut);
+  EXPECT_NEAR(left.area_m2(), 96.0, error_bound_m2(field, g.cell_m) + g.cell_m * 8.0);
+  // A 2 x 2 square grown by 1 m: 4 + 4 * 2 * 1 + pi.
+  SpanSet grown(g);
+  grown.add_grown_convex(square, 1.0);
+  EXPECT_NEAR(grown.area_m2(), 12.0 + M_PI, g.cell_m * (8.0 + 2.0 * M_PI));
+  // Subtracting more than there is leaves nothing; subtracting nothing leaves it all.
+  EXPECT_EQ(cut.subtract(grown).area_m2(), 0.0);
+  EXPECT_NEAR(cut.subtract(SpanSet(g)).area_m2(), cut.area_m2(), 1e-12);
+}
+
 TEST(Sweep, StraightPassSweepsARectangleAndTurnInPlaceADisk) {
   const std::vector<PolygonWithHoles> field{{rect(-10, -10, 30, 10), {}}};
   const RowGrid g = grid_for(field, 0.2);

@@ -7,6 +7,7 @@ swath_test(sim_breach_count_test SOURCES breach_count_test.cpp LINKS swath_sim_b
 # The runners need the composed executor (lockstep) and its LiDAR datagram format (two-process).
 if(TARGET swath_executor)
   swath_library(swath_sim_runner LAYER sim SOURCES lockstep.cpp sim_robot.cpp realtime.cpp safety_stop_tally.cpp
+    dropped_goals.cpp
     LINKS swath_sim_timing swath_sim_sensors swath_sim_vehicle swath_sim_world swath_sim_scenario
           swath_sim_camera swath_executor swath_robot_config swath_firmware_bridge swath_route
           swath_mcap swath_gnss swath_geo swath_lidar_udp swath_sim_breaches nlohmann_json::nlohmann_json)

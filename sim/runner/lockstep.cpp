@@ -78,15 +78,18 @@ class CheckpointDir {
 // safety-stop tally (so --no-mcap runs report the same stops).
 class RecordSink final : public exec::MissionLogSink {
  public:
-  RecordSink(McapSink* mcap, SafetyStopTally& tally) : mcap_(mcap), tally_(tally) {}
+  RecordSink(McapSink* mcap, SafetyStopTally& tally, DroppedGoals& drops)
+      : mcap_(mcap), tally_(tally), drops_(drops) {}
   void write(std::string_view topic, double t_s, std::string_view json) override {
     tally_.on_record(topic, json);
+    drops_.on_record(topic, t_s, json);
     if (mcap_ != nullptr) mcap_->write(topic, t_s, json);
   }
 
  private:
   McapSink* mcap_;
   SafetyStopTally& tally_;
+  DroppedGoals& drops_;
 };
 
 // An operator reset the scenario has still to make: a stop held until then is the scenario's.
@@ -105,6 +108,14 @@ double percentile(std::vector<float>& v, double q) {
 }
 
 }  // namespace
+
+void account_drops(DroppedGoals& drops, const World& world, const RobotParams& robot, SimStats& st) {
+  drops.classify(world, robot.footprint_radius_m + robot.safety_margin_m);
+  st.dropped_goals = drops.drops();
+  st.goals_dropped_by_scenario = drops.scenario_blocked();
+  st.blocked_regions = world.lasting_boxes();
+  st.blocked_grow_m = std::max(0.0, robot.footprint_radius_m + robot.safety_margin_m - 0.5 * robot.working_width_m);
+}
 
 std::string to_json(const SimStats& s) {
   nlohmann::json by_state = nlohmann::json::object();
@@ -176,7 +187,21 @@ std::string to_json(const SimStats& s) {
       {"safety_stop_faults", s.safety_stop_faults},
       {"stale_sensor_stops", s.stale_sensor_stops},
       {"park_reason", s.park_reason},
+      {"goals_dropped_by_scenario", s.goals_dropped_by_scenario},
+      {"blocked_grow_m", s.blocked_grow_m},
   };
+  nlohmann::json drops = nlohmann::json::array();
+  for (const DroppedGoalRecord& d : s.dropped_goals)
+    drops.push_back({{"waypoint", d.waypoint}, {"reason", d.reason}, {"x", d.p.x}, {"y", d.p.y}, {"t_s", d.t_s},
+                     {"scenario_blocked", d.scenario_blocked}});
+  j["dropped_goals"] = std::move(drops);
+  nlohmann::json regions = nlohmann::json::array();
+  for (const Ring& r : s.blocked_regions) {
+    nlohmann::json ring = nlohmann::json::array();
+    for (const Point2& p : r) ring.push_back({p.x, p.y});
+    regions.push_back(std::move(ring));
+  }
+  j["blocked_regions"] = std::move(regions);
   return j.dump(2);
 }
 
@@ -215,7 +240,8 @@ SimStats run_lockstep(const DecodedRoute& decoded, const exec::RobotConfig& conf
 
   McapSink mcap_sink(log);
   SafetyStopTally tally;
-  RecordSink sink(opt.write_mcap ? &mcap_sink : nullptr, tally);
+  DroppedGoals drops;
+  RecordSink sink(opt.write_mcap ? &mcap_sink : nullptr, tally, drops);
   exec::MissionLogSink* sink_ptr = &sink;
   const CheckpointDir checkpoints(opt.out_dir);
   const std::filesystem::path& state_dir = checkpoints.path();
@@ -330,9 +356,11 @@ SimStats run_lockstep(const DecodedRoute& decoded, const exec::RobotConfig& conf
 
   const exec::ExecutorStatus& s = executor->status();
   st.final_state = exec::to_string(s.state);
-  st.mission_success = s.state == exec::MissionState::finished && s.goals_reached + s.goals_dropped >= s.goals_total;
   st.sim_time_s = t;
   robot.finish(st);
+  account_drops(drops, robot.world(), route.robot, st);
+  st.mission_success = s.state == exec::MissionState::finished &&
+                       s.goals_reached + st.goals_dropped_by_scenario >= s.goals_total;
   st.goals_total = s.goals_total;
   st.goals_reached = s.goals_reached;
   st.goals_deferred = s.goals_deferred;

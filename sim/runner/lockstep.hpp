@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "formats/route/route_codec.hpp"
+#include "sim/runner/dropped_goals.hpp"
 #include "sim/runner/time_optimal.hpp"
 #include "sim/scenario/scenario.hpp"
 
@@ -42,6 +43,16 @@ struct SimStats {
   double executed_length_m = 0.0;   // true path length driven
   double time_optimal_s = 0.0;
   std::uint32_t goals_total = 0, goals_reached = 0, goals_deferred = 0, goals_dropped = 0;
+  // Every dropped goal with the executor's reason, and how many of them the scenario blocked
+  // (sim/runner/dropped_goals.hpp). mission_success: finished, and every goal reached or
+  // dropped because the scenario blocked it.
+  std::vector<DroppedGoalRecord> dropped_goals;
+  std::uint32_t goals_dropped_by_scenario = 0;
+  // Ground the scenario took out of reach for good: its lasting boxes, each grown by
+  // blocked_grow_m (keep-out distance minus half the tool width). eta_c leaves it out of its
+  // denominator, and only it.
+  std::vector<Ring> blocked_regions;
+  double blocked_grow_m = 0.0;
   std::uint32_t recoveries = 0, dockings = 0, battery_returns = 0, reboots = 0;
   double min_obstacle_clearance_m = 0.0;  // footprint edge to the nearest mapped or unknown obstacle
   // Pedestrians walk their paths regardless of the robot, so one may walk into a stopped robot;
@@ -111,5 +122,10 @@ SimStats run_lockstep(const DecodedRoute& route, const exec::RobotConfig& config
 
 // sim_raw.json content.
 std::string to_json(const SimStats& s);
+
+class World;
+// Classifies the dropped goals against the scenario's boxes and fills the stats' drop and
+// blocked-region fields (keep-out: footprint radius plus safety margin, the site's settings).
+void account_drops(DroppedGoals& drops, const World& world, const RobotParams& robot, SimStats& st);
 
 }  // namespace swath::sim

@@ -204,7 +204,7 @@ Pose2 truth_at(const std::vector<TruthSample>& track, double t_s) {
 // as /sim/estimate (with the tool state of the same cycle's /cmd_vel) for the evaluation.
 // Fills the executor's figures of `res` from it.
 void merge_exec_log(const mcap::File& file, const std::vector<TruthSample>& track, double first_motion_s,
-                    mcap::Writer& log, TwoProcessResult& res) {
+                    mcap::Writer& log, TwoProcessResult& res, DroppedGoals& drops) {
   SimStats& st = res.stats;
   PoseErrors errors;
   nlohmann::json pose;
@@ -214,6 +214,7 @@ void merge_exec_log(const mcap::File& file, const std::vector<TruthSample>& trac
     ++res.exec_log_messages;
     const auto j = nlohmann::json::parse(m.data, nullptr, false);
     if (j.is_discarded()) continue;
+    drops.on_record(m.topic, m.t_s(), m.data);
     if (m.topic == "/estimate/pose") {
       pose = j;
       if (first_motion_s >= 0.0 && m.t_s() >= first_motion_s && !track.empty())
@@ -415,13 +416,15 @@ TwoProcessResult run_two_process(const DecodedRoute& decoded, const fs::path& ro
 
   st.sim_time_s = t;
   robot.finish(st);
+  DroppedGoals drops;
   auto file = mcap::read_file(exec_log);
   if (file) {
-    merge_exec_log(*file, track, robot.first_motion_s(), log, res);
+    merge_exec_log(*file, track, robot.first_motion_s(), log, res, drops);
   } else {
     st.end_reason += "; exec.mcap unreadable: " + file.error();
   }
-  st.mission_success = st.final_state == "finished" && st.goals_reached + st.goals_dropped >= st.goals_total;
+  account_drops(drops, robot.world(), route.robot, st);
+  st.mission_success = st.final_state == "finished" && st.goals_reached + st.goals_dropped_by_scenario >= st.goals_total;
   timer.finish(st);
   log.write_json("/sim/stats", t, to_json(st));
   if (!log.close()) throw std::runtime_error(log.error());

@@ -70,6 +70,7 @@ class SimRobot {
   // clearances, geofence, SoC, fixed fraction, CAN frames, the base's and the link's fault
   // figures).
   void finish(SimStats& st) const;
+  const World& world() const { return world_; }
 
  private:
   void apply_faults(double t_s);

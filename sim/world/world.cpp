@@ -55,6 +55,7 @@ World::World(const Route& route, const Scenario& scenario) : boundary_(route.bou
     solid_windows_.emplace_back(-INFINITY, INFINITY);
   }
   std::vector<double> heights(solids_.size(), kObstacleHeight_m);
+  first_box_ = solids_.size();
   for (const Box& b : scenario.boxes) {
     const Point2 c = resolve(b.at, route.waypoints);
     const Point2 u{std::cos(b.yaw_rad), std::sin(b.yaw_rad)}, v{-u.y, u.x};
@@ -229,6 +230,25 @@ double World::boundary_margin_m(Point2 p) const {
   for (std::size_t i = 0; i < boundary_.size(); ++i)
     best = std::min(best, point_segment_distance(p, boundary_[i], boundary_[(i + 1) % boundary_.size()]));
   return inside_boundary(p) ? best : -best;
+}
+
+bool World::box_blocks(Point2 p, double t_s, double keep_out_m) const {
+  for (std::size_t i = first_box_; i < solids_.size(); ++i) {
+    const auto [appear_s, disappear_s] = solid_windows_[i];
+    if (t_s < appear_s || t_s >= disappear_s) continue;
+    const Ring& r = solids_[i];
+    if (point_in_ring(r, p)) return true;
+    for (std::size_t k = 0; k < r.size(); ++k)
+      if (point_segment_distance(p, r[k], r[(k + 1) % r.size()]) < keep_out_m) return true;
+  }
+  return false;
+}
+
+std::vector<Ring> World::lasting_boxes() const {
+  std::vector<Ring> out;
+  for (std::size_t i = first_box_; i < solids_.size(); ++i)
+    if (std::isinf(solid_windows_[i].second)) out.push_back(solids_[i]);
+  return out;
 }
 
 }  // namespace swath::sim

@@ -63,6 +63,11 @@ class World {
   const Ring& boundary() const { return boundary_; }
   const std::vector<Ring>& solids() const { return solids_; }  // mapped + boxes (for pictures)
   const std::vector<Walker>& walkers() const { return walkers_; }
+  // Whether a scenario box present at t_s lies within keep_out_m of p (or covers it): a goal
+  // there cannot be served by a robot that keeps that distance from obstacles.
+  bool box_blocks(Point2 p, double t_s, double keep_out_m) const;
+  // The scenario's boxes that stay to the end of the mission (footprints).
+  std::vector<Ring> lasting_boxes() const;
   std::size_t segment_count() const { return segments_.size(); }
 
   // Indices of segments with an end or a crossing within the cells around p.
@@ -72,6 +77,7 @@ class World {
   Ring boundary_;
   std::vector<Ring> solids_;
   std::vector<std::pair<double, double>> solid_windows_;  // visibility of each solid
+  std::size_t first_box_ = 0;                             // solids_[first_box_..] are boxes
   std::vector<Segment> segments_;
   std::vector<std::uint32_t> segment_solid_;
   std::vector<Walker> walkers_;

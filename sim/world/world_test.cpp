@@ -37,6 +37,24 @@ TEST(World, RayCastingHitsTheNearFaceAtTheRightRange) {
   EXPECT_TRUE(std::isinf(r[0]));
 }
 
+// A goal counts as blocked by the scenario only within the keep-out distance of a box that is
+// there at the time; a box that stays to the end is ground taken out of reach.
+TEST(World, BoxesBlockGoalsWithinTheKeepOutWhileTheyStand) {
+  Scenario sc;
+  Box gone, stays;
+  gone.at.p = Point2{10.0, 10.0};
+  gone.disappear_s = 20.0;
+  stays.at.p = Point2{30.0, 10.0};
+  sc.boxes = {gone, stays};
+  World w(square_site(), sc);
+  EXPECT_TRUE(w.box_blocks({10.0, 10.0}, 5.0, 0.1));    // under the box
+  EXPECT_TRUE(w.box_blocks({10.0, 11.2}, 5.0, 0.75));   // 0.7 m from its edge
+  EXPECT_FALSE(w.box_blocks({10.0, 11.3}, 5.0, 0.75));  // 0.8 m
+  EXPECT_FALSE(w.box_blocks({10.0, 10.0}, 25.0, 0.75)); // it has gone
+  ASSERT_EQ(w.lasting_boxes().size(), 1u);
+  EXPECT_NEAR(w.lasting_boxes()[0][0].x, 29.5, 1e-9);
+}
+
 TEST(World, BeamsPassOverLowObstaclesAndBoxesAppearOnTime) {
   Scenario sc;
   Box b;

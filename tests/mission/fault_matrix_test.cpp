@@ -86,7 +86,22 @@ TEST_P(FaultMatrix, MeetsItsExpectation) {
   EXPECT_LE(s["safety_stop_s"].get<double>(), sc->expect.max_safety_stop_s);
   EXPECT_GE(s["battery_returns"].get<int>(), sc->expect.min_battery_returns);
   expect_fault_effects(s, sc->expect);
+  // Honest success: a dropped goal counts as served only where the scenario's boxes blocked it.
+  int by_scenario = 0;
+  for (const auto& d : s["dropped_goals"]) {
+    EXPECT_TRUE(d["reason"] == "blocked" || d["reason"] == "unreachable") << d;
+    by_scenario += d["scenario_blocked"].get<bool>() ? 1 : 0;
+  }
+  EXPECT_EQ(s["dropped_goals"].size(), s["goals_dropped"].get<std::size_t>()) << "a drop without its record";
+  EXPECT_EQ(s["goals_dropped_by_scenario"].get<int>(), by_scenario);
+  if (sc->boxes.empty()) {
+    EXPECT_EQ(by_scenario, 0);
+  }
   const bool success = s["mission_success"].get<bool>();
+  if (success) {
+    EXPECT_GE(s["goals_reached"].get<int>() + by_scenario, s["goals_total"].get<int>())
+        << "counted a success with goals dropped that nothing blocked";
+  }
   if (sc->expect.complete) {
     EXPECT_TRUE(success) << "ended: " << s["end_reason"];
   } else if (!success) {
@@ -99,7 +114,9 @@ TEST_P(FaultMatrix, MeetsItsExpectation) {
     auto route = read_route_file(route_path);
     ASSERT_TRUE(route);
     const eval::MissionLog log = eval::read_mission_log(dir / "mission.mcap");
-    const eval::CoverageResult c = eval::coverage_efficiency(route->route, log.truth);
+    const std::vector<Ring> blocked = eval::blocked_regions(s.dump());
+    const eval::CoverageResult c = eval::coverage_efficiency(route->route, log.truth, metrics::kDefaultCellM, 1.0,
+                                                             {blocked, s["blocked_grow_m"].get<double>()});
     EXPECT_GE(c.eta_c, sc->expect.min_eta_c);
     RecordProperty("eta_c", std::to_string(c.eta_c));
   }

@@ -11,6 +11,7 @@ GoalManager::GoalManager(std::span<const Waypoint> waypoints, const GoalManagerP
   postponed_.assign(waypoints.size(), 0);
   is_deferred_.assign(waypoints.size(), 0);
   listed_.assign(waypoints.size(), 0);
+  drops_.reserve(waypoints.size());
   for (std::size_t i = 0; i < waypoints.size(); ++i) ring_[i] = static_cast<std::uint32_t>(i);
   count_ = waypoints.size();
 }
@@ -65,13 +66,16 @@ GoalUpdate GoalManager::prune(double t_s, const Pose2& robot) {
   return u;
 }
 
-GoalEvent GoalManager::postpone(int slot) {
+const char* to_string(DropReason r) { return r == DropReason::blocked ? "blocked" : "unreachable"; }
+
+GoalEvent GoalManager::postpone(int slot, DropReason reason) {
   if (slot < 0 || static_cast<std::size_t>(slot) >= count_) return GoalEvent::none;
   const std::uint32_t w = at(static_cast<std::size_t>(slot));
   remove_at(static_cast<std::size_t>(slot));
   if (postponed_[w] >= params_.max_postponements) {
     is_deferred_[w] = 0;
     ++dropped_;
+    if (drops_.size() < drops_.capacity()) drops_.push_back({w, reason});
     return GoalEvent::dropped;
   }
   ++postponed_[w];
@@ -95,7 +99,7 @@ GoalUpdate GoalManager::defer_blocked(double t_s, const GoalCostLookup& cost) {
   for (int j = 0; j < n_seen; ++j) {
     if (static_cast<std::size_t>(slot) >= count_ || at(static_cast<std::size_t>(slot)) != seen[j]) break;
     if (cost.goal_cost(waypoints_[seen[j]].p) > params_.max_goal_cost) {
-      const GoalEvent e = postpone(slot);
+      const GoalEvent e = postpone(slot, DropReason::blocked);
       if (e == GoalEvent::deferred) ++u.deferred;
       if (e == GoalEvent::dropped) ++u.dropped;
       // If the goal went to the back of a short queue it may reappear inside the horizon;
@@ -167,6 +171,7 @@ bool GoalManager::restore(const GoalCheckpoint& cp) {
   reached_ = cp.reached;
   postponements_ = cp.postponements;
   dropped_ = cp.dropped;
+  drops_.clear();
   progress_init_ = false;
   return true;
 }

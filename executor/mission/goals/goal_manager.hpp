@@ -52,6 +52,16 @@ struct GoalCheckpoint {
 
 enum class GoalEvent : std::uint8_t { none, reached, deferred, dropped };
 
+// Why a goal was given up: its costmap cost stayed above c_max (an obstacle at or beside it), or
+// the planner found no cell the robot may stand on there.
+enum class DropReason : std::uint8_t { blocked, unreachable };
+const char* to_string(DropReason r);
+
+struct DroppedGoal {
+  std::uint32_t waypoint = 0;
+  DropReason reason = DropReason::blocked;
+};
+
 struct GoalUpdate {
   std::uint32_t reached = 0;   // goals pruned or reached in this call
   std::uint32_t deferred = 0;  // postponed in this call
@@ -68,8 +78,9 @@ class GoalManager {
   // Cost check of the horizon (before each planning cycle): each horizon goal is looked at
   // once per call; a blocked one goes to the back (or is dropped at r_max).
   GoalUpdate defer_blocked(double t_s, const GoalCostLookup& cost);
-  // Postpone the horizon goal at `slot` (e.g. the planner cannot reach it); same accounting.
-  GoalEvent postpone(int slot);
+  // Postpone the horizon goal at `slot` (e.g. the planner cannot reach it); same accounting,
+  // `reason` is recorded if this drops it.
+  GoalEvent postpone(int slot, DropReason reason = DropReason::unreachable);
 
   // Progress checker: false once the robot has not moved progress_distance_m for
   // progress_timeout_s. reset_progress() after a recovery or a planned stop.
@@ -92,6 +103,8 @@ class GoalManager {
   std::uint32_t goals_reached() const { return reached_; }
   std::uint32_t postponements() const { return postponements_; }
   std::uint32_t goals_dropped() const { return dropped_; }
+  // The goals dropped since construction or restore(), in order, with their reason.
+  std::span<const DroppedGoal> drops() const { return drops_; }
   std::uint8_t postponements_of(std::uint32_t waypoint) const { return postponed_[waypoint]; }
 
   void checkpoint(GoalCheckpoint& out) const;
@@ -112,6 +125,7 @@ class GoalManager {
   std::vector<std::uint8_t> postponed_;
   std::vector<std::uint8_t> is_deferred_;  // currently in the deferred tail
   std::vector<std::uint8_t> listed_;       // restore()'s scratch
+  std::vector<DroppedGoal> drops_;         // reserved for every waypoint: never reallocates
   std::size_t head_ = 0;
   std::size_t count_ = 0;
   std::uint32_t reached_ = 0;

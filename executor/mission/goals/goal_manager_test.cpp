@@ -102,6 +102,24 @@ TEST(GoalManager, BlockedGoalsGoToTheBackInOrderAndAreDroppedAfterRmax) {
   EXPECT_EQ(gm.postponements(), 6u);
   EXPECT_EQ(gm.goals_dropped(), 2u);
   EXPECT_EQ(gm.goals_reached(), 20u);
+  // Each drop is kept with its waypoint and why: the cost stayed above c_max.
+  ASSERT_EQ(gm.drops().size(), 2u);
+  EXPECT_EQ(gm.drops()[0].waypoint, 1u);
+  EXPECT_EQ(gm.drops()[1].waypoint, 2u);
+  EXPECT_EQ(gm.drops()[0].reason, DropReason::blocked);
+}
+
+// A goal the planner cannot stand on is postponed by the navigator; dropped, it is unreachable.
+TEST(GoalManager, APlannerPostponementDropsAsUnreachable) {
+  const auto w = two_passes();
+  GoalManagerParams p;
+  p.max_postponements = 0;
+  GoalManager gm(w, p);
+  EXPECT_EQ(gm.postpone(0), GoalEvent::dropped);
+  ASSERT_EQ(gm.drops().size(), 1u);
+  EXPECT_EQ(gm.drops()[0].waypoint, 0u);
+  EXPECT_EQ(gm.drops()[0].reason, DropReason::unreachable);
+  EXPECT_STREQ(to_string(gm.drops()[0].reason), "unreachable");
 }
 
 TEST(GoalManager, DeferredGoalReachedWhenItClears) {
