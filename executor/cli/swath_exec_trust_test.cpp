@@ -21,6 +21,7 @@ using testing::CommandResult;
 
 using testing::count_lines;
 using testing::run_program;
+using testing::make_office_keys_and_trusting_robot;
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -32,12 +33,7 @@ class SwathExecTrust : public ::testing::Test {
   void SetUp() override {
     dir_ = fs::temp_directory_path() / ("swath_exec_trust_" + std::to_string(getpid()));
     fs::remove_all(dir_);
-    fs::create_directories(dir_ / "robot/keys");
-    for (const char* who : {"office", "other"}) {
-      const CommandResult k = run_program("swath keygen -o " + (dir_ / who).string());
-      ASSERT_EQ(k.exit_code, 0) << k.out;
-    }
-    fs::copy_file(dir_ / "office.pub", dir_ / "robot/keys/office.pub");
+    ASSERT_EQ(make_office_keys_and_trusting_robot(dir_), "");
     // Relative to robot.toml's folder, not to the working directory of the test.
     config_ = write_config("robot.toml", "[security]\ntrusted_keys = [\"keys/office.pub\"]\n");
     office_ = write_route("office.swr", "office.key");

@@ -32,6 +32,7 @@ namespace fs = std::filesystem;
 using swath::testing::CommandResult;
 using swath::testing::count_lines;
 using swath::testing::run_program;
+using swath::testing::make_office_keys_and_trusting_robot;
 using Bytes = std::vector<std::uint8_t>;
 
 std::string slurp(const fs::path& p) {
@@ -185,12 +186,7 @@ class SwathFlash : public ::testing::Test {
     dir_ = fs::temp_directory_path() / ("swath_flash_test_" + std::to_string(getpid()) + "_" +
                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
-    fs::create_directories(dir_ / "robot/keys");
-    for (const char* who : {"office", "other"}) {
-      const CommandResult k = run_program("swath keygen -o " + (dir_ / who).string());
-      ASSERT_EQ(k.exit_code, 0) << k.out;
-    }
-    fs::copy_file(dir_ / "office.pub", dir_ / "robot/keys/office.pub");
+    ASSERT_EQ(make_office_keys_and_trusting_robot(dir_), "");
     std::ofstream(dir_ / "robot/robot.toml") << "[security]\ntrusted_keys = [\"keys/office.pub\"]\n";
     store_ = dir_ / "store";
     old_ = write_route("old.swr", "old field", 200.0, "office.key");

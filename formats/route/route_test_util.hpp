@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <span>
 #include <string>
 #include <vector>
@@ -37,6 +38,17 @@ std::size_t count_lines(const std::string& text);
 // One of the project's programs (the including test's SWATH_BIN_DIR) with its arguments.
 inline CommandResult run_program(const std::string& args) {
   return run_command(std::string(SWATH_BIN_DIR) + "/" + args);
+}
+// Two office key pairs made by `swath keygen` in dir (office.key/.pub, other.key/.pub) and a
+// robot folder that trusts the first: dir/robot/keys/office.pub. Returns "" or what failed.
+inline std::string make_office_keys_and_trusting_robot(const std::filesystem::path& dir) {
+  std::filesystem::create_directories(dir / "robot/keys");
+  for (const char* who : {"office", "other"}) {
+    const CommandResult k = run_program("swath keygen -o " + (dir / who).string());
+    if (k.exit_code != 0) return k.out;
+  }
+  std::filesystem::copy_file(dir / "office.pub", dir / "robot/keys/office.pub");
+  return "";
 }
 #endif
 
