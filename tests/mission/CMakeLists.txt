@@ -22,6 +22,19 @@ foreach(s IN LISTS scenarios)
                        WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
 endforeach()
 
+# A subset on seq03 as planned by `swath plan`: the scenarios whose faults act at a time, not at
+# the small route's coordinates. Needs the office planner.
+if(TARGET swath)
+  add_dependencies(mission_fault_matrix swath)
+  foreach(name nominal gnss_float gnss_outage heading_loss multipath host_stall can_silence
+               estop_base_reset lidar_dropout reboot)
+    add_test(NAME mission_seq03_${name}
+             COMMAND mission_fault_matrix --gtest_brief=1 --gtest_filter=Seq03/FaultMatrixOnSeq03.MeetsItsExpectation/${name})
+    set_tests_properties(mission_seq03_${name} PROPERTIES LABELS mission TIMEOUT 300
+                         WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
+  endforeach()
+endif()
+
 swath_test(mission_smoother_vs_filter SOURCES smoother_vs_filter_test.cpp
   LINKS swath_eval swath_route nlohmann_json::nlohmann_json LABELS mission TIMEOUT 240)
 add_dependencies(mission_smoother_vs_filter swath-sim)

@@ -60,8 +60,8 @@ void expect_fault_effects(const nlohmann::json& s, const sim::Expectation& x) {
   }
 }
 
-TEST_P(FaultMatrix, MeetsItsExpectation) {
-  const std::string name = GetParam();
+// Runs scenario `name` on the route file and asserts its [expect] and what no scenario may do.
+void check_scenario(const std::string& name, const fs::path& dir, const fs::path& route_path) {
   const fs::path scenario = fs::path(SWATH_SOURCE_DIR) / "tests/mission/scenarios" / (name + ".toml");
   auto sc = sim::load_scenario(scenario);
   ASSERT_TRUE(sc) << sc.error();
@@ -72,8 +72,6 @@ TEST_P(FaultMatrix, MeetsItsExpectation) {
         << name << " injects a fault but its [expect] asks for no effect of it: it could pass with the "
         << "fault never acting";
   }
-  const fs::path dir = work_dir("fault_" + name);
-  const fs::path route_path = write_small_route(dir);
   ASSERT_EQ(run_sim(route_path, scenario, dir), 0) << "swath-sim failed, see " << (dir / "swath-sim.log");
   const nlohmann::json s = read_json(dir / "sim_raw.json");
   SCOPED_TRACE(s.dump(1));
@@ -118,8 +116,30 @@ TEST_P(FaultMatrix, MeetsItsExpectation) {
     const eval::CoverageResult c = eval::coverage_efficiency(route->route, log.truth, metrics::kDefaultCellM, 1.0,
                                                              {blocked, s["blocked_grow_m"].get<double>()});
     EXPECT_GE(c.eta_c, sc->expect.min_eta_c);
-    RecordProperty("eta_c", std::to_string(c.eta_c));
+    ::testing::Test::RecordProperty("eta_c", std::to_string(c.eta_c));
   }
+}
+
+TEST_P(FaultMatrix, MeetsItsExpectation) {
+  const fs::path dir = work_dir("fault_" + GetParam());
+  check_scenario(GetParam(), dir, write_small_route(dir));
+}
+
+// The same scenarios on a surveyed site as the real planner plans it (sites/seq03: obstacles,
+// headland, connectors), so the matrix does not rest on a hand-made route alone. The ctest
+// entries choose the scenarios whose faults are placed in time, not at the small site's
+// coordinates (tests/mission/CMakeLists.txt).
+class FaultMatrixOnSeq03 : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(FaultMatrixOnSeq03, MeetsItsExpectation) {
+  const fs::path dir = work_dir("seq03_" + GetParam());
+  const fs::path plan_dir = dir / "plan";
+  ASSERT_EQ(run({std::string(SWATH_BIN_DIR) + "/swath", "plan", std::string(SWATH_SOURCE_DIR) + "/sites/seq03", "-o",
+                 plan_dir.string()},
+                dir / "plan.log"),
+            0)
+      << "swath plan failed, see " << (dir / "plan.log");
+  check_scenario(GetParam(), dir, plan_dir / "route.swr");
 }
 
 std::vector<std::string> scenario_names() {
@@ -131,6 +151,8 @@ std::vector<std::string> scenario_names() {
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenarios, FaultMatrix, ::testing::ValuesIn(scenario_names()),
+                         [](const auto& info) { return info.param; });
+INSTANTIATE_TEST_SUITE_P(Seq03, FaultMatrixOnSeq03, ::testing::ValuesIn(scenario_names()),
                          [](const auto& info) { return info.param; });
 
 }  // namespace
