@@ -11,3 +11,6 @@ swath_executable(swath LAYER planner
   SOURCES main.cpp prepare.cpp plan.cpp inspect.cpp keygen.cpp sim.cpp eval.cpp table.cpp serve.cpp
           flash.cpp
   LINKS ${cli_links})
+
+swath_test(table_cli_test SOURCES table_cli_test.cpp LINKS swath_route_testing LABELS planner TIMEOUT 60)
+add_dependencies(table_cli_test swath)

@@ -1,12 +1,14 @@
 // `swath table OUT_DIR...`: the paper's Table 2 rows (Field, Planned, Route, Obstacles,
 // Duration, eta_c) from each run's plan.json and sim.json, plus the average speed and the
 // time-optimal bound the simulator reports, so the gap to the paper and to physics is visible.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "planner/cli/commands.hpp"
@@ -37,6 +39,39 @@ std::string mmss(double s) {
   return buf;
 }
 
+// Mean and sample standard deviation.
+std::pair<double, double> mean_sd(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double x : v) m += x;
+  m /= static_cast<double>(v.size());
+  double ss = 0.0;
+  for (double x : v) ss += (x - m) * (x - m);
+  return {m, v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1)) : 0.0};
+}
+
+struct SiteRuns {
+  std::string site;
+  double field = 0.0, planned = 0.0, route = 0.0, obstacles = 0.0;
+  std::vector<double> duration_s, eta, speed;
+  int successes = 0;
+};
+
+// One row per site over its runs (several seeds): mean ± standard deviation of duration, eta_c
+// and average speed, and how many runs succeeded.
+void print_by_site(const std::vector<SiteRuns>& sites) {
+  std::fputs("| Site | Field [m²] | Planned [m²] | Route [m] | Obstacles [m²] | runs | Duration [min:s] | "
+             "η_c [%] | avg speed [m/s] | success |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n",
+             stdout);
+  for (const SiteRuns& r : sites) {
+    const auto [d, d_sd] = mean_sd(r.duration_s);
+    const auto [e, e_sd] = mean_sd(r.eta);
+    const auto [v, v_sd] = mean_sd(r.speed);
+    std::printf("| %s | %.1f | %.1f | %.1f | %.1f | %zu | %s ± %.0f s | %.2f ± %.2f | %.3f ± %.3f | %d/%zu |\n",
+                r.site.c_str(), r.field, r.planned, r.route, r.obstacles, r.eta.size(), mmss(d).c_str(), d_sd,
+                100.0 * e, 100.0 * e_sd, v, v_sd, r.successes, r.eta.size());
+  }
+}
+
 }  // namespace
 
 void add_table(CLI::App& app) {
@@ -44,13 +79,17 @@ void add_table(CLI::App& app) {
   static std::vector<std::string> dirs;
   static bool markdown = false;
   cmd->add_option("OUT_DIR", dirs, "folders written by `swath sim SITE -o DIR`")->required();
+  static bool by_site = false;
   cmd->add_flag("--markdown", markdown, "print a Markdown table");
+  cmd->add_flag("--by-site", by_site,
+                "one Markdown row per site over its runs (seeds): mean ± standard deviation");
   cmd->callback([] {
+    std::vector<SiteRuns> sites;
     const char* head = markdown
         ? "| Site | Field [m²] | Planned [m²] | Route [m] | Obstacles [m²] | Duration [min:s] | η_c [%] | avg speed [m/s] | time-optimal [min:s] | success |\n"
           "|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n"
         : "site      field_m2  planned_m2  route_m  obstacles_m2  duration  eta_c_%  speed_mps  time_opt  success\n";
-    std::fputs(head, stdout);
+    if (!by_site) std::fputs(head, stdout);
     for (const std::string& d : dirs) {
       const std::string plan_path = d + "/plan.json", sim_path = d + "/sim.json";
       const nlohmann::json plan = read_json(plan_path), sim = read_json(sim_path);
@@ -64,6 +103,18 @@ void add_table(CLI::App& app) {
       const double optimal = sim.value("time_optimal_s", NAN);
       const bool success = sim.value("mission_success", false);
       const double speed = duration > 0 ? route / duration : 0.0;
+      if (by_site) {
+        auto it = std::find_if(sites.begin(), sites.end(), [&](const SiteRuns& r) { return r.site == site; });
+        if (it == sites.end()) {
+          sites.push_back({site, field, planned, route, obstacles, {}, {}, {}, 0});
+          it = sites.end() - 1;
+        }
+        it->duration_s.push_back(duration);
+        it->eta.push_back(eta);
+        it->speed.push_back(speed);
+        it->successes += success ? 1 : 0;
+        continue;
+      }
       if (markdown) {
         std::printf("| %s | %.1f | %.1f | %.1f | %.1f | %s | %.1f | %.3f | %s | %s |\n", site.c_str(),
                     field, planned, route, obstacles, mmss(duration).c_str(), 100.0 * eta, speed,
@@ -74,6 +125,7 @@ void add_table(CLI::App& app) {
                     std::isnan(optimal) ? "-" : mmss(optimal).c_str(), success ? "yes" : "no");
       }
     }
+    if (by_site) print_by_site(sites);
   });
 }
 
