@@ -9,7 +9,7 @@ foreach(lib swath_site swath_route swath_gnss swath_mcap swath_prepare swath_cov
 endforeach()
 swath_executable(swath LAYER planner
   SOURCES main.cpp prepare.cpp plan.cpp inspect.cpp keygen.cpp sim.cpp eval.cpp table.cpp serve.cpp
-          flash.cpp
+          flash.cpp campaign.cpp campaign_report.cpp
   LINKS ${cli_links})
 
 swath_test(table_cli_test SOURCES table_cli_test.cpp LINKS swath_route_testing LABELS planner TIMEOUT 60)

@@ -16,5 +16,6 @@ void add_eval(CLI::App& app);     // eval.cpp
 void add_table(CLI::App& app);    // table.cpp
 void add_flash(CLI::App& app);    // flash.cpp
 void add_serve(CLI::App& app);    // serve.cpp
+void add_campaign(CLI::App& app); // campaign.cpp
 
 }  // namespace swath::cli

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   swath::cli::add_table(app);
   swath::cli::add_serve(app);
   swath::cli::add_flash(app);
+  swath::cli::add_campaign(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
