@@ -96,7 +96,10 @@ void validate(const Options& o) {
   if (o.seed < 0) throw std::runtime_error("--seed " + std::to_string(o.seed) + ": must be >= 0");
 }
 
-std::string site_name(const std::string& dir) { return fs::absolute(fs::path(dir)).lexically_normal().filename().string(); }
+std::string site_name(const std::string& dir) {
+  const fs::path p = fs::absolute(fs::path(dir)).lexically_normal();
+  return (p.has_filename() ? p.filename() : p.parent_path().filename()).string();
+}
 
 // Plans the site into OUT/<site>/plan; returns its route.
 fs::path plan_site(const fs::path& bin, const std::string& site_dir, const fs::path& site_out) {
