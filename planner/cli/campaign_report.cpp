@@ -34,6 +34,9 @@ json summary(const std::vector<const json*>& runs) {
     else
       ++failures[(*r)["end_reason"].is_string() ? (*r)["end_reason"].get<std::string>() : "unknown"];
   }
+  std::vector<const json*> succeeded;
+  for (const json* r : runs)
+    if (r->value("mission_success", false)) succeeded.push_back(r);
   const int n = static_cast<int>(runs.size());
   const auto [lo, hi] = wilson_interval_95(successes, n);
   const std::vector<double> eta = numbers(runs, "eta_c");
@@ -56,7 +59,8 @@ json summary(const std::vector<const json*>& runs) {
               {"pose_bound_containment_min",
                containment.empty() ? json(nullptr) : json(*std::min_element(containment.begin(), containment.end()))},
               {"pose_bound_containment_mean", mean_or_null(containment)},
-              {"average_speed_mps_mean", mean_or_null(numbers(runs, "average_speed_mps"))},
+              // Route length over duration means a speed only for a mission that drove it all.
+              {"average_speed_mps_mean", mean_or_null(numbers(succeeded, "average_speed_mps"))},
               {"failures_by_end_reason", failures}};
 }
 
@@ -79,6 +83,7 @@ std::string num(double v, const char* f = "%.3f") {
 }
 
 std::string cell(const json& v, const char* f = "%.3f") {
+  if (v.is_number_integer()) return v.dump();
   if (v.is_number()) return num(v.get<double>(), f);
   if (v.is_null()) return "&ndash;";
   return esc(v.is_string() ? v.get<std::string>() : v.dump());

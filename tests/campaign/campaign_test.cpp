@@ -104,7 +104,11 @@ TEST_F(Campaign, SummarisesPerSiteAndOverall) {
     const double lo = (*m)["success_rate_ci95"][0].get<double>(), hi = (*m)["success_rate_ci95"][1].get<double>();
     EXPECT_LE(lo, rate);
     EXPECT_GE(hi, rate);
-    EXPECT_LT(hi - lo, 1.0);  // Wilson: never the whole [0, 1] for n = 2
+    // Wilson score interval at z = 1.96 for k of 2 (k = 0: 0-0.658, 1: 0.095-0.905, 2: 0.342-1).
+    const int k = (*m)["successes"].get<int>();
+    const double wilson_lo[] = {0.0, 0.0945, 0.3424}, wilson_hi[] = {0.6576, 0.9055, 1.0};
+    EXPECT_NEAR(lo, wilson_lo[k], 1e-3);
+    EXPECT_NEAR(hi, wilson_hi[k], 1e-3);
     int failures = 0;
     for (const auto& [reason, n] : (*m)["failures_by_end_reason"].items()) failures += n.get<int>();
     EXPECT_EQ(failures, 2 - (*m)["successes"].get<int>());
