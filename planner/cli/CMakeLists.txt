@@ -8,7 +8,7 @@ foreach(lib swath_site swath_route swath_gnss swath_mcap swath_prepare swath_cov
   endif()
 endforeach()
 swath_executable(swath LAYER planner
-  SOURCES main.cpp prepare.cpp plan.cpp inspect.cpp keygen.cpp sim.cpp eval.cpp table.cpp serve.cpp
+  SOURCES main.cpp child_process.cpp prepare.cpp plan.cpp inspect.cpp keygen.cpp sim.cpp eval.cpp table.cpp serve.cpp
           flash.cpp campaign.cpp campaign_report.cpp
   LINKS ${cli_links})
 

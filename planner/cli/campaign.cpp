@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "planner/cli/campaign_report.hpp"
+#include "planner/cli/child_process.hpp"
 #include "planner/cli/commands.hpp"
 
 namespace swath::cli {
@@ -30,36 +31,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-// Starts argv[0] with stdout and stderr into `log`; returns its pid.
-pid_t spawn(const std::vector<std::string>& argv, const fs::path& log) {
-  std::vector<char*> args;
-  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  const pid_t pid = fork();
-  if (pid < 0) throw std::runtime_error("fork failed");
-  if (pid == 0) {
-    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      dup2(fd, 1);
-      dup2(fd, 2);
-      close(fd);
-    }
-    execv(args[0], args.data());
-    std::perror(args[0]);
-    _exit(127);
-  }
-  return pid;
-}
-
-int exit_code(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status); }
-
-int run_logged(const std::vector<std::string>& argv, const fs::path& log) {
-  const pid_t pid = spawn(argv, log);
-  int status = 0;
-  if (waitpid(pid, &status, 0) < 0) throw std::runtime_error("waitpid failed");
-  return exit_code(status);
-}
 
 json read_json(const fs::path& p) {
   std::ifstream in(p);
@@ -105,7 +76,7 @@ std::string site_name(const std::string& dir) {
 fs::path plan_site(const fs::path& bin, const std::string& site_dir, const fs::path& site_out) {
   const fs::path plan_dir = site_out / "plan";
   fs::create_directories(plan_dir);
-  if (run_logged({(bin / "swath").string(), "plan", site_dir, "-o", plan_dir.string()}, plan_dir / "plan.log") != 0)
+  if (run_child({(bin / "swath").string(), "plan", site_dir, "-o", plan_dir.string()}, plan_dir / "plan.log") != 0)
     throw std::runtime_error("planning " + site_dir + " failed (" + (plan_dir / "plan.log").string() + ")");
   return plan_dir / "route.swr";
 }
@@ -115,7 +86,7 @@ void draw_run(const fs::path& bin, const Options& o, Run& run) {
   const std::vector<std::string> argv{(bin / "swath-draw-scenario").string(), "--campaign-seed", std::to_string(o.seed),
                                       "--site", run.site, "--run", std::to_string(run.index), "--profile", o.profile,
                                       "--route", run.route.string(), "-o", run.dir.string()};
-  if (run_logged(argv, run.dir / "draw.log") != 0)
+  if (run_child(argv, run.dir / "draw.log") != 0)
     throw std::runtime_error("drawing " + run.dir.string() + " failed (" + (run.dir / "draw.log").string() + ")");
   run.draw = read_json(run.dir / "draw.json");
 }

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "formats/route/route_codec.hpp"
+#include "planner/cli/child_process.hpp"
 #include "planner/cli/commands.hpp"
 #include "planner/eval/coverage_eval.hpp"
 #include "planner/eval/mission_log.hpp"
@@ -24,23 +25,6 @@ namespace swath::cli {
 namespace {
 
 namespace fs = std::filesystem;
-
-// Runs argv[0] with the arguments, inheriting stdio; returns its exit status.
-int run(const std::vector<std::string>& argv) {
-  std::vector<char*> args;
-  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  const pid_t pid = fork();
-  if (pid < 0) throw std::runtime_error("fork failed");
-  if (pid == 0) {
-    execv(args[0], args.data());
-    std::perror(args[0]);
-    _exit(127);
-  }
-  int status = 0;
-  if (waitpid(pid, &status, 0) < 0) throw std::runtime_error("waitpid failed");
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
 
 fs::path self_dir() { return fs::read_symlink("/proc/self/exe").parent_path(); }
 
@@ -76,7 +60,7 @@ void add_sim(CLI::App& app) {
     const fs::path bin = self_dir();
     fs::path route_path = in;
     if (is_site) {
-      if (run({(bin / "swath").string(), "plan", in.string(), "-o", out_dir.string()}) != 0)
+      if (run_child({(bin / "swath").string(), "plan", in.string(), "-o", out_dir.string()}) != 0)
         throw std::runtime_error("planning " + input + " failed");
       route_path = out_dir / "route.swr";
     }
@@ -90,7 +74,7 @@ void add_sim(CLI::App& app) {
     if (progress) argv.push_back("--progress");
     if (two_process) argv.push_back("--two-process");
     if (duration_s >= 0) argv.insert(argv.end(), {"--duration", std::to_string(duration_s)});
-    if (run(argv) != 0) throw std::runtime_error("swath-sim failed on " + route_path.string());
+    if (run_child(argv) != 0) throw std::runtime_error("swath-sim failed on " + route_path.string());
 
     auto route = read_route_file(route_path);
     if (!route) throw std::runtime_error(route.error());
