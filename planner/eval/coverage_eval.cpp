@@ -81,8 +81,10 @@ CoverageResult coverage_efficiency(const Route& route, std::span<const TrajPoint
   r.executed_area_m2 = executed.area_m2();
   r.covered_planned_m2 = both.area_m2();
   r.eta_c = r.planned_area_m2 > 0.0 ? r.covered_planned_m2 / r.planned_area_m2 : 0.0;
-  // cell_m times the boundary of S ∩ A projected on the row normal (metrics/sweep.hpp): ∂A,
-  // plus both sides of each planned band segment and its two end caps.
+  // cell_m times ∂A's length, plus for each planned band segment both sides projected on the row
+  // normal and two end caps. metrics/sweep.hpp's bound needs the sides projected on the row axis
+  // instead: with rows along the swaths this figure under-counts them, and it does not count the
+  // executed sweep's boundary at all, so it is an estimate, not a bound.
   const double angle = grid.angle_rad;
   double band_m = 0.0;
   for (std::size_t i = 1; i < route.waypoints.size(); ++i) {

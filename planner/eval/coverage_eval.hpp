@@ -17,7 +17,7 @@ struct CoverageResult {
   double planned_area_m2 = 0.0;        // |S(plan) ∩ A|
   double executed_area_m2 = 0.0;       // |S(exec) ∩ A|
   double covered_planned_m2 = 0.0;     // |S(exec) ∩ S(plan) ∩ A|
-  double error_bound_m2 = 0.0;         // bound on the error of each area above
+  double error_bound_m2 = 0.0;         // estimated error of the areas above (not yet a strict bound)
   double cell_m = 0.0;
   double executed_length_m = 0.0;      // path length with the tool on
   double excluded_m2 = 0.0;            // planned ground left out as blocked (Blocked below)

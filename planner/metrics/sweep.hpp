@@ -8,7 +8,8 @@
 //
 // Error bound: for a set X the computed area differs from |X| by at most
 // cell_m * V(X), where V(X) is the total variation of X's row length, bounded by the length of
-// X's boundary projected on the row-normal axis (<= its perimeter). For S ∩ A that boundary
+// X's boundary projected on the row axis (the u direction; <= its perimeter): an edge along a
+// row changes the row length by its whole length where it is crossed. For S ∩ A that boundary
 // lies in ∂S ∪ ∂A. error_bound_m2() reports cell_m * perimeter for polygons. Tests check
 // rectangles, rotated squares, disks and polygons with holes against exact areas.
 #pragma once
